@@ -1,0 +1,34 @@
+"""gid_pin: the asymptotic generalized inverse dynamics (GID) tracking controller on any URDF arm, on Pinocchio."""
+
+__version__ = "0.1.0"
+
+from .config import Config, from_mapping, load_config  # noqa: E402
+from .controller import READINGS, ControlStep, GIDController, GIDParameters  # noqa: E402
+from .errors import ConfigError, GIDError, JointNotFound, URDFError  # noqa: E402
+from .model import RobotModel, load_urdf  # noqa: E402
+from .simulate import SimulationOptions, SimulationResult, simulate  # noqa: E402
+from .trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid  # noqa: E402
+
+__all__ = [
+    "Config",
+    "ConfigError",
+    "ControlStep",
+    "ExpressionReference",
+    "GIDController",
+    "GIDError",
+    "GIDParameters",
+    "JointNotFound",
+    "PaperRPReference",
+    "Quintic",
+    "READINGS",
+    "Reference",
+    "RobotModel",
+    "SimulationOptions",
+    "SimulationResult",
+    "Sinusoid",
+    "URDFError",
+    "from_mapping",
+    "load_config",
+    "load_urdf",
+    "simulate",
+]

@@ -1,0 +1,337 @@
+"""YAML configuration: reading, validation, and building the objects of a run.
+
+Every mistake is reported as a :class:`ConfigError` naming the file, the dotted key and
+what was expected.  The schema, with units, is documented in the README ("Config
+reference"); :data:`SCHEMA` lists every key so a test can check the README covers it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .controller import READINGS, GIDController, GIDParameters
+from .errors import ConfigError, ExpressionError, GIDError
+from .expression import Expression, depends_on_t, parse
+from .model import RobotModel
+from .simulate import INTEGRATORS, SimulationOptions
+from .trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
+
+REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
+    "paper_rp": ("l",),
+    "sinusoid": ("offset", "amplitude", "frequency", "phase"),
+    "quintic": ("start", "goal", "duration", "t0"),
+    "expression": ("expressions",),
+}
+
+#: every section and its keys
+SCHEMA: dict[str, tuple[str, ...]] = {
+    "robot": ("gravity", "locked_joints", "plant_urdf"),
+    "reference": ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v})),
+    "initial": ("q", "u"),
+    "controller": ("a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS),
+    "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step"),
+}
+REQUIRED = {"reference", "initial", "controller"}
+
+
+@dataclass
+class Run:
+    """What a config builds for one robot: the controller, the initial state, the options, the plant."""
+
+    controller: GIDController
+    q0: np.ndarray
+    u0: np.ndarray
+    options: SimulationOptions
+    plant: RobotModel | None = None
+
+
+@dataclass
+class Config:
+    """A validated config mapping; :meth:`build` resolves it against a robot model."""
+
+    data: dict[str, Any]
+    file: str = "<config>"
+    name: str = "config"
+    base_dir: Path = field(default_factory=Path.cwd)
+
+    # --------------------------------------------------------------- helpers
+    def error(self, key: str, expected: str, got: object = None) -> ConfigError:
+        return ConfigError(self.file, key, expected, got)
+
+    def section(self, name: str) -> dict[str, Any]:
+        sec = self.data.get(name) or {}
+        return sec
+
+    @property
+    def locked_joints(self) -> dict[str, float]:
+        locked = self.section("robot").get("locked_joints") or {}
+        return {str(k): self._number(v, f"robot.locked_joints.{k}") for k, v in locked.items()}
+
+    @property
+    def gravity(self) -> list[float] | None:
+        g = self.section("robot").get("gravity")
+        if g is None:
+            return None
+        return self._vector(g, "robot.gravity", 3, unit="[m/s^2]")
+
+    @property
+    def plant_urdf(self) -> Path | None:
+        p = self.section("robot").get("plant_urdf")
+        return None if p is None else (self.base_dir / p if not Path(p).is_absolute() else Path(p))
+
+    def _number(self, v: object, key: str, *, positive: bool = False, nonneg: bool = False, unit: str = "") -> float:
+        """A number, or a constant expression such as ``-pi/2`` (parsed, never evaluated as code)."""
+        what = "a number" + (" > 0" if positive else " >= 0" if nonneg else "") + (f" {unit}" if unit else "")
+        if isinstance(v, bool):
+            raise self.error(key, what, v)
+        if isinstance(v, str):
+            try:
+                tree = parse(v)
+            except ExpressionError:
+                raise self.error(key, what + " or a constant expression like -pi/2", v) from None
+            if depends_on_t(tree):
+                raise self.error(key, what + " (a constant, not a function of t)", v)
+            x = Expression(v)(0.0)
+        elif isinstance(v, (int, float)):
+            x = float(v)
+        else:
+            raise self.error(key, what, v)
+        if not math.isfinite(x) or (positive and x <= 0) or (nonneg and x < 0):
+            raise self.error(key, what, v)
+        return x
+
+    def _vector(
+        self, v: object, key: str, n: int, robot: RobotModel | None = None, unit: str = "", **kw
+    ) -> list[float]:
+        """n numbers: a list, or (with a robot) a mapping joint name -> number covering every joint."""
+        if isinstance(v, Mapping) and robot is not None:
+            names = robot.joint_names
+            unknown = [k for k in v if k not in names]
+            if unknown:
+                raise self.error(f"{key}.{unknown[0]}", f"a joint of the model ({', '.join(names)})")
+            missing = [k for k in names if k not in v]
+            if missing:
+                raise self.error(key, f"a value for every joint; missing {', '.join(missing)}")
+            return [self._number(v[k], f"{key}.{k}", unit=unit, **kw) for k in names]
+        if not isinstance(v, (list, tuple)) or len(v) != n:
+            names = f" ({', '.join(robot.joint_names)})" if robot is not None else ""
+            raise self.error(key, f"a list of {n} numbers{names}" + (f" {unit}" if unit else ""), v)
+        return [self._number(x, f"{key}[{i}]", unit=unit, **kw) for i, x in enumerate(v)]
+
+    # ------------------------------------------------------------ validation
+    def validate_structure(self) -> None:
+        """Sections and keys: unknown keys, missing sections, wrong types of sections."""
+        if not isinstance(self.data, Mapping):
+            raise self.error("", "a YAML mapping with sections " + ", ".join(SCHEMA), type(self.data).__name__)
+        for name in self.data:
+            if name not in SCHEMA:
+                raise self.error(str(name), f"a known section ({', '.join(SCHEMA)})")
+        for name in REQUIRED:
+            if name not in self.data:
+                raise self.error(name, "this section to be present")
+        for name, keys in SCHEMA.items():
+            sec = self.data.get(name)
+            if sec is None:
+                continue
+            if not isinstance(sec, Mapping):
+                raise self.error(name, "a mapping of keys", sec)
+            for k in sec:
+                if k not in keys:
+                    raise self.error(f"{name}.{k}", f"a known key of {name} ({', '.join(keys)})")
+        locked = self.section("robot").get("locked_joints")
+        if locked is not None and not isinstance(locked, Mapping):
+            raise self.error("robot.locked_joints", "a mapping joint name -> coordinate [rad or m]", locked)
+        self.locked_joints  # noqa: B018 - validates the values
+        self.gravity  # noqa: B018
+        plant = self.section("robot").get("plant_urdf")
+        if plant is not None and not isinstance(plant, str):
+            raise self.error("robot.plant_urdf", "a path to a URDF file", plant)
+        self.parameters(None)
+        self.options()
+
+    def parameters(self, n: int | None) -> GIDParameters:
+        """Controller parameters; Q is checked for size once n is known."""
+        c = self.section("controller")
+        key = "controller."
+        kw: dict[str, Any] = {}
+        for name in ("a1", "a2", "gamma"):
+            if name in c:
+                kw[name] = self._number(c[name], key + name, positive=True)
+        if "p" in c:
+            kw["p"] = self._number(c["p"], key + "p", positive=True)
+            if kw["p"] < 1:
+                raise self.error(key + "p", "a number >= 1 (a vector p-norm)", c["p"])
+        if "beta" in c:
+            kw["beta"] = self._number(c["beta"], key + "beta", nonneg=True, unit="[rad or m]; 0 disables (109)")
+        if "delta" in c:
+            kw["delta"] = self._number(c["delta"], key + "delta")
+            h = 1.0 - kw["delta"]
+            if abs(h - 1.0) < 1e-12 or abs(h - 2.0) < 1e-12:
+                raise self.error(
+                    key + "delta", "delta with h(delta) = 1 - delta not 1 or 2 (delta != 0, -1)", c["delta"]
+                )
+        for name, allowed in READINGS.items():
+            if name in c:
+                if c[name] not in allowed:
+                    raise self.error(key + name, f"one of {', '.join(allowed)}", c[name])
+                kw[name] = c[name]
+        if "Q" not in c:
+            raise self.error(key + "Q", "a number (Q = number * I) or an n x n symmetric positive definite matrix")
+        kw["Q"] = self._q_matrix(c["Q"], n)
+        return GIDParameters(**kw)
+
+    def _q_matrix(self, v: object, n: int | None) -> np.ndarray:
+        key = "controller.Q"
+        if isinstance(v, (int, float, str)) and not isinstance(v, bool):
+            return self._number(v, key, positive=True) * np.eye(n or 1)
+        rows = v if isinstance(v, list) else None
+        if not rows or not all(isinstance(r, list) and len(r) == len(rows) for r in rows):
+            raise self.error(key, "a number > 0 or a square matrix (list of rows)", v)
+        Q = np.array([[self._number(x, f"{key}[{i}][{j}]") for j, x in enumerate(r)] for i, r in enumerate(rows)])
+        if n is not None and Q.shape != (n, n):
+            raise self.error(key, f"a {n}x{n} matrix (the model has {n} joints)", f"{Q.shape[0]}x{Q.shape[1]}")
+        if not np.allclose(Q, Q.T, rtol=0, atol=1e-12 * max(1.0, np.abs(Q).max())):
+            raise self.error(key, "a symmetric matrix", v)
+        if np.linalg.eigvalsh(Q)[0] <= 0:
+            raise self.error(key, "a positive definite matrix (all eigenvalues > 0)", v)
+        return Q
+
+    def options(self) -> SimulationOptions:
+        s = self.section("simulation")
+        key = "simulation."
+        kw: dict[str, Any] = {}
+        for name in ("duration", "dt", "log_interval", "divergence_threshold", "rtol", "atol", "max_step"):
+            if name in s:
+                kw[name] = self._number(s[name], key + name, positive=True)
+        if "integrator" in s:
+            if s["integrator"] not in INTEGRATORS:
+                raise self.error(key + "integrator", f"one of {', '.join(INTEGRATORS)}", s["integrator"])
+            kw["integrator"] = s["integrator"]
+        opt = SimulationOptions(**kw)
+        if opt.dt > opt.duration:
+            raise self.error(key + "dt", f"a step <= duration ({opt.duration:g} s)", opt.dt)
+        ratio = opt.log_interval / opt.dt
+        if opt.integrator == "rk4" and (ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6):
+            raise self.error(key + "log_interval", f"a whole multiple of dt = {opt.dt:g} s", opt.log_interval)
+        return opt
+
+    def reference(self, robot: RobotModel) -> Reference:
+        r = self.section("reference")
+        n = robot.nv
+        kind = r.get("type")
+        if kind not in REFERENCE_KEYS:
+            raise self.error("reference.type", f"one of {', '.join(REFERENCE_KEYS)}", kind)
+        for k in r:
+            if k != "type" and k not in REFERENCE_KEYS[kind]:
+                raise self.error(f"reference.{k}", f"a key of a {kind} reference ({', '.join(REFERENCE_KEYS[kind])})")
+        if kind == "paper_rp":
+            if n != 2:
+                raise self.error(
+                    "reference.type", f"paper_rp only for a 2-joint RP arm; the model has {n} joints", kind
+                )
+            return PaperRPReference(self._number(r.get("l", 1.0), "reference.l", positive=True, unit="[m]"))
+        if kind == "sinusoid":
+
+            def vec(name, default, **kw):
+                v = r.get(name, default)
+                if isinstance(v, (int, float, str)) and not isinstance(v, bool):
+                    return [self._number(v, f"reference.{name}", **kw)] * n
+                return self._vector(v, f"reference.{name}", n, robot, **kw)
+
+            return Sinusoid(
+                vec("offset", 0.0), vec("amplitude", 0.0), vec("frequency", 0.0, nonneg=True), vec("phase", 0.0)
+            )
+        if kind == "quintic":
+            for k in ("start", "goal", "duration"):
+                if k not in r:
+                    raise self.error(f"reference.{k}", "this key for a quintic reference")
+            return Quintic(
+                self._vector(r["start"], "reference.start", n, robot),
+                self._vector(r["goal"], "reference.goal", n, robot),
+                self._number(r["duration"], "reference.duration", positive=True, unit="[s]"),
+                self._number(r.get("t0", 0.0), "reference.t0", unit="[s]"),
+            )
+        exprs = r.get("expressions")
+        if isinstance(exprs, Mapping):
+            names = robot.joint_names
+            for k in exprs:
+                if k not in names:
+                    raise self.error(f"reference.expressions.{k}", f"a joint of the model ({', '.join(names)})")
+            missing = [k for k in names if k not in exprs]
+            if missing:
+                raise self.error(
+                    "reference.expressions", f"an expression for every joint; missing {', '.join(missing)}"
+                )
+            items = [(f"reference.expressions.{k}", exprs[k]) for k in names]
+        elif isinstance(exprs, list) and len(exprs) == n:
+            items = [(f"reference.expressions[{i}]", e) for i, e in enumerate(exprs)]
+        else:
+            raise self.error(
+                "reference.expressions", f"a list of {n} expressions in t or a mapping joint -> expression", exprs
+            )
+        texts = []
+        for key, e in items:
+            text = str(e) if isinstance(e, (int, float)) and not isinstance(e, bool) else e
+            try:
+                ex = Expression(text)
+                ok = all(math.isfinite(f(0.0)) for f in (ex, ex.d1, ex.d2))
+            except (ExpressionError, ValueError, ZeroDivisionError, OverflowError) as exc:
+                raise self.error(key, "an expression in t such as pi*sin(pi/6*t)", f"{e} ({exc})") from None
+            if not ok:
+                raise self.error(key, "an expression finite at t = 0 with its derivatives", e)
+            texts.append(text)
+        return ExpressionReference(texts)
+
+    def build(self, robot: RobotModel, plant: RobotModel | None = None) -> Run:
+        """Resolve sizes and joint names against ``robot`` and build the run."""
+        n = robot.nv
+        init = self.section("initial")
+        for k in ("q", "u"):
+            if k not in init:
+                raise self.error(
+                    f"initial.{k}", f"the initial {'coordinates' if k == 'q' else 'velocities'} of the {n} joints"
+                )
+        x0 = self._vector(init["q"], "initial.q", n, robot, unit="[rad or m]")
+        u0 = self._vector(init["u"], "initial.u", n, robot, unit="[rad/s or m/s]")
+        params = self.parameters(n)
+        reference = self.reference(robot)
+        try:
+            controller = GIDController(robot, reference, params)
+        except ValueError as exc:
+            raise self.error("controller", str(exc)) from None
+        return Run(controller, robot.configuration(x0), np.array(u0), self.options(), plant)
+
+
+def load_config(path: str | Path) -> Config:
+    """Read and structurally validate a YAML config file (sizes are checked by :meth:`Config.build`)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(str(path), "", "an existing YAML file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(str(path), "", f"valid YAML (parse error{where}: {getattr(exc, 'problem', exc)})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(str(path), "", "a UTF-8 text file") from None
+    cfg = Config(data if data is not None else {}, str(path), path.stem, path.parent)
+    cfg.validate_structure()
+    return cfg
+
+
+def from_mapping(data: dict[str, Any], name: str = "config") -> Config:
+    """A config from an in-memory mapping (library use), validated like a file."""
+    cfg = Config(data, "<config>", name)
+    cfg.validate_structure()
+    return cfg
+
+
+__all__ = ["Config", "Run", "load_config", "from_mapping", "SCHEMA", "GIDError"]

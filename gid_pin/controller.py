@@ -1,0 +1,178 @@
+"""The asymptotic GID controller: the law (111) with the gain (56) and the reference internal dynamics (41).
+
+The readings of the paper that are ambiguous are options of :class:`GIDParameters`;
+the defaults are the issue's default readings (see the README, "Readings of the paper").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from . import law
+from .model import RobotModel
+from .trajectories import Reference
+
+#: the options that select a reading of the paper, with their allowed values (first = default)
+READINGS: dict[str, tuple[str, ...]] = {
+    "reference_velocity": ("integrated", "desired"),
+    "reference_inverse": ("ccgi", "dsgi"),
+    "scaling": ("p_power", "squared", "none"),
+    "nullspace_gain": ("projected", "literal"),
+    "sylvester": ("closed_form", "kronecker"),
+}
+
+
+@dataclass(frozen=True)
+class GIDParameters:
+    """Controller parameters.
+
+    Attributes:
+        a1, a2: servo-constraint coefficients of (10) [1/s], [1/s^2], both > 0.
+        Q: nullprojected Lyapunov matrix of (68), symmetric positive definite (n x n).
+        gamma: the scalar of (71)/(83); not used by the law itself, only by the design checks.
+        p: the vector p-norm of the DSGI (22).
+        beta: damping threshold of (109) on |A| [rad or m]; 0 switches the damped form off.
+        delta: perturbation of (24); h(delta) = 1 - delta must not be 1 (or 2).
+        reference_velocity: ``integrated`` (u_r integrated from (41), u_r(t0) = q_r_dot(t0))
+            or ``desired`` (u_r = q_r_dot(t)).
+        reference_inverse: generalized inverse in (41): ``ccgi`` (A^+, as printed) or ``dsgi``.
+        scaling: DSGI denominator: ``p_power`` |e_u|_p^p (22), ``squared`` |e_u|_p^2 (96),
+            ``none`` (exact CCGI, no scaling).
+        nullspace_gain: ``projected`` tau_s = A_s^+ B + P X u, or ``literal`` tau_s = A_s^+ B + X u.
+        sylvester: solve of (56): ``closed_form`` or ``kronecker`` (70) as printed.
+    """
+
+    Q: np.ndarray
+    a1: float = 7.0
+    a2: float = 4.0
+    gamma: float = 100.0
+    p: float = 4.0
+    beta: float = 0.6
+    delta: float = 0.1
+    reference_velocity: str = "integrated"
+    reference_inverse: str = "ccgi"
+    scaling: str = "p_power"
+    nullspace_gain: str = "projected"
+    sylvester: str = "closed_form"
+    h: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        for key, allowed in READINGS.items():
+            if getattr(self, key) not in allowed:
+                raise ValueError(f"{key}: expected one of {', '.join(allowed)}, got {getattr(self, key)!r}")
+        object.__setattr__(self, "Q", np.array(self.Q, dtype=float))
+        object.__setattr__(self, "h", law.h_of_delta(self.delta))
+
+
+class ControlStep(NamedTuple):
+    """Everything the law computed at one state."""
+
+    tau: np.ndarray  #: tau_s (111) [m/s^2 or rad/s^2]
+    F: np.ndarray  #: F = M tau_s (4) [N or N m]
+    u_r: np.ndarray  #: reference velocity used
+    u_r_dot: np.ndarray  #: reference internal dynamics (41)
+    e_q: np.ndarray  #: q - q_r (5)
+    e_u: np.ndarray  #: u - u_r (23)
+    phi: float  #: (6)
+    phi_dot: float  #: (8)
+    A: np.ndarray  #: (12)
+    B: float  #: (13)
+    X: np.ndarray  #: nullprojected gain P K of (56)
+    damped: bool  #: |A| < beta, the damped branch of (109)
+    q_r: np.ndarray  #: reference joint coordinates
+    qd_r: np.ndarray  #: reference velocity q_r_dot
+
+
+class GIDController:
+    """tau_s(q, u, t) of (111) on a :class:`RobotModel`, tracking a :class:`Reference`."""
+
+    def __init__(self, robot: RobotModel, reference: Reference, params: GIDParameters):
+        n = robot.nv
+        if reference.n != n:
+            raise ValueError(f"reference has {reference.n} joints, the model {n}")
+        if params.Q.shape != (n, n):
+            raise ValueError(f"Q: expected a {n}x{n} matrix, got shape {params.Q.shape}")
+        self.robot, self.reference, self.params = robot, reference, params
+        self._eye = np.eye(n)
+
+    def initial_reference_velocity(self, t0: float = 0.0) -> np.ndarray:
+        """u_r(t0) = q_r_dot(t0)."""
+        return self.reference(t0).qd.copy()
+
+    def gain(
+        self, A: np.ndarray, A_dot: np.ndarray, Minv_Cm: np.ndarray, P: np.ndarray | None = None
+    ) -> tuple[np.ndarray, bool]:
+        """Nullprojected gain X = P K of (56), in the damped form (109) where |A| < beta.
+
+        P, the CCNP (16) of A, may be passed when the caller has it already.
+        """
+        prm = self.params
+        damped = law.in_damped_region(A, prm.beta)
+        if damped:
+            P_L = law.damped_nullprojector(A, prm.beta)
+            P_dot = law.damped_nullprojector_rate(A, A_dot, prm.beta)
+            c = prm.h * float(A @ A) / prm.beta**2
+        else:
+            P_L = law.nullprojector(A) if P is None else P
+            P_dot = law.nullprojector_rate(A, A_dot)
+            c = prm.h
+        R = law.lyapunov_load(P_L, P_dot, prm.Q, Minv_Cm)
+        if prm.sylvester == "kronecker":
+            Pt = law.damped_perturbed_nullprojector(A, prm.h, prm.beta)
+            return law.nullprojected_gain_kronecker(Pt, R), damped
+        return law.nullprojected_gain(A, c, R), damped
+
+    def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
+        """Evaluate the law at time t [s], configuration q, velocity u and reference velocity state u_r."""
+        robot, prm = self.robot, self.params
+        ref = self.reference(t)
+        e_q = robot.difference(robot.configuration(ref.q), q)
+        e_qd = u - ref.qd
+        u_r = ref.qd if prm.reference_velocity == "desired" else u_r_state
+        e_u = u - u_r
+
+        M = robot.mass_matrix(q)
+        G = robot.gravity(q)
+        C_u = robot.coriolis(q, u, G)
+        C_r = robot.coriolis(q, u_r, G)
+        Cm = robot.coriolis_jacobian(q, u_r)
+        Minv = robot.mass_matrix_inverse(q)
+        drift_u, drift_r, Minv_Cm = Minv @ (C_u + G), Minv @ (C_r + G), Minv @ Cm
+
+        A = law.controls_coefficient(e_q)
+        B = law.controls_load(e_q, e_qd, drift_u, ref.qdd, prm.a1, prm.a2)
+        A_s = law.dsgi(A, e_u, prm.p, prm.scaling)
+        P = law.nullprojector(A)
+        X, damped = self.gain(A, 2.0 * e_qd, Minv_Cm, P)
+        projected = prm.nullspace_gain == "projected"
+        tau = law.control_law(A_s, B, P, X, u, projected)
+
+        if prm.reference_velocity == "desired":
+            u_r_dot = ref.qdd
+        else:  # (41): the reference internal dynamics with y_r = K u_r (40)
+            B_r = law.controls_load(e_q, u_r - ref.qd, drift_r, ref.qdd, prm.a1, prm.a2)
+            A_inv = law.ccgi(A) if prm.reference_inverse == "ccgi" else A_s
+            aux = X @ u_r
+            if projected:
+                aux = P @ aux
+            u_r_dot = -drift_r + A_inv * B_r + aux
+
+        return ControlStep(
+            tau=tau,
+            F=law.forces(M, tau),
+            u_r=u_r,
+            u_r_dot=u_r_dot,
+            e_q=e_q,
+            e_u=e_u,
+            phi=law.deviation(e_q),
+            phi_dot=law.deviation_rate(e_q, e_qd),
+            A=A,
+            B=B,
+            X=X,
+            damped=damped,
+            q_r=ref.q,
+            qd_r=ref.qd,
+        )

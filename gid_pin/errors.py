@@ -1,0 +1,59 @@
+"""The library's exceptions.
+
+Every error a user can cause derives from :class:`GIDError`, so the CLI can print
+one line and exit with code 2 instead of a traceback.
+"""
+
+from __future__ import annotations
+
+
+class GIDError(Exception):
+    """Base class of every gid_pin error."""
+
+
+class ConfigError(GIDError):
+    """A configuration file is invalid.
+
+    Attributes:
+        file: path of the YAML file (or ``"<config>"`` for an in-memory mapping).
+        key: dotted key that is wrong, e.g. ``"controller.a1"``.
+        expected: what the key should hold.
+        got: what it holds (its repr), or None.
+    """
+
+    def __init__(self, file: str, key: str, expected: str, got: object = None):
+        self.file, self.key, self.expected, self.got = file, key, expected, got
+        where = f"{file}: {key}" if key else file
+        msg = f"{where}: expected {expected}"
+        if got is not None:
+            msg += f", got {got!r}"
+        super().__init__(msg)
+
+
+class URDFError(GIDError):
+    """A URDF file cannot be used: it does not parse, or describes a robot the law cannot handle."""
+
+    def __init__(self, file: str, message: str):
+        self.file = file
+        super().__init__(f"{file}: {message}")
+
+
+class JointNotFound(GIDError):
+    """A joint name is not in the model; lists the valid names."""
+
+    def __init__(self, name: str, valid: list[str], where: str = ""):
+        self.name, self.valid = name, list(valid)
+        prefix = f"{where}: " if where else ""
+        super().__init__(f"{prefix}joint {name!r} is not in the model; valid joints: {', '.join(valid)}")
+
+
+class DimensionError(GIDError):
+    """An array has the wrong size for the model."""
+
+
+class SingularGainError(GIDError):
+    """The nullprojected Lyapunov equation (69) has no unique solution (h(delta) in {1, 2})."""
+
+
+class ExpressionError(GIDError):
+    """A trajectory expression in t cannot be parsed."""

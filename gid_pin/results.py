@@ -1,0 +1,86 @@
+"""Run outputs: ``trajectory.csv`` and ``summary.json``, written whole or not at all."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .simulate import SimulationResult
+
+#: per-joint columns of trajectory.csv, in order
+JOINT_COLUMNS = ("q", "u", "u_r", "q_r", "qd_r", "F")
+
+
+def trajectory_header(joint_names: list[str]) -> list[str]:
+    """``t``, then q[j], u[j], u_r[j], q_r[j], qd_r[j], F[j] for each joint j, then ``phi``, ``e_u_norm``."""
+    cols = ["t"]
+    for j in joint_names:
+        cols += [f"{c}[{j}]" for c in JOINT_COLUMNS]
+    return cols + ["phi", "e_u_norm"]
+
+
+def trajectory_rows(res: SimulationResult) -> np.ndarray:
+    n = len(res.joint_names)
+    blocks = [getattr(res, c) for c in JOINT_COLUMNS]
+    per_joint = np.stack(blocks, axis=2).reshape(len(res.t), n * len(JOINT_COLUMNS))
+    return np.column_stack([res.t, per_joint, res.phi, res.e_u_norm])
+
+
+def summary(res: SimulationResult) -> dict[str, Any]:
+    """The run's summary (the keys of summary.json).
+
+    final_error_norm = |e_q(T)|, final_velocity_error_norm = |u(T) - q_r_dot(T)| (tracking
+    velocity error), rms_error = sqrt(mean over logged rows of |e_q|^2), max_abs_force per joint.
+    """
+    e_q = res.e_q_norm
+    return {
+        "status": res.status,
+        "message": res.message,
+        "final_time": res.final_time,
+        "final_error_norm": float(e_q[-1]),
+        "final_velocity_error_norm": float(np.linalg.norm(res.u[-1] - res.qd_r[-1])),
+        "final_e_u_norm": float(res.e_u_norm[-1]),
+        "rms_error": float(np.sqrt(np.mean(e_q**2))),
+        "max_abs_force": {j: float(np.max(np.abs(res.F[:, i]))) for i, j in enumerate(res.joint_names)},
+        "steps": int(res.steps),
+        "wall_time_s": float(res.wall_time_s),
+    }
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Write trajectory.csv and summary.json into out_dir; returns the summary.
+
+    Each file is written to a temporary name and renamed, so a file is either whole or absent.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(trajectory_header(res.joint_names))
+    for row in trajectory_rows(res):
+        w.writerow([repr(float(x)) for x in row])
+    _atomic_write(out / "trajectory.csv", buf.getvalue())
+    summ = summary(res)
+    if extra:
+        summ.update(extra)
+    _atomic_write(out / "summary.json", json.dumps(summ, indent=2) + "\n")
+    return summ
+
+
+def read_trajectory(path: str | os.PathLike) -> tuple[list[str], np.ndarray]:
+    """Header and data of a trajectory.csv."""
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], np.array(rows[1:], dtype=float)
