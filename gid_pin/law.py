@@ -160,12 +160,13 @@ def nullprojected_gain_kronecker(Pt: np.ndarray, R: np.ndarray) -> np.ndarray:
     vec stacks columns; P~ is symmetric, so the Kronecker sum is the operator X -> P~ X + X P~.
     """
     n = Pt.shape[0]
+    lam = np.linalg.eigvalsh(Pt)  # the Kronecker sum's eigenvalues are lam_i + lam_j
+    sums = np.abs(lam[:, None] + lam[None, :])
+    if sums.min() < SINGULAR_TOL * max(1.0, sums.max()):
+        raise SingularGainError("the Kronecker sum P~ (+) P~ of (70) is singular (h(delta) = 1 or 2)")
     eye = np.eye(n)
     ksum = np.kron(eye, Pt) + np.kron(Pt, eye)
-    try:
-        x = np.linalg.solve(ksum, R.reshape(-1, order="F"))
-    except np.linalg.LinAlgError:
-        raise SingularGainError("the Kronecker sum P~ (+) P~ of (70) is singular") from None
+    x = np.linalg.solve(ksum, R.reshape(-1, order="F"))
     return -x.reshape((n, n), order="F")
 
 

@@ -26,7 +26,7 @@ INTEGRATORS = ("rk4", "adaptive")
 @dataclass(frozen=True)
 class SimulationOptions:
     """duration [s], dt [s] (RK4 step), integrator, log_interval [s], divergence_threshold
-    (largest |q|, |u|, |u_r| coordinate accepted), rtol/atol/max_step [s] of the adaptive integrator."""
+    (largest |u|, |u_r| component accepted [rad/s or m/s]), rtol/atol/max_step [s] of the adaptive integrator."""
 
     duration: float = 40.0
     dt: float = 1e-3
@@ -103,7 +103,7 @@ def _state_problem(y_parts: tuple[np.ndarray, np.ndarray, np.ndarray], threshold
     for name, v in zip(("q", "u", "u_r"), y_parts, strict=True):
         if not np.all(np.isfinite(v)):
             return f"non-finite {name}"
-        if np.max(np.abs(v)) > threshold:
+        if name != "q" and np.max(np.abs(v)) > threshold:
             return f"runaway {name} (|{name}| > {threshold:g})"
     return None
 

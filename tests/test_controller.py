@@ -1,0 +1,110 @@
+"""The controller on the RP arm: the servo-constraint (10) realised, |e_u(t0)| = 1.26,
+and what each reading of the paper changes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import Q0, U0
+
+from gid_pin import law
+from gid_pin.simulate import SimulationOptions, simulate
+
+
+def servo_residual(ctrl, t, q, u, u_r):
+    """(phi_dd + a1 phi_d + a2 phi, its scale), phi_dd from (9) with the plant's ABA acceleration."""
+    robot = ctrl.robot
+    s = ctrl(t, q, u, u_r)
+    ref = ctrl.reference(t)
+    u_dot = robot.forward_dynamics(q, u, s.F)
+    e_qd = u - ref.qd
+    phi_dd = 2 * e_qd @ e_qd + 2 * s.e_q @ (u_dot - ref.qdd)
+    a1, a2 = ctrl.params.a1, ctrl.params.a2
+    terms = (phi_dd, a1 * s.phi_dot, a2 * s.phi)
+    return sum(terms), max(abs(x) for x in terms), s
+
+
+def test_exact_ccgi_realises_the_servo_constraint_10(rp_controller, rp_robot):
+    ctrl = rp_controller(scaling="none")
+    res = simulate(ctrl, rp_robot.configuration(Q0), U0, SimulationOptions(duration=0.5, dt=1e-3, log_interval=1e-3))
+    assert res.status == "ok"
+    assert res.phi.min() > 1.0  # the arc stays away from the singularity A = 0
+    for k in range(0, len(res.t), 25):
+        q = rp_robot.configuration(res.q[k])
+        r, scale, _ = servo_residual(ctrl, res.t[k], q, res.u[k], res.u_r[k])
+        assert abs(r) < 1e-9 * scale
+    # and along the integrated arc: finite differences of the logged phi satisfy (10)
+    h = 1e-3
+    phi = res.phi
+    phi_d = (phi[2:] - phi[:-2]) / (2 * h)
+    phi_dd = (phi[2:] - 2 * phi[1:-1] + phi[:-2]) / h**2
+    resid = phi_dd + 7.0 * phi_d + 4.0 * phi[1:-1]
+    assert np.abs(resid).max() < 1e-4 * np.abs(phi_dd).max()
+
+
+def test_dsgi_scales_the_servo_constraint_as_95(rp_controller, rp_robot):
+    """With the DSGI, A tau_s = A A_s^+ B (95): the servo-constraint is realised only as e_u -> 0."""
+    ctrl = rp_controller()
+    q, u = rp_robot.configuration(Q0), U0
+    u_r = ctrl.initial_reference_velocity()
+    r, scale, s = servo_residual(ctrl, 0.0, q, u, u_r)
+    A_s = law.dsgi(s.A, s.e_u, 4)
+    expected = (float(s.A @ A_s) - 1.0) * s.B  # A tau_s - B
+    assert r == pytest.approx(expected, rel=1e-9)
+    assert abs(r) > 0.1 * scale  # at t0 the DSGI departs from (10) noticeably
+
+
+def test_initial_velocity_error_is_the_papers_1_26(rp_controller, rp_robot):
+    ctrl = rp_controller()
+    s = ctrl(0.0, rp_robot.configuration(Q0), U0, ctrl.initial_reference_velocity())
+    assert np.linalg.norm(s.e_u) == pytest.approx(1.26, abs=0.005)
+    ctrl_d = rp_controller(reference_velocity="desired")
+    s_d = ctrl_d(0.0, rp_robot.configuration(Q0), U0, np.zeros(2))
+    np.testing.assert_allclose(s_d.u_r, ctrl.reference(0.0).qd)
+
+
+@pytest.mark.parametrize("nullspace_gain", ["projected", "literal"])
+def test_literal_gain_leaks_into_the_servo_constraint(rp_controller, rp_robot, nullspace_gain):
+    ctrl = rp_controller(nullspace_gain=nullspace_gain)
+    t = 1.0
+    ref = ctrl.reference(t)
+    for offset, damped in ((np.array([0.1, -0.05]), True), (np.array([0.8, 0.5]), False)):
+        q = rp_robot.configuration(ref.q + offset)
+        u = ref.qd + np.array([0.3, -0.2])
+        s = ctrl(t, q, u, ref.qd)
+        assert s.damped is damped
+        leak = float(s.A @ s.tau) - float(s.A @ law.dsgi(s.A, s.e_u, 4)) * s.B
+        if nullspace_gain == "projected":
+            assert abs(leak) < 1e-10
+        else:
+            assert abs(leak) > 1e-3
+
+
+def test_kronecker_and_closed_form_give_the_same_control(rp_controller, rp_robot):
+    a, b = rp_controller(), rp_controller(sylvester="kronecker")
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        t = rng.uniform(0, 10)
+        ref = a.reference(t)
+        q = rp_robot.configuration(ref.q + rng.normal(scale=0.3, size=2))
+        u, u_r = rng.normal(size=2), rng.normal(size=2)
+        sa, sb = a(t, q, u, u_r), b(t, q, u, u_r)
+        np.testing.assert_allclose(sa.F, sb.F, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(sa.u_r_dot, sb.u_r_dot, rtol=1e-9, atol=1e-9)
+
+
+def test_gain_satisfies_the_lyapunov_equation_69(rp_controller, rp_robot):
+    """Outside the damped region X solves P~ X + X P~ = -(P_dot + P Q - 4 P M^-1 C_m)."""
+    ctrl = rp_controller()
+    t = 0.5
+    ref = ctrl.reference(t)
+    q = rp_robot.configuration(ref.q + np.array([0.9, -0.4]))
+    u, u_r = np.array([0.2, 0.1]), np.array([0.5, -0.3])
+    s = ctrl(t, q, u, u_r)
+    assert not s.damped
+    A = s.A
+    P, Pt = law.nullprojector(A), law.perturbed_nullprojector(A, 0.9)
+    Pdot = law.nullprojector_rate(A, 2 * (u - ref.qd))
+    Minv_Cm = np.linalg.solve(rp_robot.mass_matrix(q), rp_robot.coriolis_jacobian(q, u_r))
+    R = Pdot + P @ (60 * np.eye(2)) - 4 * P @ Minv_Cm
+    np.testing.assert_allclose(Pt @ s.X + s.X @ Pt, -R, atol=1e-10)
