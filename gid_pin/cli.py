@@ -14,7 +14,7 @@ from pathlib import Path
 
 from . import __version__
 from .config import load_config
-from .errors import GIDError
+from .errors import ConfigError, GIDError, JointNotFound
 from .model import load_urdf
 from .results import write_run
 from .simulate import simulate
@@ -58,12 +58,19 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _load(urdf, cfg):
+    try:
+        return load_urdf(urdf, cfg.locked_joints, cfg.gravity)
+    except JointNotFound as exc:
+        raise ConfigError(cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name) from None
+
+
 def run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
-    robot = load_urdf(args.urdf, cfg.locked_joints, cfg.gravity)
+    robot = _load(args.urdf, cfg)
     plant = None
     if cfg.plant_urdf is not None:
-        plant = load_urdf(cfg.plant_urdf, cfg.locked_joints, cfg.gravity)
+        plant = _load(cfg.plant_urdf, cfg)
         if plant.joint_names != robot.joint_names:
             raise GIDError(
                 f"{cfg.file}: robot.plant_urdf: expected the joints {robot.joint_names} of {args.urdf}, "

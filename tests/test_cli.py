@@ -1,0 +1,102 @@
+"""gid-sim end to end: files written, summary keys, exit codes, one-line errors without traceback."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+from conftest import RP_CONFIG, RP_URDF
+
+from gid_pin.cli import main
+from gid_pin.results import read_trajectory, trajectory_header
+
+
+def short_config(tmp_path, duration=0.205, **sim):
+    data = yaml.safe_load(RP_CONFIG.read_text())
+    data["simulation"].update(duration=duration, **sim)
+    p = tmp_path / "short.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_gid_sim_writes_trajectory_and_summary(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["--urdf", str(RP_URDF), "--config", str(short_config(tmp_path)), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "status            ok" in printed
+    header, data = read_trajectory(out / "trajectory.csv")
+    assert header == trajectory_header(["theta", "d"])
+    assert header[:7] == ["t", "q[theta]", "u[theta]", "u_r[theta]", "q_r[theta]", "qd_r[theta]", "F[theta]"]
+    assert header[-2:] == ["phi", "e_u_norm"]
+    np.testing.assert_allclose(data[:, 0], np.r_[np.arange(0, 0.205, 0.01), 0.205], atol=1e-12)
+    np.testing.assert_allclose(data[0, 1], -np.pi / 2)
+    summ = json.loads((out / "summary.json").read_text())
+    for key in ("status", "final_time", "final_error_norm", "final_velocity_error_norm", "rms_error",
+                "max_abs_force", "steps", "wall_time_s"):  # fmt: skip
+        assert key in summ
+    assert summ["status"] == "ok" and summ["final_time"] == pytest.approx(0.205)
+    assert set(summ["max_abs_force"]) == {"theta", "d"}
+    assert summ["max_abs_force"]["theta"] == pytest.approx(np.abs(data[:, 6]).max())
+    e_q = np.hypot(data[-1, 1] - data[-1, 4], data[-1, 7] - data[-1, 10])
+    assert summ["final_error_norm"] == pytest.approx(e_q, rel=1e-9)
+
+
+def test_default_out_dir_is_runs_config_name(tmp_path, monkeypatch):
+    cfg = short_config(tmp_path, duration=0.01)
+    monkeypatch.chdir(tmp_path)
+    assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--quiet"]) == 0
+    assert (tmp_path / "runs" / "short" / "summary.json").is_file()
+
+
+def test_divergence_exits_1_and_still_writes(tmp_path, capsys):
+    out = tmp_path / "out"
+    cfg = short_config(tmp_path, duration=2.0, divergence_threshold=2.0)
+    assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "diverged" in err and "runaway u" in err
+    assert json.loads((out / "summary.json").read_text())["status"] == "diverged"
+
+
+@pytest.mark.parametrize(
+    "edit, urdf_text, needle",
+    [
+        (lambda d: d["controller"].__setitem__("a1", -7), None, "controller.a1: expected a number > 0, got -7"),
+        (lambda d: d["robot"].__setitem__("locked_joints", {"elbow": 0}) if "robot" in d
+         else d.__setitem__("robot", {"locked_joints": {"elbow": 0}}), None,
+         "robot.locked_joints: expected joints of"),  # fmt: skip
+        (None, "<robot name='x'><link name='a'></robot>", "not well-formed XML"),
+        (None, RP_URDF.read_text().replace('<mass value="7"/>', '<mass value="seven"/>'), "link 'arm2'"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, edit, urdf_text, needle):
+    data = yaml.safe_load(RP_CONFIG.read_text())
+    if edit:
+        edit(data)
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    urdf = RP_URDF
+    if urdf_text:
+        urdf = tmp_path / "bad.urdf"
+        urdf.write_text(urdf_text)
+    out = tmp_path / "out"
+    assert main(["--urdf", str(urdf), "--config", str(cfg), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("gid-sim: error: ") and needle in err, err
+    assert not out.exists()
+
+
+def test_console_script_error_has_no_traceback(tmp_path):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text("controller: {a1: 1}\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(cfg)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.strip().count("\n") == 0
+    assert str(cfg) in proc.stderr and "reference" in proc.stderr
