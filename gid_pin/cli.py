@@ -62,7 +62,9 @@ def _load(urdf, cfg):
     try:
         return load_urdf(urdf, cfg.locked_joints, cfg.gravity)
     except JointNotFound as exc:
-        raise ConfigError(cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name) from None
+        raise ConfigError(
+            cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name
+        ) from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -83,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet or res.status != "ok":
         print(f"status            {summ['status']}" + (f" ({res.message})" if res.message else ""))
         print(
-            f"final time        {summ['final_time']:.6g} s after {summ['steps']} steps ({summ['wall_time_s']:.1f} s wall)"
+            f"final time        {summ['final_time']:.6g} s after {summ['steps']} steps "
+            f"({summ['wall_time_s']:.1f} s wall)"
         )
         print(f"|e_q(T)|          {summ['final_error_norm']:.3e}")
         print(f"|u(T) - qd_r(T)|  {summ['final_velocity_error_norm']:.3e}")

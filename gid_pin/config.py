@@ -38,7 +38,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "controller": ("a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS),
     "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step"),
 }
-REQUIRED = {"reference", "initial", "controller"}
+REQUIRED = ("reference", "initial", "controller")
 
 
 @dataclass

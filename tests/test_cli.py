@@ -65,9 +65,15 @@ def test_divergence_exits_1_and_still_writes(tmp_path, capsys):
     "edit, urdf_text, needle",
     [
         (lambda d: d["controller"].__setitem__("a1", -7), None, "controller.a1: expected a number > 0, got -7"),
-        (lambda d: d["robot"].__setitem__("locked_joints", {"elbow": 0}) if "robot" in d
-         else d.__setitem__("robot", {"locked_joints": {"elbow": 0}}), None,
-         "robot.locked_joints: expected joints of"),  # fmt: skip
+        (
+            lambda d: (
+                d["robot"].__setitem__("locked_joints", {"elbow": 0})
+                if "robot" in d
+                else d.__setitem__("robot", {"locked_joints": {"elbow": 0}})
+            ),
+            None,
+            "robot.locked_joints: expected joints of",
+        ),  # fmt: skip
         (None, "<robot name='x'><link name='a'></robot>", "not well-formed XML"),
         (None, RP_URDF.read_text().replace('<mass value="7"/>', '<mass value="seven"/>'), "link 'arm2'"),
     ],
@@ -99,4 +105,4 @@ def test_console_script_error_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip().count("\n") == 0
-    assert str(cfg) in proc.stderr and "reference" in proc.stderr
+    assert str(cfg) in proc.stderr and "reference: expected this section to be present" in proc.stderr

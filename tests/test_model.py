@@ -25,7 +25,9 @@ def test_rp_model_matches_the_paper_116_118_124(rp_robot):
         np.testing.assert_allclose(rp_robot.mass_matrix(q), arm.mass_matrix(q), rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(rp_robot.coriolis(q, u), arm.coriolis(q, u), rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(rp_robot.gravity(q), arm.gravity(q), rtol=1e-10, atol=1e-10)
-        np.testing.assert_allclose(rp_robot.coriolis_jacobian(q, u), arm.coriolis_jacobian(q, u), rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(
+            rp_robot.coriolis_jacobian(q, u), arm.coriolis_jacobian(q, u), rtol=1e-10, atol=1e-10
+        )
 
 
 def test_rp_sigma_max_and_the_printed_125(rp_robot):
@@ -123,7 +125,9 @@ def test_non_numeric_mass_names_the_link(tmp_path):
 
 def test_zero_mass_link_is_refused(tmp_path):
     text = rp_text(**{'<mass value="7"/>': '<mass value="0"/>'})
-    text = text.replace('ixx="0.5" ixy="0" ixz="0" iyy="15" iyz="0" izz="15"', 'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"')
+    text = text.replace(
+        'ixx="0.5" ixy="0" ixz="0" iyy="15" iyz="0" izz="15"', 'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"'
+    )
     with pytest.raises(URDFError, match="not positive definite.*joint 'd' moves no mass"):
         load_urdf(write(tmp_path, text))
 

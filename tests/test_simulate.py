@@ -23,7 +23,9 @@ def test_rp_example_tracks_to_1e_3_by_40_s(rp_robot):
 
 
 def test_log_rows_include_start_and_end(rp_controller, rp_robot):
-    res = simulate(rp_controller(), rp_robot.configuration(Q0), U0, SimulationOptions(duration=0.1055, log_interval=0.01))
+    res = simulate(
+        rp_controller(), rp_robot.configuration(Q0), U0, SimulationOptions(duration=0.1055, log_interval=0.01)
+    )
     assert res.t[0] == 0.0 and res.t[-1] == pytest.approx(0.1055)
     np.testing.assert_allclose(np.diff(res.t[:-1]), 0.01)
     assert res.steps == 106  # 105 full steps of 1 ms and a last one of 0.5 ms
