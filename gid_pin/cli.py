@@ -53,6 +53,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
     p.add_argument("--out", help="output directory (default runs/<config name>)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override a config key, e.g. --set controller.nullspace_gain=literal (repeatable)",
+    )
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.add_argument("--version", action="version", version=f"gid_pin {__version__}")
     return p
@@ -68,7 +75,7 @@ def _load(urdf, cfg):
 
 
 def run(args: argparse.Namespace) -> int:
-    cfg = load_config(args.config)
+    cfg = load_config(args.config, args.set)
     robot = _load(args.urdf, cfg)
     plant = None
     if cfg.plant_urdf is not None:

@@ -309,8 +309,31 @@ class Config:
         return Run(controller, robot.configuration(x0), np.array(u0), self.options(), plant)
 
 
-def load_config(path: str | Path) -> Config:
-    """Read and structurally validate a YAML config file (sizes are checked by :meth:`Config.build`)."""
+def apply_overrides(data: Any, overrides: list[str], file: str) -> dict[str, Any]:
+    """Apply ``section.key=value`` overrides (value read as YAML, e.g. ``controller.Q=[[60,0],[0,60]]``)."""
+    if not isinstance(data, dict):
+        return data
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        parts = key.strip().split(".")
+        if not sep or len(parts) != 2 or not all(parts):
+            raise ConfigError(file, f"--set {item}", "section.key=value, e.g. controller.nullspace_gain=literal")
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ConfigError(file, key, "a YAML value after '='", text) from None
+        section = data.setdefault(parts[0], {})
+        if not isinstance(section, dict):
+            raise ConfigError(file, parts[0], "a mapping of keys", section)
+        section[parts[1]] = value
+    return data
+
+
+def load_config(path: str | Path, overrides: list[str] | None = None) -> Config:
+    """Read and structurally validate a YAML config file (sizes are checked by :meth:`Config.build`).
+
+    ``overrides`` are ``section.key=value`` strings applied before validation (``gid-sim --set``).
+    """
     path = Path(path)
     if not path.is_file():
         raise ConfigError(str(path), "", "an existing YAML file")
@@ -322,7 +345,8 @@ def load_config(path: str | Path) -> Config:
         raise ConfigError(str(path), "", f"valid YAML (parse error{where}: {getattr(exc, 'problem', exc)})") from None
     except UnicodeDecodeError:
         raise ConfigError(str(path), "", "a UTF-8 text file") from None
-    cfg = Config(data if data is not None else {}, str(path), path.stem, path.parent)
+    data = apply_overrides(data if data is not None else {}, overrides or [], str(path))
+    cfg = Config(data, str(path), path.stem, path.parent)
     cfg.validate_structure()
     return cfg
 

@@ -106,3 +106,22 @@ def test_console_script_error_has_no_traceback(tmp_path):
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip().count("\n") == 0
     assert str(cfg) in proc.stderr and "reference: expected this section to be present" in proc.stderr
+
+
+def test_set_overrides_a_config_key(tmp_path):
+    out = tmp_path / "out"
+    cfg = short_config(tmp_path, duration=0.01)
+    args = ["--urdf", str(RP_URDF), "--config", str(cfg), "--out", str(out), "--quiet"]
+    assert main([*args, "--set", "controller.nullspace_gain=literal", "--set", "simulation.duration=0.02"]) == 0
+    assert json.loads((out / "summary.json").read_text())["final_time"] == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize(
+    "item, needle",
+    [("controller.a1=-1", "controller.a1: expected a number > 0"), ("a1=7", "section.key=value"),
+     ("controller.bogus=1", "controller.bogus")],
+)  # fmt: skip
+def test_bad_set_is_a_config_error(tmp_path, capsys, item, needle):
+    cfg = short_config(tmp_path, duration=0.01)
+    assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--set", item]) == 2
+    assert needle in capsys.readouterr().err
