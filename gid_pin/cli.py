@@ -1,6 +1,8 @@
 """``gid-sim``: simulate the GID closed loop of a URDF arm from a YAML config.
 
     gid-sim --urdf urdf/rp.urdf --config configs/rp.yaml [--out DIR]
+    gid-sim design --urdf ... --config ...     the design procedure of section 11 -> design.json
+    gid-sim sweep --urdf ... --config ...      empirical domain of attraction -> sweep.json, sweep.png
 
 Exit codes: 0 the run ended with status ok, 1 the simulation diverged (files are still
 written, with status "diverged"), 2 bad input (one line on stderr, nothing written).
@@ -40,6 +42,15 @@ class _Progress:
         if pct == 100:
             self.stream.write("\n")
         self.stream.flush()
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--urdf", required=True, help="URDF of the arm")
+    p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
+    p.add_argument("--out", help="output directory (default runs/<config name>)")
+    p.add_argument(
+        "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", help="override a config key (repeatable)"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -110,10 +121,118 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def design_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="gid-sim design", description="The paper's design procedure (section 11): gamma, Q, domain of attraction."
+    )
+    _common(p)
+    return p
+
+
+def sweep_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="gid-sim sweep", description="Empirical domain of attraction: closed loops from e_u(t0) on shells."
+    )
+    _common(p)
+    p.add_argument("--radii", default="0.25,0.5,1,1.5,2", help="comma-separated shell radii |e_u(t0)|")
+    p.add_argument("--samples", type=int, default=8, help="samples per radius")
+    p.add_argument("--horizon", type=float, help="simulated time per run [s] (default: the config's duration)")
+    p.add_argument("--tol", type=float, default=1e-3, help="|e_q(horizon)| below this counts as converged")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--position-offset", type=float, default=0.0, help="random initial q offset of this norm")
+    p.add_argument("--mass-perturbation", type=float, default=0.0, help="plant masses scaled by 1 + U(-m, m)")
+    p.add_argument("--jobs", type=int, help="worker processes (default: one per core)")
+    p.add_argument("--serial", action="store_true", help="run in this process, no pool")
+    return p
+
+
+def _positive_list(text: str, what: str) -> list[float]:
     try:
-        return run(args)
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        vals = []
+    if not vals or any(not (v >= 0 and v < float("inf")) for v in vals):
+        raise GIDError(f"{what}: expected comma-separated numbers >= 0, got {text!r}")
+    return vals
+
+
+def run_design(args: argparse.Namespace) -> int:
+    from .design import design_report, format_report
+
+    cfg = load_config(args.config, args.set)
+    robot = _load(args.urdf, cfg)
+    spec = cfg.build(robot)
+    report = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot))
+    out = Path(args.out) if args.out else Path("runs") / cfg.name
+    out.mkdir(parents=True, exist_ok=True)
+    data = {"urdf": str(args.urdf), "config": str(args.config), "joints": robot.joint_names, **report.to_dict()}
+    _write_json(out / "design.json", data)
+    print(format_report(report, robot.joint_names))
+    print(f"wrote   {out / 'design.json'}")
+    return 0
+
+
+def run_sweep_command(args: argparse.Namespace) -> int:
+    from .design import design_report
+    from .sweep import LocalPoolExecutor, SerialExecutor, make_specs, plot, run_sweep
+
+    radii = _positive_list(args.radii, "--radii")
+    if args.samples < 1:
+        raise GIDError(f"--samples: expected an integer >= 1, got {args.samples}")
+    cfg = load_config(args.config, args.set)
+    robot = _load(args.urdf, cfg)
+    spec = cfg.build(robot)
+    horizon = args.horizon if args.horizon is not None else spec.options.duration
+    if not horizon > 0:
+        raise GIDError(f"--horizon: expected a time > 0 [s], got {horizon}")
+    # the analytic estimate uses the same admissible set as `gid-sim design` (the config's duration)
+    design = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot))
+    analytic = design.e_u_gamma_norm
+    specs = make_specs(
+        str(Path(args.urdf).resolve()), str(Path(args.config).resolve()), robot.nv, radii, args.samples, horizon,
+        args.tol, args.seed, args.set, args.position_offset, args.mass_perturbation,
+    )  # fmt: skip
+    progress = _Progress()
+    executor = SerialExecutor(progress) if args.serial else LocalPoolExecutor(args.jobs, progress)
+    result = run_sweep(specs, executor, analytic)
+    out = Path(args.out) if args.out else Path("runs") / cfg.name
+    out.mkdir(parents=True, exist_ok=True)
+    _write_json(out / "sweep.json", {"urdf": str(args.urdf), "config": str(args.config), "horizon": horizon,
+                                     "tol": args.tol, "seed": args.seed, "samples": args.samples,
+                                     **result.to_dict()})  # fmt: skip
+    plot(result, out / "sweep.png")
+    print("radius   converged  not_converged  diverged")
+    for k, r in enumerate(result.radii):
+        f = {c: result.fractions[c][k] for c in result.fractions}
+        print(f"{r:<8g} {f['converged']:9.2f}  {f['not_converged']:13.2f}  {f['diverged']:8.2f}")
+    largest = result.largest_all_converged_radius
+    print(f"largest radius with every sample converged: {largest if largest is not None else 'none'}")
+    print(f"analytic |e_u_gamma| of (85): {analytic:.4g}")
+    print(f"wrote   {out / 'sweep.json'}, {out / 'sweep.png'}")
+    return 0
+
+
+def _write_json(path: Path, data: dict) -> None:
+    import json
+    import os
+
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
+COMMANDS = {"design": (design_parser, run_design), "sweep": (sweep_parser, run_sweep_command)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in COMMANDS:
+        make_parser, action = COMMANDS[argv[0]]
+        args = make_parser().parse_args(argv[1:])
+    else:
+        args, action = build_parser().parse_args(argv), run
+    try:
+        return action(args)
     except GIDError as exc:
         print(f"gid-sim: error: {exc}", file=sys.stderr)
         return 2

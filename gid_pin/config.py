@@ -37,6 +37,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "initial": ("q", "u"),
     "controller": ("a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS),
     "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step"),
+    "design": ("q_lower", "q_upper", "velocity_bound", "samples", "seed"),
 }
 REQUIRED = ("reference", "initial", "controller")
 
@@ -288,6 +289,30 @@ class Config:
                 raise self.error(key, "an expression finite at t = 0 with its derivatives", e)
             texts.append(text)
         return ExpressionReference(texts)
+
+    def design_options(self, robot: RobotModel) -> dict[str, Any]:
+        """Keyword arguments of :func:`gid_pin.design.design_report` from the ``design`` section."""
+        d = self.section("design")
+        n = robot.nv
+        out: dict[str, Any] = {}
+        for name, unit in (("q_lower", "[rad or m]"), ("q_upper", "[rad or m]"), ("velocity_bound", "[rad/s or m/s]")):
+            if name in d:
+                out[name] = self._vector(d[name], f"design.{name}", n, robot, unit=unit)
+        if "velocity_bound" in out and min(out["velocity_bound"]) < 0:
+            raise self.error("design.velocity_bound", "bounds >= 0", d["velocity_bound"])
+        if (
+            "q_lower" in out
+            and "q_upper" in out
+            and any(lo > hi for lo, hi in zip(out["q_lower"], out["q_upper"], strict=True))
+        ):
+            raise self.error("design.q_upper", "upper bounds >= design.q_lower", d["q_upper"])
+        for name in ("samples", "seed"):
+            if name in d:
+                v = d[name]
+                if isinstance(v, bool) or not isinstance(v, int) or v < (1 if name == "samples" else 0):
+                    raise self.error(f"design.{name}", "an integer >= " + ("1" if name == "samples" else "0"), v)
+                out[name] = v
+        return out
 
     def build(self, robot: RobotModel, plant: RobotModel | None = None) -> Run:
         """Resolve sizes and joint names against ``robot`` and build the run."""

@@ -156,4 +156,25 @@ def test_joint_mappings_and_constant_expressions_are_accepted(tmp_path, rp_robot
 
 
 def test_schema_lists_the_sections():
-    assert set(SCHEMA) == {"robot", "reference", "initial", "controller", "simulation"}
+    assert set(SCHEMA) == {"robot", "reference", "initial", "controller", "simulation", "design"}
+
+
+@pytest.mark.parametrize(
+    "edit, key, expected",
+    [
+        (set_(["design", "samples"], 0), "design.samples", "integer >= 1"),
+        (set_(["design", "velocity_bound"], [1.0]), "design.velocity_bound", "list of 2 numbers"),
+        (set_(["design", "velocity_bound"], [1.0, -1.0]), "design.velocity_bound", ">= 0"),
+        (lambda d: d.__setitem__("design", {"q_lower": [0, 1], "q_upper": [1, 0]}), "design.q_upper", "q_lower"),
+    ],
+)
+def test_bad_design_section(tmp_path, rp_robot, edit, key, expected):
+    cfg = load_config(config_file(tmp_path, edit))
+    with pytest.raises(ConfigError) as info:
+        cfg.design_options(rp_robot)
+    assert key in str(info.value) and expected in str(info.value)
+
+
+def test_design_section_is_read(tmp_path, rp_robot):
+    cfg = load_config(config_file(tmp_path, set_(["design", "velocity_bound"], ["pi^2/6", 1.0])))
+    assert cfg.design_options(rp_robot)["velocity_bound"] == pytest.approx([np.pi**2 / 6, 1.0])

@@ -1,0 +1,72 @@
+"""The design procedure on the RP arm against the paper's closed forms (124), (125), (116)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import Q0, U0
+
+from gid_pin.design import (
+    Box,
+    design_report,
+    domain_of_attraction_estimate,
+    inf_mass_matrix_eigenvalue,
+    reference_velocity_bound,
+    servo_constraint_roots,
+    sup_coriolis_jacobian_norm,
+)
+from gid_pin.rp_arm import RPArm
+
+V = math.pi**2 / 6  # the paper's bound on |u_r1| and |u_r2|
+PAPER_Q_BOX = Box(np.array([-math.pi, 0.0]), np.array([math.pi, 3.5]))  # |q2| <= 3.5 m
+PAPER_U_BOX = Box(np.array([-V, -V]), np.array([V, V]))
+
+
+def test_servo_constraint_roots():
+    roots, over = servo_constraint_roots(7, 4)
+    np.testing.assert_allclose(sorted(roots.real), sorted([(-7 - math.sqrt(33)) / 2, (-7 + math.sqrt(33)) / 2]))
+    assert over
+    roots, over = servo_constraint_roots(1, 4)
+    assert not over and np.all(np.abs(roots.imag) > 0)
+
+
+def test_sampled_sup_is_the_analytic_sup_of_125_over_the_papers_box(rp_robot):
+    analytic = RPArm().coriolis_jacobian_norm([0.0, 3.5], [V, V])  # (125) is monotone: the corner
+    found = sup_coriolis_jacobian_norm(rp_robot, PAPER_Q_BOX, PAPER_U_BOX, samples=500, seed=1)
+    assert found.value >= analytic - 1e-6
+    assert found.value <= analytic + 1e-9  # sampling never exceeds the true sup
+    assert found.q[1] == pytest.approx(3.5)
+
+
+def test_inf_lambda_min_M_is_m2(rp_robot):
+    found = inf_mass_matrix_eigenvalue(rp_robot, PAPER_Q_BOX, samples=200)
+    assert found.value == pytest.approx(7.0, abs=1e-9)
+
+
+def test_domain_estimate_85_is_the_quadratic_remainder(rp_robot):
+    """C is quadratic in u, so the remainder g of (58) is C(q0, e_u(t0))."""
+    arm = RPArm()
+    q0 = rp_robot.configuration(Q0)
+    u_r0 = np.array([V, 0.0])
+    e_u0, e_ug = domain_of_attraction_estimate(rp_robot, q0, U0, u_r0, sup_sigma=50.0)
+    assert e_u0 == pytest.approx(1.26, abs=0.005)
+    assert e_ug == pytest.approx(np.linalg.norm(arm.coriolis(Q0, U0 - u_r0)) / 100.0, rel=1e-12)
+
+
+def test_reference_velocity_bound_of_the_rp_reference(rp_controller):
+    vb = reference_velocity_bound(rp_controller().reference, 12.0)
+    assert vb[0] == pytest.approx(V, rel=1e-9)  # |q_r1_dot| peaks at t = 0, 12 s
+    assert 0 < vb[1] < V  # the paper's pi^2/6 bounds |q_r2_dot| loosely
+
+
+def test_design_report_on_the_papers_example(rp_controller, rp_robot):
+    ctrl = rp_controller()
+    r = design_report(ctrl, rp_robot.configuration(Q0), U0, 40.0, velocity_bound=[V, V], samples=300)
+    sup = RPArm().coriolis_jacobian_norm([0.0, 3.5], [V, V])
+    assert r.gamma_min == pytest.approx(2 * sup, rel=1e-6)
+    assert r.gamma_ok == (100 > r.gamma_min)
+    assert r.Q_threshold == pytest.approx(2 * 100 / 7, rel=1e-9)
+    assert r.Q_ok == (60 > r.Q_threshold)
+    assert r.in_domain == (r.e_u0_norm < r.e_u_gamma_norm)
