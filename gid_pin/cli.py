@@ -18,7 +18,7 @@ from . import __version__
 from .config import load_config
 from .errors import ConfigError, GIDError, JointNotFound
 from .model import load_urdf
-from .results import write_run
+from .results import write_json, write_run
 from .simulate import simulate
 
 
@@ -166,7 +166,7 @@ def run_design(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / cfg.name
     out.mkdir(parents=True, exist_ok=True)
     data = {"urdf": str(args.urdf), "config": str(args.config), "joints": robot.joint_names, **report.to_dict()}
-    _write_json(out / "design.json", data)
+    write_json(out / "design.json", data)
     print(format_report(report, robot.joint_names))
     print(f"wrote   {out / 'design.json'}")
     return 0
@@ -197,7 +197,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     result = run_sweep(specs, executor, analytic)
     out = Path(args.out) if args.out else Path("runs") / cfg.name
     out.mkdir(parents=True, exist_ok=True)
-    _write_json(out / "sweep.json", {"urdf": str(args.urdf), "config": str(args.config), "horizon": horizon,
+    write_json(out / "sweep.json", {"urdf": str(args.urdf), "config": str(args.config), "horizon": horizon,
                                      "tol": args.tol, "seed": args.seed, "samples": args.samples,
                                      **result.to_dict()})  # fmt: skip
     plot(result, out / "sweep.png")
@@ -210,15 +210,6 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     print(f"analytic |e_u_gamma| of (85): {analytic:.4g}")
     print(f"wrote   {out / 'sweep.json'}, {out / 'sweep.png'}")
     return 0
-
-
-def _write_json(path: Path, data: dict) -> None:
-    import json
-    import os
-
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    os.replace(tmp, path)
 
 
 COMMANDS = {"design": (design_parser, run_design), "sweep": (sweep_parser, run_sweep_command)}

@@ -53,7 +53,8 @@ def summary(res: SimulationResult) -> dict[str, Any]:
     }
 
 
-def _atomic_write(path: Path, text: str) -> None:
+def atomic_write(path: Path, text: str) -> None:
+    """Write text to a temporary name beside path, then rename: the file is whole or absent."""
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
@@ -71,11 +72,11 @@ def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str
     w.writerow(trajectory_header(res.joint_names))
     for row in trajectory_rows(res):
         w.writerow([repr(float(x)) for x in row])
-    _atomic_write(out / "trajectory.csv", buf.getvalue())
+    atomic_write(out / "trajectory.csv", buf.getvalue())
     summ = summary(res)
     if extra:
         summ.update(extra)
-    _atomic_write(out / "summary.json", json.dumps(summ, indent=2) + "\n")
+    write_json(out / "summary.json", summ)
     return summ
 
 
@@ -84,3 +85,8 @@ def read_trajectory(path: str | os.PathLike) -> tuple[list[str], np.ndarray]:
     with open(path, newline="") as fh:
         rows = list(csv.reader(fh))
     return rows[0], np.array(rows[1:], dtype=float)
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    """Write data as indented JSON, atomically."""
+    atomic_write(Path(path), json.dumps(data, indent=2) + "\n")
