@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from .controller import READINGS, GIDController, GIDParameters
-from .errors import ConfigError, ExpressionError, GIDError
+from .errors import ConfigError, ExpressionError, GIDError, ParameterError
 from .expression import Expression, depends_on_t, parse
 from .model import RobotModel
 from .simulate import INTEGRATORS, SimulationOptions
@@ -329,7 +329,7 @@ class Config:
         reference = self.reference(robot)
         try:
             controller = GIDController(robot, reference, params)
-        except ValueError as exc:
+        except ParameterError as exc:
             raise self.error("controller", str(exc)) from None
         return Run(controller, robot.configuration(x0), np.array(u0), self.options(), plant)
 

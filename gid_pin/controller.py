@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import law
+from .errors import ParameterError
 from .model import RobotModel
 from .trajectories import Reference
 
@@ -62,7 +63,7 @@ class GIDParameters:
     def __post_init__(self) -> None:
         for key, allowed in READINGS.items():
             if getattr(self, key) not in allowed:
-                raise ValueError(f"{key}: expected one of {', '.join(allowed)}, got {getattr(self, key)!r}")
+                raise ParameterError(f"{key}: expected one of {', '.join(allowed)}, got {getattr(self, key)!r}")
         object.__setattr__(self, "Q", np.array(self.Q, dtype=float))
         object.__setattr__(self, "h", law.h_of_delta(self.delta))
 
@@ -92,9 +93,9 @@ class GIDController:
     def __init__(self, robot: RobotModel, reference: Reference, params: GIDParameters):
         n = robot.nv
         if reference.n != n:
-            raise ValueError(f"reference has {reference.n} joints, the model {n}")
+            raise ParameterError(f"reference has {reference.n} joints, the model {n}")
         if params.Q.shape != (n, n):
-            raise ValueError(f"Q: expected a {n}x{n} matrix, got shape {params.Q.shape}")
+            raise ParameterError(f"Q: expected a {n}x{n} matrix, got shape {params.Q.shape}")
         self.robot, self.reference, self.params = robot, reference, params
         self._eye = np.eye(n)
 

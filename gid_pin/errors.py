@@ -47,6 +47,10 @@ class JointNotFound(GIDError):
         super().__init__(f"{prefix}joint {name!r} is not in the model; valid joints: {', '.join(valid)}")
 
 
+class ParameterError(GIDError, ValueError):
+    """A library argument is invalid (an unknown option value, a size that does not match)."""
+
+
 class DimensionError(GIDError):
     """An array has the wrong size for the model."""
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import SingularGainError
+from .errors import ParameterError, SingularGainError
 
 #: below this |A| the controls coefficient counts as exactly zero
 A_ZERO = 1e-300
@@ -91,7 +91,7 @@ def dsgi(A: np.ndarray, e_u: np.ndarray, p: float, scaling: str = "p_power") -> 
     elif scaling == "squared":
         s = sum_p ** (2.0 / p)
     else:
-        raise ValueError(f"scaling: expected one of p_power, squared, none, got {scaling!r}")
+        raise ParameterError(f"scaling: expected one of p_power, squared, none, got {scaling!r}")
     den = float(A @ A) + s
     if den <= A_ZERO:
         return np.zeros_like(A)

@@ -17,7 +17,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from .controller import ControlStep, GIDController
-from .errors import GIDError
+from .errors import GIDError, ParameterError
 from .model import RobotModel
 
 INTEGRATORS = ("rk4", "adaptive")
@@ -128,7 +128,7 @@ def simulate(
     if plant.joint_names != robot.joint_names:
         raise GIDError(f"plant joints {plant.joint_names} differ from the controller's {robot.joint_names}")
     if options.integrator not in INTEGRATORS:
-        raise ValueError(f"integrator: expected one of {', '.join(INTEGRATORS)}, got {options.integrator!r}")
+        raise ParameterError(f"integrator: expected one of {', '.join(INTEGRATORS)}, got {options.integrator!r}")
     q0 = np.asarray(q0, dtype=float)
     u0 = np.asarray(u0, dtype=float)
     with threadpool_limits(limits=1, user_api="blas"):

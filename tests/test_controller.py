@@ -108,3 +108,14 @@ def test_gain_satisfies_the_lyapunov_equation_69(rp_controller, rp_robot):
     Minv_Cm = np.linalg.solve(rp_robot.mass_matrix(q), rp_robot.coriolis_jacobian(q, u_r))
     R = Pdot + P @ (60 * np.eye(2)) - 4 * P @ Minv_Cm
     np.testing.assert_allclose(Pt @ s.X + s.X @ Pt, -R, atol=1e-10)
+
+
+def test_bad_parameters_raise_the_librarys_error(rp_robot):
+    from gid_pin.controller import GIDController, GIDParameters
+    from gid_pin.errors import GIDError
+    from gid_pin.trajectories import PaperRPReference
+
+    with pytest.raises(GIDError, match="nullspace_gain: expected one of projected, literal"):
+        GIDParameters(Q=np.eye(2), nullspace_gain="both")
+    with pytest.raises(GIDError, match="Q: expected a 2x2 matrix"):
+        GIDController(rp_robot, PaperRPReference(), GIDParameters(Q=np.eye(3)))
