@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from .controller import READINGS, GIDController, GIDParameters
-from .errors import ConfigError, ExpressionError, GIDError, ParameterError
+from .errors import ConfigError, ExpressionError, ParameterError
 from .expression import Expression, depends_on_t, parse
 from .model import RobotModel
 from .simulate import INTEGRATORS, SimulationOptions
@@ -67,8 +67,8 @@ class Config:
         return ConfigError(self.file, key, expected, got)
 
     def section(self, name: str) -> dict[str, Any]:
-        sec = self.data.get(name) or {}
-        return sec
+        """The mapping of a section ({} where it is absent)."""
+        return self.data.get(name) or {}
 
     @property
     def locked_joints(self) -> dict[str, float]:
@@ -383,4 +383,4 @@ def from_mapping(data: dict[str, Any], name: str = "config") -> Config:
     return cfg
 
 
-__all__ = ["Config", "Run", "load_config", "from_mapping", "SCHEMA", "GIDError"]
+__all__ = ["Config", "Run", "SCHEMA", "apply_overrides", "from_mapping", "load_config"]

@@ -97,7 +97,6 @@ class GIDController:
         if params.Q.shape != (n, n):
             raise ParameterError(f"Q: expected a {n}x{n} matrix, got shape {params.Q.shape}")
         self.robot, self.reference, self.params = robot, reference, params
-        self._eye = np.eye(n)
 
     def initial_reference_velocity(self, t0: float = 0.0) -> np.ndarray:
         """u_r(t0) = q_r_dot(t0)."""
@@ -153,13 +152,10 @@ class GIDController:
 
         if prm.reference_velocity == "desired":
             u_r_dot = ref.qdd
-        else:  # (41): the reference internal dynamics with y_r = K u_r (40)
+        else:  # (41): the reference internal dynamics, the same law at u_r with y_r = K u_r (40)
             B_r = law.controls_load(e_q, u_r - ref.qd, drift_r, ref.qdd, prm.a1, prm.a2)
             A_inv = law.ccgi(A) if prm.reference_inverse == "ccgi" else A_s
-            aux = X @ u_r
-            if projected:
-                aux = P @ aux
-            u_r_dot = -drift_r + A_inv * B_r + aux
+            u_r_dot = -drift_r + law.control_law(A_inv, B_r, P, X, u_r, projected)
 
         return ControlStep(
             tau=tau,
