@@ -125,3 +125,16 @@ def test_bad_set_is_a_config_error(tmp_path, capsys, item, needle):
     cfg = short_config(tmp_path, duration=0.01)
     assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--set", item]) == 2
     assert needle in capsys.readouterr().err
+
+
+def test_ur5_config_runs_on_the_example_robot_data_urdf(tmp_path):
+    from example_robot_data import robots_loader
+
+    urdf = robots_loader.ROBOTS["ur5"]().df_path
+    out = tmp_path / "ur5"
+    cfg = str(RP_CONFIG.parent / "ur5.yaml")
+    assert (
+        main(["--urdf", urdf, "--config", cfg, "--out", str(out), "--set", "simulation.duration=0.3", "--quiet"]) == 0
+    )
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["status"] == "ok" and len(summ["max_abs_force"]) == 6
