@@ -71,3 +71,17 @@ def test_plant_can_differ_from_the_controller_model(rp_controller, rp_robot, tmp
     assert np.abs(matched.q[-1] - mismatched.q[-1]).max() > 1e-3
     # same controller forces at t = 0: the difference is the plant's alone
     np.testing.assert_allclose(matched.F[0], mismatched.F[0])
+
+
+def test_continuous_joints_track_across_the_wrap_at_pi():
+    """A continuous joint (nq = 2, nv = 1) crosses +-pi: q wraps, e_q stays small and continuous."""
+    from example_robot_data import robots_loader
+
+    robot = load_urdf(robots_loader.ROBOTS["double_pendulum_continuous"]().df_path)
+    ref = ExpressionReference(["3 + 0.5*t", "-3 - 0.5*t"])  # crosses +-pi near t = 0.28 s
+    ctrl = GIDController(robot, ref, GIDParameters(Q=60 * np.eye(2)))
+    res = simulate(ctrl, robot.configuration([2.9, -2.9]), np.zeros(2), SimulationOptions(duration=2.0))
+    assert res.status == "ok"
+    assert res.q[0, 0] > 2.8 and res.q[-1, 0] < -2.0  # the logged angle wrapped from +pi to -pi
+    assert np.abs(np.diff(res.e_q_norm)).max() < 0.01
+    assert res.e_q_norm[-1] < res.e_q_norm[0]
