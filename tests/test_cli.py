@@ -138,3 +138,32 @@ def test_ur5_config_runs_on_the_example_robot_data_urdf(tmp_path):
     )
     summ = json.loads((out / "summary.json").read_text())
     assert summ["status"] == "ok" and len(summ["max_abs_force"]) == 6
+
+
+def test_plant_urdf_from_the_config(tmp_path):
+    heavy = tmp_path / "rp_heavy.urdf"
+    heavy.write_text(RP_URDF.read_text().replace('<mass value="7"/>', '<mass value="8"/>'))
+    data = yaml.safe_load(RP_CONFIG.read_text())
+    data["simulation"]["duration"] = 0.5
+    data["robot"] = {"plant_urdf": "rp_heavy.urdf"}  # relative to the config file
+    cfg = tmp_path / "mismatch.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    args = ["--urdf", str(RP_URDF), "--config", str(cfg), "--quiet"]
+    assert main([*args, "--out", str(tmp_path / "a")]) == 0
+    assert main([*args, "--out", str(tmp_path / "b"), "--set", "robot.plant_urdf=null"]) == 0
+    a = json.loads((tmp_path / "a" / "summary.json").read_text())
+    b = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert a["final_error_norm"] != pytest.approx(b["final_error_norm"], rel=1e-6)
+
+
+def test_plant_urdf_with_other_joints_is_refused(tmp_path, capsys):
+    other = tmp_path / "other.urdf"
+    other.write_text(RP_URDF.read_text().replace('name="d"', 'name="slide"'))
+    data = yaml.safe_load(RP_CONFIG.read_text())
+    data["robot"] = {"plant_urdf": str(other)}
+    cfg = tmp_path / "bad_plant.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "robot.plant_urdf: expected the joints ['theta', 'd']" in err
+    assert not (tmp_path / "o").exists()
