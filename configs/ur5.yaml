@@ -1,23 +1,26 @@
-# UR5 of example-robot-data tracking a per-joint sinusoid. Run with
-#   gid-sim --urdf "$(python -c 'from example_robot_data import robots_loader as r; print(r.ROBOTS["ur5"]().df_path)')" --config configs/ur5.yaml
+# UR5 of example-robot-data tracking a per-joint sinusoid.
+#   gid-sim --robot ur5 --config configs/ur5.yaml
+# The reference stays far inside the URDF's limits (+-2 pi rad, 3.15 rad/s); gains: the
+# servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8), gamma = 2.5 >= gamma_min = 2.16
+# of (83) and Q = 400 I passes (81) (gid-sim design --robot ur5 --config configs/ur5.yaml).
 reference:
   type: sinusoid
   offset: [0.0, -1.2, 1.4, -1.6, -1.57, 0.0]   # [rad]
-  amplitude: 0.3                               # [rad], every joint
-  frequency: 0.1                               # [Hz]
+  amplitude: 0.4                               # [rad], every joint
+  frequency: 0.1                               # [Hz]: peak velocity 0.25 rad/s
   phase: [0.0, 0.5, 1.0, 1.5, 2.0, 2.5]        # [rad]
 initial:
   q: [0.1, -1.0, 1.5, -1.5, -1.5, 0.1]         # [rad]
   u: [0, 0, 0, 0, 0, 0]                        # [rad/s]
 controller:
-  a1: 7.0
-  a2: 4.0
-  Q: 60
-  gamma: 100
+  a1: 6.0
+  a2: 8.0
+  Q: 400
+  gamma: 2.5
   p: 4
   beta: 0.6
   delta: 0.1
 simulation:
-  duration: 20.0
+  duration: 10.0
   dt: 0.001
   log_interval: 0.01

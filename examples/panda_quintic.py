@@ -10,13 +10,12 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from example_robot_data import robots_loader
 
 import gid_pin as gp
 
 
 def main(duration: float = 3.0) -> gp.SimulationResult:
-    urdf = robots_loader.ROBOTS["panda"]().df_path
+    urdf = gp.find_robot("panda").urdf
     robot = gp.load_urdf(urdf, locked_joints={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
     start = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8])
     reference = gp.Quintic(start, start + 0.4, duration=2.0)

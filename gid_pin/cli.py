@@ -3,6 +3,9 @@
     gid-sim --urdf urdf/rp.urdf --config configs/rp.yaml [--out DIR]
     gid-sim design --urdf ... --config ...     the design procedure of section 11 -> design.json
     gid-sim sweep --urdf ... --config ...      empirical domain of attraction -> sweep.json, sweep.png
+    gid-sim robots                             the example-robot-data models usable with --robot NAME
+
+--robot NAME (a model of example-robot-data) can stand for --urdf PATH everywhere.
 
 Exit codes: 0 the run ended with status ok, 1 the simulation diverged (files are still
 written, with status "diverged"), 2 bad input (one line on stderr, nothing written).
@@ -44,8 +47,14 @@ class _Progress:
         self.stream.flush()
 
 
+def _robot_args(p: argparse.ArgumentParser, urdf_help: str = "URDF of the arm") -> None:
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--urdf", help=urdf_help)
+    g.add_argument("--robot", metavar="NAME", help="a fixed-base model of example-robot-data (see: gid-sim robots)")
+
+
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--urdf", required=True, help="URDF of the arm")
+    _robot_args(p)
     p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
     p.add_argument("--out", help="output directory (default runs/<config name>)")
     p.add_argument(
@@ -57,11 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="gid-sim", description="Simulate the asymptotic GID tracking controller on a URDF arm."
     )
-    p.add_argument(
-        "--urdf",
-        required=True,
-        help="URDF of the arm (the controller's model, and the plant unless robot.plant_urdf is set)",
-    )
+    _robot_args(p, "URDF of the arm (the controller's model, and the plant unless robot.plant_urdf is set)")
     p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
     p.add_argument("--out", help="output directory (default runs/<config name>)")
     p.add_argument(
@@ -76,6 +81,15 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _urdf(args: argparse.Namespace) -> str:
+    """The URDF path of --urdf, or of the example-robot-data model named by --robot."""
+    if getattr(args, "robot", None):
+        from .robots import find_robot
+
+        return str(find_robot(args.robot).urdf)
+    return args.urdf
+
+
 def _load(urdf, cfg):
     try:
         return load_urdf(urdf, cfg.locked_joints, cfg.gravity)
@@ -87,6 +101,7 @@ def _load(urdf, cfg):
 
 def run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config, args.set)
+    args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     plant = None
     if cfg.plant_urdf is not None:
@@ -160,6 +175,7 @@ def run_design(args: argparse.Namespace) -> int:
     from .design import design_report, format_report
 
     cfg = load_config(args.config, args.set)
+    args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     spec = cfg.build(robot)
     report = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot))
@@ -180,6 +196,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     if args.samples < 1:
         raise GIDError(f"--samples: expected an integer >= 1, got {args.samples}")
     cfg = load_config(args.config, args.set)
+    args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     spec = cfg.build(robot)
     horizon = args.horizon if args.horizon is not None else spec.options.duration
@@ -212,7 +229,38 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"design": (design_parser, run_design), "sweep": (sweep_parser, run_sweep_command)}
+def robots_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="gid-sim robots", description="The fixed-base models of example-robot-data, and whether each loads."
+    )
+    p.add_argument("--names", action="store_true", help="print only the names, one a line")
+    return p
+
+
+def run_robots(args: argparse.Namespace) -> int:
+    from .robots import find_robot, robot_names
+
+    names = robot_names()
+    if args.names:
+        print("\n".join(names))
+        return 0
+    print(f"{'name':28s} {'nv':>3s}  status")
+    for name in names:
+        entry = find_robot(name)
+        try:
+            robot = load_urdf(entry.urdf)
+            print(f"{name:28s} {robot.nv:3d}  loads")
+        except GIDError as exc:
+            why = str(exc).removeprefix(f"{entry.urdf}: ")
+            print(f"{name:28s} {'-':>3s}  does not load as is: {why}")
+    return 0
+
+
+COMMANDS = {
+    "design": (design_parser, run_design),
+    "sweep": (sweep_parser, run_sweep_command),
+    "robots": (robots_parser, run_robots),
+}
 
 
 def main(argv: list[str] | None = None) -> int:

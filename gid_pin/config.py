@@ -17,6 +17,7 @@ import numpy as np
 import yaml
 
 from .controller import READINGS, GIDController, GIDParameters
+from .defaults import default_initial, default_reference
 from .errors import ConfigError, ExpressionError, ParameterError
 from .expression import Expression, depends_on_t, parse
 from .model import RobotModel
@@ -39,7 +40,8 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step"),
     "design": ("q_lower", "q_upper", "velocity_bound", "samples", "seed"),
 }
-REQUIRED = ("reference", "initial", "controller")
+#: sections a config must have; without ``reference`` / ``initial`` the defaults of :mod:`gid_pin.defaults` apply
+REQUIRED = ("controller",)
 
 
 @dataclass
@@ -224,6 +226,9 @@ class Config:
         return opt
 
     def reference(self, robot: RobotModel) -> Reference:
+        """The reference of the config, or :func:`gid_pin.defaults.default_reference` when it has none."""
+        if "reference" not in self.data or self.data["reference"] is None:
+            return default_reference(robot)
         r = self.section("reference")
         n = robot.nv
         kind = r.get("type")
@@ -318,15 +323,12 @@ class Config:
         """Resolve sizes and joint names against ``robot`` and build the run."""
         n = robot.nv
         init = self.section("initial")
-        for k in ("q", "u"):
-            if k not in init:
-                raise self.error(
-                    f"initial.{k}", f"the initial {'coordinates' if k == 'q' else 'velocities'} of the {n} joints"
-                )
-        x0 = self._vector(init["q"], "initial.q", n, robot, unit="[rad or m]")
-        u0 = self._vector(init["u"], "initial.u", n, robot, unit="[rad/s or m/s]")
         params = self.parameters(n)
         reference = self.reference(robot)
+        # without initial.q / initial.u: a few tenths off the reference at t = 0, at rest
+        x_def, u_def = default_initial(robot, reference(0.0).q)
+        x0 = self._vector(init["q"], "initial.q", n, robot, unit="[rad or m]") if "q" in init else x_def
+        u0 = self._vector(init["u"], "initial.u", n, robot, unit="[rad/s or m/s]") if "u" in init else u_def
         try:
             controller = GIDController(robot, reference, params)
         except ParameterError as exc:

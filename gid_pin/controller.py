@@ -97,6 +97,44 @@ class GIDController:
         if params.Q.shape != (n, n):
             raise ParameterError(f"Q: expected a {n}x{n} matrix, got shape {params.Q.shape}")
         self.robot, self.reference, self.params = robot, reference, params
+        self._u_r: np.ndarray | None = None
+        self.last: ControlStep | None = None  #: what the last :meth:`step` computed
+
+    # ------------------------------------------------ stateful use, in someone else's loop
+    def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
+        """Start a run at time t0 [s] from configuration q0 (size nq) and velocity u0 (size nv).
+
+        The reference velocity state starts at u_r(t0) = q_r_dot(t0), as in :func:`gid_pin.simulate`.
+        """
+        self.robot.check_vector(q0, self.robot.nq, "q0")
+        self.robot.check_vector(u0, self.robot.nv, "u0")
+        self._u_r = self.initial_reference_velocity(t0)
+        self.last = None
+
+    @property
+    def reference_velocity(self) -> np.ndarray:
+        """The controller's own u_r state (after :meth:`reset`)."""
+        if self._u_r is None:
+            raise ParameterError("call reset(t0, q0, u0) before using the controller's state")
+        return self._u_r.copy()
+
+    def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """One control tick: the forces F (4) [N or N m] at (t, q, u); then u_r advances to t + dt.
+
+        u_r follows the reference internal dynamics (41) by one explicit Euler step of dt [s]
+        (the tick period), so a loop at 1 kHz integrates u_r with dt = 1e-3.  What the law
+        computed is kept in :attr:`last`.
+        """
+        if self._u_r is None:
+            raise ParameterError("call reset(t0, q0, u0) before step()")
+        if not dt > 0:
+            raise ParameterError(f"dt: expected a tick period > 0 [s], got {dt!r}")
+        q = self.robot.check_vector(q, self.robot.nq, "q")
+        u = self.robot.check_vector(u, self.robot.nv, "u")
+        out = self(t, q, u, self._u_r)
+        self._u_r = self._u_r + dt * out.u_r_dot
+        self.last = out
+        return out.F
 
     def initial_reference_velocity(self, t0: float = 0.0) -> np.ndarray:
         """u_r(t0) = q_r_dot(t0)."""

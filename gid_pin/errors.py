@@ -33,8 +33,8 @@ class ConfigError(GIDError):
 class URDFError(GIDError):
     """A URDF file cannot be used: it does not parse, or describes a robot the law cannot handle."""
 
-    def __init__(self, file: str, message: str):
-        self.file = file
+    def __init__(self, file: str, message: str, joint: str | None = None, related: tuple[str, ...] = ()):
+        self.file, self.joint, self.related = file, joint, tuple(related)  #: the joint at fault, if one is
         super().__init__(f"{file}: {message}")
 
 

@@ -136,8 +136,18 @@ class RobotModel:
             raise JointNotFound(name, names, where)
         return self.model.joints[self.model.getJointId(name)].idx_v
 
+    def effort_limits(self) -> np.ndarray:
+        """Effort limits of the URDF per joint [N or N m] (inf where the URDF gives none or 0)."""
+        eff = np.array(self.model.effortLimit, dtype=float)
+        return np.where(eff > 0, eff, np.inf)
+
+    def velocity_limits(self) -> np.ndarray:
+        """Velocity limits of the URDF per joint [rad/s or m/s] (inf where the URDF gives none or 0)."""
+        vel = np.array(self.model.velocityLimit, dtype=float)
+        return np.where(vel > 0, vel, np.inf)
+
     def position_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper joint-coordinate bounds from the URDF [rad or m] (inf where unbounded)."""
+        """Lower and upper joint-coordinate bounds from the URDF [rad or m] (inf where unbounded or lower = upper)."""
         lo = np.full(self.nv, -np.inf)
         hi = np.full(self.nv, np.inf)
         for jid in range(1, self.model.njoints):
@@ -145,10 +155,23 @@ class RobotModel:
             if j.nq == j.nv:  # revolute / prismatic: q holds the coordinate itself
                 lo[j.idx_v] = self.model.lowerPositionLimit[j.idx_q]
                 hi[j.idx_v] = self.model.upperPositionLimit[j.idx_q]
-        # Pinocchio stores "no limit" as +-max float
+        # Pinocchio stores "no limit" as +-max float; a zero-width range (lower = upper, a common
+        # placeholder in URDFs for a joint that is meant to move) counts as no limit either
         lo[lo < -1e300] = -np.inf
         hi[hi > 1e300] = np.inf
+        empty = lo >= hi
+        lo[empty], hi[empty] = -np.inf, np.inf
         return lo, hi
+
+
+def mimic_joints(root: ET.Element) -> dict[str, str]:
+    """Mimic joints of a URDF: name -> the joint it mimics."""
+    out = {}
+    for joint in root.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            out[str(joint.get("name"))] = str(mimic.get("joint"))
+    return out
 
 
 def _check_xml(path: Path) -> ET.Element:
@@ -237,7 +260,8 @@ def check_mass_matrix(robot: RobotModel, samples: int = 8) -> None:
             raise URDFError(
                 robot.source,
                 f"mass matrix is not positive definite (smallest eigenvalue {w[0]:.3g}); "
-                f"joint {name!r} moves no mass: give the links it carries a mass > 0 and an inertia",
+                f"joint {name!r} moves no mass: give the links it carries a mass > 0 and an inertia, or lock it",
+                joint=name,
             )
 
 
@@ -270,9 +294,20 @@ def load_urdf(
     path = Path(path)
     if not path.is_file():
         raise URDFError(str(path), "no such file")
-    _check_xml(path)
+    root = _check_xml(path)
     model = _parse_with_pinocchio(path)
     _check_joints(model, str(path))
+    # Pinocchio parses a mimic joint as an independent joint: M, C, G would describe another robot
+    unlocked = [(j, m) for j, m in mimic_joints(root).items() if j not in (locked_joints or {})]
+    if unlocked:
+        j, m = unlocked[0]
+        raise URDFError(
+            str(path),
+            f"joint {j!r} mimics {m!r}; gid_pin does not support mimic joints: lock it "
+            f"(robot.locked_joints: {{{j}: 0.0}}, usually with {m!r} too)",
+            joint=j,
+            related=(m,),
+        )
     if locked_joints:
         full = RobotModel(model, str(path))
         q_lock = full.neutral.copy()

@@ -66,6 +66,12 @@ class SimulationResult:
     def e_q_norm(self) -> np.ndarray:
         return np.linalg.norm(self.e_q, axis=1)
 
+    def summary(self) -> dict:
+        """The run's summary, as written to summary.json (see :func:`gid_pin.results.summary`)."""
+        from .results import summary
+
+        return summary(self)
+
     def error_norm_at(self, t: float) -> float:
         """|e_q| at the logged time nearest to t."""
         return float(self.e_q_norm[int(np.argmin(np.abs(self.t - t)))])

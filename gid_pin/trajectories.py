@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .errors import ParameterError
 from .expression import Expression
 
 
@@ -60,17 +61,29 @@ class PaperRPReference(Reference):
 class Sinusoid(Reference):
     """Per joint q_r = offset + amplitude sin(2 pi frequency t + phase).
 
-    offset [rad or m], amplitude [rad or m], frequency [Hz], phase [rad]; each of size n.
+    offset [rad or m] of size n; amplitude [rad or m], frequency [Hz], phase [rad] each of
+    size n or one number for every joint.
     """
 
     def __init__(
-        self, offset: Sequence[float], amplitude: Sequence[float], frequency: Sequence[float], phase: Sequence[float]
+        self,
+        offset: Sequence[float],
+        amplitude: Sequence[float] | float,
+        frequency: Sequence[float] | float,
+        phase: Sequence[float] | float = 0.0,
     ):
-        self.offset = np.asarray(offset, dtype=float)
-        self.amplitude = np.asarray(amplitude, dtype=float)
-        self.omega = 2.0 * math.pi * np.asarray(frequency, dtype=float)
-        self.phase = np.asarray(phase, dtype=float)
+        self.offset = np.asarray(offset, dtype=float).reshape(-1)
         self.n = self.offset.size
+
+        def per_joint(v, name):
+            arr = np.asarray(v, dtype=float)
+            if arr.ndim > 1 or arr.size not in (1, self.n):
+                raise ParameterError(f"Sinusoid {name}: expected 1 or {self.n} values, got {arr.size}")
+            return np.broadcast_to(arr.reshape(-1), (self.n,)).copy()
+
+        self.amplitude = per_joint(amplitude, "amplitude")
+        self.omega = 2.0 * math.pi * per_joint(frequency, "frequency")
+        self.phase = per_joint(phase, "phase")
 
     def __call__(self, t: float) -> ReferenceSample:
         arg = self.omega * t + self.phase

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from conftest import RP_CONFIG, RP_URDF
+from conftest import ROOT, RP_CONFIG, RP_URDF
 
 from gid_pin.cli import main
 from gid_pin.results import read_trajectory, trajectory_header
@@ -97,7 +97,7 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, ed
 
 def test_console_script_error_has_no_traceback(tmp_path):
     cfg = tmp_path / "bad.yaml"
-    cfg.write_text("controller: {a1: 1}\n")
+    cfg.write_text("reference: {type: sinusoid}\n")
     proc = subprocess.run(
         [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(cfg)],
         capture_output=True, text=True, timeout=120,
@@ -105,7 +105,7 @@ def test_console_script_error_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip().count("\n") == 0
-    assert str(cfg) in proc.stderr and "reference: expected this section to be present" in proc.stderr
+    assert str(cfg) in proc.stderr and "controller: expected this section to be present" in proc.stderr
 
 
 def test_set_overrides_a_config_key(tmp_path):
@@ -125,19 +125,6 @@ def test_bad_set_is_a_config_error(tmp_path, capsys, item, needle):
     cfg = short_config(tmp_path, duration=0.01)
     assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--set", item]) == 2
     assert needle in capsys.readouterr().err
-
-
-def test_ur5_config_runs_on_the_example_robot_data_urdf(tmp_path):
-    from example_robot_data import robots_loader
-
-    urdf = robots_loader.ROBOTS["ur5"]().df_path
-    out = tmp_path / "ur5"
-    cfg = str(RP_CONFIG.parent / "ur5.yaml")
-    assert (
-        main(["--urdf", urdf, "--config", cfg, "--out", str(out), "--set", "simulation.duration=0.3", "--quiet"]) == 0
-    )
-    summ = json.loads((out / "summary.json").read_text())
-    assert summ["status"] == "ok" and len(summ["max_abs_force"]) == 6
 
 
 def test_plant_urdf_from_the_config(tmp_path):
@@ -167,3 +154,31 @@ def test_plant_urdf_with_other_joints_is_refused(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "robot.plant_urdf: expected the joints ['theta', 'd']" in err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("name,config", [("panda", "panda.yaml"), ("ur5", "ur5.yaml")])
+def test_panda_and_ur5_converge_from_their_configs(tmp_path, name, config):
+    out = tmp_path / name
+    assert main(["--robot", name, "--config", str(ROOT / "configs" / config), "--out", str(out), "--quiet"]) == 0
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["status"] == "ok" and summ["final_time"] == pytest.approx(10.0)
+    assert summ["final_error_norm"] < 1e-3
+
+
+def test_unknown_robot_name_lists_the_valid_names(capsys):
+    assert main(["--robot", "pandaa", "--config", str(RP_CONFIG)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "'pandaa'" in err and "panda" in err and "ur5" in err
+
+
+def test_robots_subcommand_lists_what_loads(capsys):
+    assert main(["robots"]) == 0
+    out = capsys.readouterr().out
+    assert "ur5                            6  loads" in out
+    assert "panda" in out and "mimics 'panda_finger_joint1'" in out
+
+
+def test_robot_and_urdf_are_exclusive(capsys):
+    with pytest.raises(SystemExit) as ex:
+        main(["--robot", "ur5", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG)])
+    assert ex.value.code == 2

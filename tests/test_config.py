@@ -62,7 +62,7 @@ def delete(path):
 BAD = [
     ("unknown section", set_(["controlr"], {}), "controlr", "known section"),
     ("unknown key", set_(["controller", "gain"], 3), "controller.gain", "known key of controller"),
-    ("missing section", delete(["initial"]), "initial", "present"),
+    ("missing section", delete(["controller"]), "controller", "present"),
     ("a1 <= 0", set_(["controller", "a1"], 0), "controller.a1", "> 0"),
     ("a2 < 0", set_(["controller", "a2"], -4), "controller.a2", "> 0"),
     ("wrong type", set_(["controller", "a1"], "fast"), "controller.a1", "a number"),

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from conftest import Q0, U0
 
+import gid_pin as gp
 from gid_pin import law
+from gid_pin.errors import ParameterError
 from gid_pin.simulate import SimulationOptions, simulate
 
 
@@ -119,3 +121,39 @@ def test_bad_parameters_raise_the_librarys_error(rp_robot):
         GIDParameters(Q=np.eye(2), nullspace_gain="both")
     with pytest.raises(GIDError, match="Q: expected a 2x2 matrix"):
         GIDController(rp_robot, PaperRPReference(), GIDParameters(Q=np.eye(3)))
+
+
+def test_reset_and_step_run_the_law_in_a_users_loop(rp_controller):
+    """step() returns F of the law at the controller's own u_r and advances u_r by Euler on (41)."""
+    c = rp_controller()
+    q, u = c.robot.configuration([-np.pi / 2, 2.8]), np.array([0.4, -0.2])
+    with pytest.raises(ParameterError, match="reset"):
+        c.step(0.0, q, u, 1e-3)
+    c.reset(0.0, q, u)
+    u_r0 = c.reference_velocity
+    assert np.array_equal(u_r0, c.reference(0.0).qd)
+    F = c.step(0.0, q, u, 1e-3)
+    direct = c(0.0, q, u, u_r0)
+    assert np.array_equal(F, direct.F) and c.last is not None
+    assert np.allclose(c.reference_velocity, u_r0 + 1e-3 * direct.u_r_dot, rtol=0, atol=1e-15)
+    with pytest.raises(ParameterError, match="dt"):
+        c.step(1e-3, q, u, 0.0)
+    with pytest.raises(gp.GIDError, match="expected 2 values"):
+        c.step(1e-3, q, u[:1], 1e-3)
+
+
+def test_a_loop_of_steps_tracks_like_the_simulator(rp_controller):
+    """Ticks at 1 ms with a semi-implicit Euler plant follow the RK4 run closely (an O(dt) method against RK4)."""
+    c = rp_controller()
+    q0, u0 = c.robot.configuration([-np.pi / 2, 2.8]), np.array([0.4, -0.2])
+    dt, T = 1e-3, 4.0
+    ref_run = gp.simulate(c, q0, u0, gp.SimulationOptions(duration=T, dt=dt))
+    c.reset(0.0, q0, u0)
+    q, u = q0.copy(), u0.copy()
+    for k in range(round(T / dt)):
+        F = c.step(k * dt, q, u, dt)
+        u = u + dt * c.robot.forward_dynamics(q, u, F)
+        q = c.robot.integrate(q, dt * u)
+    e_loop = np.linalg.norm(c.robot.difference(c.robot.configuration(c.reference(T).q), q))
+    assert e_loop < 0.5 * ref_run.e_q_norm[0]  # the error fell
+    assert abs(e_loop - ref_run.e_q_norm[-1]) < 1e-4 * ref_run.e_q_norm[0]  # measured: 1.3e-6 rad apart

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import runpy
 
+import numpy as np
 from conftest import ROOT
 
 
@@ -20,3 +21,34 @@ def test_readme_library_snippet_runs():
     code = block.split("```python\n", 1)[1].split("```", 1)[0]
     code = code.replace("duration=5.0", "duration=0.05").replace('"urdf/rp.urdf"', repr(str(ROOT / "urdf" / "rp.urdf")))
     exec(compile(code, "README.md", "exec"), {})  # the README's own code, not config data
+
+
+def test_api_examples_run_and_reduce_the_error():
+    panda = runpy.run_path(str(ROOT / "examples" / "panda_api.py"))["main"](duration=1.0)
+    assert panda["e_q_final"] < 0.6 * panda["e_q_initial"]
+    res = runpy.run_path(str(ROOT / "examples" / "ur5_api.py"))["main"](duration=1.0)
+    assert res.status == "ok" and res.e_q_norm[-1] < 0.6 * res.e_q_norm[0]
+
+
+def test_readme_api_example_runs_as_a_loop():
+    block = (ROOT / "README.md").read_text().split("<!-- api-example -->", 1)[1]
+    code = block.split("```python\n", 1)[1].split("```", 1)[0]
+    assert "controller.step(" in code and "controller.reset(" in code
+    scope: dict = {}
+    exec(compile(code.replace("range(3000)", "range(300)"), "README.md", "exec"), scope)  # the README's own code
+    e = float(np.linalg.norm(scope["controller"].last.e_q))
+    assert e < 0.49  # 0.49 rad at t = 0
+
+
+def test_family_script_locks_what_blocks_loading_and_classifies(tmp_path):
+    fam = runpy.run_path(str(ROOT / "examples" / "family.py"))
+    readme = tmp_path / "README.md"
+    readme.write_text("before\n<!-- family-table -->\nold\n<!-- /family-table -->\nafter\n")
+    rows = fam["main"](["--only", "panda,bravo7_gripper", "--duration", "0.2", "--jobs", "1", "--readme", str(readme)])
+    by = {r["robot"]: r for r in rows}
+    assert by["panda"]["locked"] == ["panda_finger_joint1", "panda_finger_joint2"]
+    assert by["panda"]["lock_reasons"] == ["mimic"] and by["bravo7_gripper"]["lock_reasons"] == ["no mass"]
+    assert by["panda"]["result"] == "not converged"  # 0.2 s is too short, and the table says so
+    text = readme.read_text()
+    assert text.startswith("before\n") and text.endswith("after\n") and "old" not in text
+    assert "| panda | 7 | 2 (mimic) | not converged |" in text

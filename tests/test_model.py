@@ -57,7 +57,8 @@ def test_rp_arm_falls_under_gravity_as_118_says(rp_robot):
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "double_pendulum_continuous"])
 def test_coriolis_jacobian_matches_finite_differences(name):
-    robot = load_urdf(robots_loader.ROBOTS[name]().df_path)
+    locked = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0} if name == "panda" else None
+    robot = load_urdf(robots_loader.ROBOTS[name]().df_path, locked)
     rng = np.random.default_rng(5)
     q = robot.configuration(rng.uniform(-1, 1, robot.nv))
     u = rng.normal(size=robot.nv)

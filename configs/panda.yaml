@@ -1,0 +1,28 @@
+# Franka Panda of example-robot-data (fingers locked: 7 arm joints) tracking a per-joint sinusoid.
+#   gid-sim --robot panda --config configs/panda.yaml
+# The reference stays inside the URDF's position limits and below a quarter of its velocity limits;
+# gains: the servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8), Q passes (81)
+# with the design procedure's numbers (gid-sim design --robot panda --config configs/panda.yaml).
+robot:
+  locked_joints: {panda_finger_joint1: 0.0, panda_finger_joint2: 0.0}   # [m]; finger 2 mimics finger 1
+reference:
+  type: sinusoid
+  offset: [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]     # [rad], inside the limits
+  amplitude: [0.5, 0.4, 0.5, 0.4, 0.5, 0.4, 0.5]    # [rad]
+  frequency: 0.1                                    # [Hz]: peak velocity 0.31 rad/s
+  phase: [0.0, 0.9, 1.8, 2.7, 3.6, 4.5, 5.4]        # [rad]
+initial:
+  q: [0.3, -0.1, 0.5, -1.9, -0.4, 1.4, 0.6]         # [rad]: |e_q(0)| = 0.42 rad
+  u: [0, 0, 0, 0, 0, 0, 0]                          # [rad/s]
+controller:
+  a1: 6.0
+  a2: 8.0
+  Q: 2000
+  gamma: 4
+  p: 4
+  beta: 0.6
+  delta: 0.1
+simulation:
+  duration: 10.0
+  dt: 0.001
+  log_interval: 0.01

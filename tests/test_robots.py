@@ -1,0 +1,46 @@
+"""Robots by name from example-robot-data."""
+
+from __future__ import annotations
+
+import pytest
+
+import gid_pin as gp
+from gid_pin.robots import UnknownRobot, find_robot, package_dirs_for, robot_names
+
+
+def test_names_are_the_fixed_base_urdf_models():
+    names = robot_names()
+    assert {"panda", "ur5", "double_pendulum_continuous", "talos_arm"} <= set(names)
+    # free-flyer models are not arms with a fixed base
+    assert not {"talos", "anymal", "solo12", "go1"} & set(names)
+
+
+def test_find_robot_gives_an_existing_urdf_and_package_dirs_that_resolve_its_meshes():
+    entry = find_robot("panda")
+    assert entry.urdf.is_file() and entry.urdf.suffix == ".urdf"
+    text = entry.urdf.read_text()
+    mesh = text.split('filename="package://', 1)[1].split('"', 1)[0]  # e.g. example-robot-data/robots/...
+    assert any((d / mesh).is_file() for d in entry.package_dirs), mesh
+    assert any((d / mesh).is_file() for d in package_dirs_for(entry.urdf)), mesh
+
+
+def test_unknown_name_lists_the_valid_ones():
+    with pytest.raises(UnknownRobot) as err:
+        find_robot("pandaa")
+    msg = str(err.value)
+    assert "'pandaa'" in msg and "panda" in msg and "ur5" in msg and "\n" not in msg
+
+
+def test_mimic_joints_are_refused_unless_locked():
+    urdf = find_robot("panda").urdf
+    with pytest.raises(gp.URDFError, match="'panda_finger_joint2' mimics 'panda_finger_joint1'") as err:
+        gp.load_urdf(urdf)
+    assert err.value.joint == "panda_finger_joint2" and err.value.related == ("panda_finger_joint1",)
+    robot = gp.load_urdf(urdf, {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
+    assert robot.nv == 7 and all(n.startswith("panda_joint") for n in robot.joint_names)
+
+
+def test_a_joint_that_moves_no_mass_is_named():
+    with pytest.raises(gp.URDFError, match="moves no mass") as err:
+        gp.load_urdf(find_robot("bravo7_gripper").urdf)
+    assert err.value.joint == "bravo_finger1_joint"
