@@ -46,7 +46,7 @@ def load_with_locks(urdf: Path, max_locks: int = 40) -> tuple[gp.RobotModel, dic
                 raise
             for j in (exc.joint, *exc.related):
                 locked.setdefault(j, 0.0)
-            reasons.append("mimic" if exc.related else "no mass")
+            reasons.append("mimic" if "mimics" in str(exc) else "no mass")
     raise gp.URDFError(str(urdf), f"still does not load after locking {len(locked)} joints")
 
 

@@ -4,6 +4,7 @@
     gid-sim design --urdf ... --config ...     the design procedure of section 11 -> design.json
     gid-sim sweep --urdf ... --config ...      empirical domain of attraction -> sweep.json, sweep.png
     gid-sim robots                             the example-robot-data models usable with --robot NAME
+    gid-sim view RUN_DIR [--html FILE]         play a finished run (also: gid-sim --view RUN_DIR)
 
 --robot NAME (a model of example-robot-data) can stand for --urdf PATH everywhere.
 
@@ -14,7 +15,9 @@ written, with status "diverged"), 2 bad input (one line on stderr, nothing writt
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import time
 from pathlib import Path
 
 from . import __version__
@@ -77,8 +80,76 @@ def build_parser() -> argparse.ArgumentParser:
         help="override a config key, e.g. --set controller.nullspace_gain=literal (repeatable)",
     )
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
+    _playback_args(p)
+    p.add_argument("--view", action="store_true", help="serve meshcat on 127.0.0.1 and play the run in real time")
     p.add_argument("--version", action="version", version=f"gid_pin {__version__}")
     return p
+
+
+def _playback_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML playback (works offline from file://)")
+    p.add_argument("--fps", type=float, default=30.0, help="playback frame rate [1/s] (default 30)")
+    p.add_argument("--t-span", metavar="START,END", help="time span to play [s] (default: the whole run)")
+    p.add_argument("--port", type=int, help="meshcat web port for --view (default: the first free one from 7000)")
+
+
+def _t_span(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise GIDError(f"--t-span: expected START,END in seconds, e.g. 0,10, got {text!r}") from None
+    return a, b
+
+
+def _check_playback_args(args, out: Path | None = None) -> None:
+    """Fail on bad --html/--fps/--t-span before any work is done."""
+    _t_span(args.t_span)
+    if not args.fps > 0:
+        raise GIDError(f"--fps: expected a frame rate > 0, got {args.fps}")
+    parent = Path(args.html).resolve().parent if args.html else None
+    if parent is not None and not parent.is_dir() and (out is None or parent != out.resolve()):
+        raise GIDError(f"--html {args.html}: expected a file in an existing directory (or in the --out directory)")
+    if args.port is not None and not 0 < args.port < 65536:
+        raise GIDError(f"--port: expected a TCP port 1..65535, got {args.port}")
+
+
+def _playback(args, robot, t, q, q_r, out_lines: list[str]) -> None:
+    """--html and --view for a run (q, q_r joint coordinates per logged row t)."""
+    span = _t_span(args.t_span)
+    if args.html:
+        from .scene import export_html
+
+        frames = export_html(robot, t, q, q_r, args.html, args.fps, span, title=f"gid_pin: {Path(robot.source).name}")
+        out_lines.append(f"wrote             {args.html} ({len(frames.rows)} frames at {args.fps:g} fps)")
+    if getattr(args, "view", False) or getattr(args, "serve", False):
+        _serve(args, robot, t, q, q_r, span, out_lines)
+
+
+def _serve(args, robot, t, q, q_r, span, out_lines) -> None:
+    from .viewer import LoopbackServer, play
+
+    for line in out_lines:
+        print(line)
+    out_lines.clear()
+    server = LoopbackServer(args.port).__enter__()
+    try:
+        print(f"meshcat           {server.web_url} (listening on 127.0.0.1 only; --port P picks another port)")
+        print("                  open it in a browser; the run plays when it connects. Ctrl-C stops.", flush=True)
+        vis = server.visualizer()
+        vis.wait()
+        n = play(robot, t, q, q_r, vis, args.fps, span)
+        print(f"played            {n} frames; replay from the viewer's Animations menu. Ctrl-C stops.", flush=True)
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        print("stopped", flush=True)
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not interrupt the cleanup
+        server.__exit__()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _urdf(args: argparse.Namespace) -> str:
@@ -101,6 +172,8 @@ def _load(urdf, cfg):
 
 def run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config, args.set)
+    out = Path(args.out) if args.out else Path("runs") / cfg.name
+    _check_playback_args(args, out)
     args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     plant = None
@@ -112,9 +185,16 @@ def run(args: argparse.Namespace) -> int:
                 f"got {plant.joint_names}"
             )
     spec = cfg.build(robot, plant)
-    out = Path(args.out) if args.out else Path("runs") / cfg.name
     res = simulate(spec.controller, spec.q0, spec.u0, spec.options, plant=spec.plant, progress=_Progress())
-    summ = write_run(res, out, {"urdf": str(args.urdf), "config": str(args.config)})
+    summ = write_run(res, out, {"urdf": str(Path(args.urdf).resolve()), "config": str(Path(args.config).resolve()),
+                                "overrides": list(args.set)})  # fmt: skip
+    lines: list[str] = []
+    if not args.no_plots:
+        from .defaults import joint_kinds
+        from .plots import write_plots
+
+        paths = write_plots(res, out, joint_kinds(robot))
+        lines.append(f"wrote             {', '.join(str(p) for p in paths)}")
     if not args.quiet or res.status != "ok":
         print(f"status            {summ['status']}" + (f" ({res.message})" if res.message else ""))
         print(
@@ -127,6 +207,10 @@ def run(args: argparse.Namespace) -> int:
         forces = ", ".join(f"{j} {v:.4g}" for j, v in summ["max_abs_force"].items())
         print(f"max |F|           {forces}")
         print(f"wrote             {out / 'trajectory.csv'}, {out / 'summary.json'}")
+    _playback(args, robot, res.t, res.q, res.q_r, lines)
+    if not args.quiet:
+        for line in lines:
+            print(line)
     if res.status != "ok":
         print(
             f"gid-sim: the simulation diverged: {res.message}; files hold the run up to t = {res.final_time:.6g} s",
@@ -229,6 +313,40 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def view_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="gid-sim view", description="Play a finished run directory: live in meshcat, or into an HTML file."
+    )
+    p.add_argument("run_dir", help="a directory written by gid-sim (trajectory.csv, summary.json)")
+    _playback_args(p)
+    return p
+
+
+def run_view(args: argparse.Namespace) -> int:
+    from .results import read_run
+
+    _check_playback_args(args)
+    run_dir = Path(args.run_dir)
+    summ, header, data = read_run(run_dir)
+    try:
+        cfg = load_config(summ["config"], summ.get("overrides", []))
+    except ConfigError as exc:
+        raise GIDError(f"{run_dir / 'summary.json'}: config: {exc}") from None
+    robot = _load(summ["urdf"], cfg)
+    cols = {name: i for i, name in enumerate(header)}
+    try:
+        q = data[:, [cols[f"q[{j}]"] for j in robot.joint_names]]
+        q_r = data[:, [cols[f"q_r[{j}]"] for j in robot.joint_names]]
+    except KeyError as exc:
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected a column {exc.args[0]} for {summ['urdf']}") from None
+    args.serve = not args.html
+    lines: list[str] = []
+    _playback(args, robot, data[:, cols["t"]], q, q_r, lines)
+    for line in lines:
+        print(line)
+    return 0
+
+
 def robots_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="gid-sim robots", description="The fixed-base models of example-robot-data, and whether each loads."
@@ -260,11 +378,14 @@ COMMANDS = {
     "design": (design_parser, run_design),
     "sweep": (sweep_parser, run_sweep_command),
     "robots": (robots_parser, run_robots),
+    "view": (view_parser, run_view),
 }
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    if len(argv) >= 2 and argv[0] == "--view" and Path(argv[1]).is_dir():  # gid-sim --view RUN_DIR
+        argv = ["view", *argv[1:]]
     if argv and argv[0] in COMMANDS:
         make_parser, action = COMMANDS[argv[0]]
         args = make_parser().parse_args(argv[1:])

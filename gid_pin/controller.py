@@ -80,11 +80,17 @@ class ControlStep(NamedTuple):
     phi: float  #: (6)
     phi_dot: float  #: (8)
     A: np.ndarray  #: (12)
+    A_s: np.ndarray  #: the DSGI A_s^+ (22) used in tau_s
     B: float  #: (13)
     X: np.ndarray  #: nullprojected gain P K of (56)
     damped: bool  #: |A| < beta, the damped branch of (109)
     q_r: np.ndarray  #: reference joint coordinates
     qd_r: np.ndarray  #: reference velocity q_r_dot
+
+    @property
+    def realisation(self) -> float:
+        """The DSGI realisation factor A A_s^+ of (96): 1 when (10) is realised exactly, < 1 while scaled."""
+        return float(self.A @ self.A_s)
 
 
 class GIDController:
@@ -205,6 +211,7 @@ class GIDController:
             phi=law.deviation(e_q),
             phi_dot=law.deviation_rate(e_q, e_qd),
             A=A,
+            A_s=A_s,
             B=B,
             X=X,
             damped=damped,

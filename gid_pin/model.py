@@ -45,6 +45,7 @@ class RobotModel:
 
     model: pin.Model
     source: str = "<model>"
+    package_dirs: tuple[str, ...] = ()  #: where ``package://`` meshes of the URDF resolve (visualisation)
     data: pin.Data = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -277,6 +278,7 @@ def load_urdf(
     path: str | os.PathLike,
     locked_joints: Mapping[str, float] | None = None,
     gravity: Sequence[float] | None = None,
+    package_dirs: Sequence[str | os.PathLike] | None = None,
 ) -> RobotModel:
     """Load a fixed-base arm from a URDF file.
 
@@ -285,6 +287,8 @@ def load_urdf(
         locked_joints: joints to lock (Pinocchio ``buildReducedModel``), name -> coordinate
             [rad or m] at which it is locked.
         gravity: gravity vector in the world frame [m/s^2]; default (0, 0, -9.81).
+        package_dirs: directories in which ``package://`` meshes resolve (only the viewer loads
+            meshes); default the URDF's parent directories and example-robot-data's share/.
 
     Raises:
         URDFError: the file is missing, does not parse, has a link with a bad mass, a
@@ -298,15 +302,18 @@ def load_urdf(
     model = _parse_with_pinocchio(path)
     _check_joints(model, str(path))
     # Pinocchio parses a mimic joint as an independent joint: M, C, G would describe another robot
-    unlocked = [(j, m) for j, m in mimic_joints(root).items() if j not in (locked_joints or {})]
+    # (a mimic joint Pinocchio did not make a joint of the model, e.g. one it dropped, is no concern)
+    names = set(model.names)
+    unlocked = [(j, m) for j, m in mimic_joints(root).items() if j in names and j not in (locked_joints or {})]
     if unlocked:
         j, m = unlocked[0]
+        with_leader = f", usually with {m!r} too" if m in names else f"; the joint {m!r} it mimics is not in the model"
         raise URDFError(
             str(path),
             f"joint {j!r} mimics {m!r}; gid_pin does not support mimic joints: lock it "
-            f"(robot.locked_joints: {{{j}: 0.0}}, usually with {m!r} too)",
+            f"(robot.locked_joints: {{{j}: 0.0}}{with_leader})",
             joint=j,
-            related=(m,),
+            related=(m,) if m in names else (),
         )
     if locked_joints:
         full = RobotModel(model, str(path))
@@ -324,6 +331,10 @@ def load_urdf(
     if g.shape != (3,) or not np.all(np.isfinite(g)):
         raise DimensionError(f"gravity: expected 3 finite numbers [m/s^2], got {gravity!r}")
     model.gravity.linear = g
-    robot = RobotModel(model, str(path))
+    if package_dirs is None:
+        from .robots import package_dirs_for
+
+        package_dirs = package_dirs_for(path)
+    robot = RobotModel(model, str(path), tuple(str(d) for d in package_dirs))
     check_mass_matrix(robot)
     return robot

@@ -18,18 +18,19 @@ JOINT_COLUMNS = ("q", "u", "u_r", "q_r", "qd_r", "F")
 
 
 def trajectory_header(joint_names: list[str]) -> list[str]:
-    """``t``, then q[j], u[j], u_r[j], q_r[j], qd_r[j], F[j] for each joint j, then ``phi``, ``e_u_norm``."""
+    """``t``, then q[j], u[j], u_r[j], q_r[j], qd_r[j], F[j] for each joint j, then ``phi``, ``e_u_norm``,
+    ``realisation``."""
     cols = ["t"]
     for j in joint_names:
         cols += [f"{c}[{j}]" for c in JOINT_COLUMNS]
-    return cols + ["phi", "e_u_norm"]
+    return cols + ["phi", "e_u_norm", "realisation"]
 
 
 def trajectory_rows(res: SimulationResult) -> np.ndarray:
     n = len(res.joint_names)
     blocks = [getattr(res, c) for c in JOINT_COLUMNS]
     per_joint = np.stack(blocks, axis=2).reshape(len(res.t), n * len(JOINT_COLUMNS))
-    return np.column_stack([res.t, per_joint, res.phi, res.e_u_norm])
+    return np.column_stack([res.t, per_joint, res.phi, res.e_u_norm, res.realisation])
 
 
 def summary(res: SimulationResult) -> dict[str, Any]:
@@ -85,6 +86,30 @@ def read_trajectory(path: str | os.PathLike) -> tuple[list[str], np.ndarray]:
     with open(path, newline="") as fh:
         rows = list(csv.reader(fh))
     return rows[0], np.array(rows[1:], dtype=float)
+
+
+def read_run(run_dir: str | os.PathLike) -> tuple[dict[str, Any], list[str], np.ndarray]:
+    """summary.json, and the header and data of trajectory.csv, of a directory written by ``gid-sim``."""
+    from .errors import GIDError
+
+    run_dir = Path(run_dir)
+    for name in ("summary.json", "trajectory.csv"):
+        if not (run_dir / name).is_file():
+            raise GIDError(f"{run_dir}: expected a run directory written by gid-sim (no {name})")
+    try:
+        summ = json.loads((run_dir / "summary.json").read_text())
+    except json.JSONDecodeError as exc:
+        raise GIDError(f"{run_dir / 'summary.json'}: not valid JSON ({exc.msg})") from None
+    for key in ("urdf", "config"):
+        if not isinstance(summ.get(key), str):
+            raise GIDError(f"{run_dir / 'summary.json'}: expected the key {key!r} (the run's {key} path)")
+    try:
+        header, data = read_trajectory(run_dir / "trajectory.csv")
+    except (ValueError, IndexError):
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected a CSV of numbers under one header row") from None
+    if data.ndim != 2 or len(data) == 0:
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: no rows")
+    return summ, header, data
 
 
 def write_json(path: Path, data: dict[str, Any]) -> None:

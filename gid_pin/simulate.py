@@ -55,6 +55,7 @@ class SimulationResult:
     e_q: np.ndarray  #: tangent-space error q - q_r (5)
     phi: np.ndarray
     e_u_norm: np.ndarray
+    realisation: np.ndarray  #: DSGI realisation factor A A_s^+ (96) [-]
     steps: int
     wall_time_s: float
 
@@ -81,7 +82,7 @@ class _Log:
     def __init__(self, robot: RobotModel):
         self.robot = robot
         self.rows: dict[str, list] = {
-            k: [] for k in ("t", "q", "u", "u_r", "q_r", "qd_r", "F", "e_q", "phi", "e_u_norm")
+            k: [] for k in ("t", "q", "u", "u_r", "q_r", "qd_r", "F", "e_q", "phi", "e_u_norm", "realisation")
         }
 
     def add(self, t: float, q: np.ndarray, u: np.ndarray, step: ControlStep) -> None:
@@ -96,11 +97,12 @@ class _Log:
         r["e_q"].append(step.e_q)
         r["phi"].append(step.phi)
         r["e_u_norm"].append(float(np.linalg.norm(step.e_u)))
+        r["realisation"].append(step.realisation)
 
     def result(self, status: str, message: str, steps: int, wall: float) -> SimulationResult:
         n = self.robot.nv
         arr = {k: (np.array(v, dtype=float) if v else np.zeros((0, n))) for k, v in self.rows.items()}
-        for k in ("t", "phi", "e_u_norm"):
+        for k in ("t", "phi", "e_u_norm", "realisation"):
             arr[k] = arr[k].reshape(-1)
         return SimulationResult(status, message, self.robot.joint_names, steps=steps, wall_time_s=wall, **arr)
 

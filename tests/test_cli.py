@@ -31,7 +31,7 @@ def test_gid_sim_writes_trajectory_and_summary(tmp_path, capsys):
     header, data = read_trajectory(out / "trajectory.csv")
     assert header == trajectory_header(["theta", "d"])
     assert header[:7] == ["t", "q[theta]", "u[theta]", "u_r[theta]", "q_r[theta]", "qd_r[theta]", "F[theta]"]
-    assert header[-2:] == ["phi", "e_u_norm"]
+    assert header[-3:] == ["phi", "e_u_norm", "realisation"]
     np.testing.assert_allclose(data[:, 0], np.r_[np.arange(0, 0.205, 0.01), 0.205], atol=1e-12)
     np.testing.assert_allclose(data[0, 1], -np.pi / 2)
     summ = json.loads((out / "summary.json").read_text())
@@ -182,3 +182,36 @@ def test_robot_and_urdf_are_exclusive(capsys):
     with pytest.raises(SystemExit) as ex:
         main(["--robot", "ur5", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG)])
     assert ex.value.code == 2
+
+
+def test_plots_and_html_from_a_run_and_replayed_from_its_directory(tmp_path):
+    out, html = tmp_path / "run", tmp_path / "rp.html"
+    args = ["--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--set", "simulation.duration=0.5", "--out", str(out)]
+    assert main([*args, "--quiet", "--html", str(html), "--fps", "20"]) == 0
+    for name in ("coordinates.png", "velocities.png", "forces.png", "errors.png", "realisation.png"):
+        assert (out / name).stat().st_size > 5000
+    assert "MeshCat.Viewer" in html.read_text()
+    replay = tmp_path / "replay.html"
+    assert main(["view", str(out), "--html", str(replay), "--t-span", "0,0.25", "--fps", "20"]) == 0
+    assert "MeshCat.Viewer" in replay.read_text() and replay.stat().st_size < html.stat().st_size  # fewer frames
+    out2 = tmp_path / "run2"
+    assert main(["--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--set", "simulation.duration=0.1",
+                 "--out", str(out2), "--quiet", "--no-plots"]) == 0  # fmt: skip
+    assert not list(out2.glob("*.png"))
+
+
+@pytest.mark.parametrize(
+    "extra,expected",
+    [(["--t-span", "1"], "--t-span"), (["--fps", "0"], "--fps"), (["--html", "/nonexistent/dir/x.html"], "--html")],
+)
+def test_bad_playback_options_fail_before_the_run(tmp_path, capsys, extra, expected):
+    out = tmp_path / "never"
+    assert main(["--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_view_of_something_that_is_not_a_run(tmp_path, capsys):
+    assert main(["view", str(tmp_path)]) == 2
+    assert "no summary.json" in capsys.readouterr().err

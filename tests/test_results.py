@@ -18,11 +18,24 @@ def fake_result():
     q_r = np.ones((3, 2))
     F = np.array([[1.0, -7.0], [2.0, 3.0], [-5.0, 0.0]])
     u = np.array([[0.0, 0.0], [0.0, 0.0], [0.3, 0.4]])
-    return SimulationResult("ok", "", ["a", "b"], t, q_r + e_q, u, z, q_r, z, F, e_q, (e_q**2).sum(1), z[:, 0], 2, 0.1)
+    return SimulationResult(
+        "ok", "", ["a", "b"], t, q_r + e_q, u, z, q_r, z, F, e_q, (e_q**2).sum(1), z[:, 0], z[:, 1] + 1, 2, 0.1
+    )
 
 
 def test_header_order():
-    assert trajectory_header(["a"]) == ["t", "q[a]", "u[a]", "u_r[a]", "q_r[a]", "qd_r[a]", "F[a]", "phi", "e_u_norm"]
+    assert trajectory_header(["a"]) == [
+        "t",
+        "q[a]",
+        "u[a]",
+        "u_r[a]",
+        "q_r[a]",
+        "qd_r[a]",
+        "F[a]",
+        "phi",
+        "e_u_norm",
+        "realisation",
+    ]
 
 
 def test_summary_values():

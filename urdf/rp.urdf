@@ -11,7 +11,7 @@
   moments are chosen so that each is at most the sum of the other two (a physically valid rod).
 -->
 <robot name="rp_arm">
-  <material name="steel"><color rgba="0.6 0.6 0.65 1"/></material>
+  <material name="blue"><color rgba="0.15 0.35 0.85 1"/></material>
   <material name="orange"><color rgba="0.95 0.5 0.1 1"/></material>
 
   <link name="world"/>
@@ -33,12 +33,12 @@
     <visual>
       <origin xyz="1.75 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><box size="0.12 0.12 3.5"/></geometry>
-      <material name="steel"/>
+      <material name="blue"/>
     </visual>
     <visual>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.12" length="0.2"/></geometry>
-      <material name="steel"/>
+      <material name="blue"/>
     </visual>
   </link>
 
@@ -58,7 +58,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.4 0.2 0.2"/></geometry>
+      <geometry><box size="0.5 0.3 0.3"/></geometry>
       <material name="orange"/>
     </visual>
   </link>

@@ -1,0 +1,232 @@
+"""The arm and its reference as a meshcat scene: live, or recorded into one offline HTML file.
+
+The URDF's visual geometry is loaded by Pinocchio (``buildGeomFromUrdf``) and drawn by
+Pinocchio's ``MeshcatVisualizer``: the simulated arm in the URDF's colours, the
+reference q_r(t) as a translucent ghost.  A run becomes a meshcat ``Animation``; for the
+offline file the commands are recorded instead of sent (:class:`RecordingWindow`) and
+written into an HTML page with meshcat's viewer JavaScript inlined, so it plays from
+``file://`` with no server.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import meshcat
+import numpy as np
+import pinocchio as pin
+import umsgpack
+from meshcat.animation import Animation
+from pinocchio.visualize import MeshcatVisualizer
+
+from .errors import GIDError, URDFError
+from .model import RobotModel
+
+#: the reference ghost: RGBA
+GHOST_COLOUR = (0.2, 0.8, 0.3, 0.35)
+ARM_ROOT, GHOST_ROOT = "arm", "reference"
+
+
+class RecordingWindow:
+    """A stand-in for meshcat's ViewerWindow that keeps the commands (msgpack-encoded) instead of sending them."""
+
+    def __init__(self) -> None:
+        self.commands: list[bytes] = []
+
+    def send(self, command) -> None:
+        self.commands.append(umsgpack.packb(command.lower()))
+
+
+def _resolve_mesh(filename: str, urdf: Path, package_dirs: tuple[str, ...]) -> Path | None:
+    if filename.startswith("package://"):
+        rel = filename[len("package://") :]
+        for d in package_dirs:
+            # package://NAME/rest resolves as DIR/NAME/rest, or as DIR/rest when DIR is the package itself
+            for cand in (Path(d) / rel, Path(d) / rel.split("/", 1)[-1]):
+                if cand.is_file():
+                    return cand
+        return None
+    path = Path(filename[len("file://") :] if filename.startswith("file://") else filename)
+    path = path if path.is_absolute() else urdf.parent / path
+    return path if path.is_file() else None
+
+
+def check_meshes(robot: RobotModel) -> None:
+    """Every visual mesh of the URDF must be found; the error names the first one that is not."""
+    urdf = Path(robot.source)
+    root = ET.parse(urdf).getroot()
+    for link in root.iter("link"):
+        for mesh in link.findall("visual/geometry/mesh"):
+            name = mesh.get("filename", "")
+            if _resolve_mesh(name, urdf, robot.package_dirs) is None:
+                where = ", ".join(robot.package_dirs) or "none"
+                raise URDFError(
+                    str(urdf),
+                    f"link {link.get('name')!r}: mesh {name!r} cannot be found (package directories tried: {where})",
+                )
+
+
+def visual_model(robot: RobotModel) -> pin.GeometryModel:
+    """The URDF's visual geometry attached to ``robot.model`` (a reduced model keeps its locked links)."""
+    check_meshes(robot)
+    try:
+        dirs = list(robot.package_dirs)
+        return pin.buildGeomFromUrdf(robot.model, robot.source, pin.GeometryType.VISUAL, package_dirs=dirs)
+    except (ValueError, RuntimeError) as exc:
+        raise URDFError(robot.source, f"Pinocchio cannot load the visual geometry ({exc})") from None
+
+
+@dataclass
+class Frames:
+    """The frames of a playback: times [s] and the indices of the logged rows they show."""
+
+    times: np.ndarray
+    rows: np.ndarray
+    fps: float
+
+
+def playback_frames(t: np.ndarray, fps: float = 30.0, t_span: tuple[float, float] | None = None) -> Frames:
+    """Frame k shows the logged row nearest to t_start + k / fps: a long run is subsampled, never cut short."""
+    if not fps > 0:
+        raise GIDError(f"frame rate: expected a number > 0 [1/s], got {fps}")
+    t = np.asarray(t, dtype=float)
+    start, end = (float(t[0]), float(t[-1])) if t_span is None else (float(t_span[0]), float(t_span[1]))
+    if not (end > start) or start < t[0] - 1e-9 or end > t[-1] + 1e-9:
+        raise GIDError(f"time span: expected {t[0]:g} <= start < end <= {t[-1]:g} [s], got [{start:g}, {end:g}]")
+    n = int(np.floor((end - start) * fps + 1e-9)) + 1
+    times = start + np.arange(n) / fps
+    rows = np.clip(np.searchsorted(t, times - 1e-12), 0, len(t) - 1)
+    # nearest, not the next: compare with the previous row
+    prev = np.clip(rows - 1, 0, len(t) - 1)
+    rows = np.where(np.abs(t[prev] - times) <= np.abs(t[rows] - times), prev, rows)
+    return Frames(times, rows, float(fps))
+
+
+class ArmScene:
+    """The simulated arm and its reference ghost in a meshcat visualizer (live, or recording)."""
+
+    def __init__(self, robot: RobotModel, vis: meshcat.Visualizer, ghost: bool = True):
+        self.robot, self.vis = robot, vis
+        geom = visual_model(robot)
+        self.arm = MeshcatVisualizer(robot.model, None, geom)
+        self.arm.initViewer(viewer=vis)
+        self.arm.loadViewerModel(rootNodeName=ARM_ROOT)
+        self.ghost = None
+        if ghost:
+            ghost_geom = geom.copy()
+            for obj in ghost_geom.geometryObjects:
+                if obj.meshPath:
+                    # drawn from the triangles Pinocchio loaded (already scaled), not from the file: a
+                    # Collada file keeps its own opaque materials, the triangles take the ghost's colour
+                    obj.meshPath = ""
+                    obj.meshScale = np.ones(3)
+            self.ghost = MeshcatVisualizer(robot.model, None, ghost_geom)
+            self.ghost.initViewer(viewer=vis)
+            self.ghost.loadViewerModel(rootNodeName=GHOST_ROOT, visual_color=list(GHOST_COLOUR))
+
+    def frame_camera(self, configurations: list[np.ndarray]) -> None:
+        """Point the camera at the space the arm sweeps (from the side, slightly above)."""
+        pts = []
+        data = self.robot.model.createData()
+        for q in configurations:
+            pin.framesForwardKinematics(self.robot.model, data, q)
+            pts += [f.translation.copy() for f in data.oMf]
+        pts = np.array(pts)
+        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        radius = max(float(np.linalg.norm(pts - centre, axis=1).max()), 0.3)
+        eye = centre + 2.4 * radius * np.array([0.35, -1.0, 0.45]) / np.linalg.norm([0.35, -1.0, 0.45])
+        # the camera orbits the origin; it lives in a y-up frame: world (x, y, z) -> (x, z, -y)
+        self.vis["/Cameras/default/rotated/<object>"].set_property("position", [eye[0], eye[2], -eye[1]])
+
+    def display(self, q: np.ndarray, q_r: np.ndarray | None = None) -> None:
+        """Place the arm at configuration q and the ghost at q_r (configurations, size nq)."""
+        self.arm.display(q)
+        if self.ghost is not None and q_r is not None:
+            self.ghost.display(q_r)
+
+    def animation(self, q: np.ndarray, q_r: np.ndarray, frames: Frames) -> Animation:
+        """A meshcat Animation of the rows ``frames.rows`` of joint coordinates q and q_r (size nv each)."""
+        anim = Animation(default_framerate=frames.fps)
+        saved = self.arm.viewer, self.ghost.viewer if self.ghost else None
+        try:
+            for k, row in enumerate(frames.rows):
+                with anim.at_frame(self.vis, k) as frame:
+                    self.arm.viewer = frame
+                    self.arm.display(self.robot.configuration(q[row]))
+                    if self.ghost is not None:
+                        self.ghost.viewer = frame
+                        self.ghost.display(self.robot.configuration(q_r[row]))
+        finally:
+            self.arm.viewer = saved[0]
+            if self.ghost is not None:
+                self.ghost.viewer = saved[1]
+        return anim
+
+
+def _viewer_js() -> str:
+    return (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+
+
+HTML_TEMPLATE = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script>{js}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var commands = {commands};
+function b64(s) {{
+  var b = atob(s), a = new Uint8Array(b.length);
+  for (var i = 0; i < b.length; i++) a[i] = b.charCodeAt(i);
+  return a;
+}}
+for (var i = 0; i < commands.length; i++) viewer.handle_command_bytearray(b64(commands[i]));
+</script>
+</body>
+</html>
+"""
+
+
+def scene_html(commands: list[bytes], title: str = "gid_pin playback") -> str:
+    """An HTML page that replays the recorded meshcat commands in order, with the viewer inlined."""
+    encoded = "[" + ",".join(f'"{base64.b64encode(c).decode()}"' for c in commands) + "]"
+    return HTML_TEMPLATE.format(title=title, js=_viewer_js(), commands=encoded)
+
+
+def export_html(
+    robot: RobotModel,
+    t: np.ndarray,
+    q: np.ndarray,
+    q_r: np.ndarray,
+    path: str | os.PathLike,
+    fps: float = 30.0,
+    t_span: tuple[float, float] | None = None,
+    title: str = "gid_pin playback",
+) -> Frames:
+    """Write one self-contained HTML file that plays the run (joint coordinates q, q_r per logged row t).
+
+    Returns the frames it holds.  The file is written whole (temporary name, then rename).
+    """
+    frames = playback_frames(t, fps, t_span)
+    window = RecordingWindow()
+    vis = meshcat.Visualizer(window=window)
+    scene = ArmScene(robot, vis)
+    scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]])
+    scene.display(robot.configuration(q[frames.rows[0]]), robot.configuration(q_r[frames.rows[0]]))
+    vis.set_animation(scene.animation(q, q_r, frames), play=True, repetitions=1000)
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(scene_html(window.commands, title))
+    os.replace(tmp, path)
+    return frames
+
+
+__all__ = ["ArmScene", "Frames", "RecordingWindow", "check_meshes", "export_html", "playback_frames", "scene_html",
+           "visual_model"]  # fmt: skip

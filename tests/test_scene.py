@@ -1,0 +1,95 @@
+"""meshcat scene of a run: frames, geometry, meshes, the offline HTML (and in a real browser)."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from browser import colour_fraction, screenshot
+from conftest import RP_CONFIG, RP_URDF
+
+import gid_pin as gp
+from gid_pin.cli import main
+from gid_pin.scene import RecordingWindow, check_meshes, playback_frames, visual_model
+
+#: the RP arm's colours in urdf/rp.urdf (sRGB 0..255): the blue arm and the orange slider
+BLUE, ORANGE = (38, 89, 217), (242, 128, 26)
+
+
+def test_frames_subsample_a_long_run_and_cover_all_of_it():
+    t = np.arange(0.0, 1000.0 + 1e-9, 0.01)  # 1000 s logged at 100 Hz
+    f = playback_frames(t, fps=30)
+    assert len(f.rows) == 30001 and f.times[-1] == pytest.approx(1000.0)
+    assert t[f.rows[-1]] == pytest.approx(1000.0) and np.all(np.diff(f.rows) > 0)
+    assert np.max(np.abs(t[f.rows] - f.times)) <= 0.005 + 1e-12  # nearest logged row
+    part = playback_frames(t, fps=10, t_span=(100.0, 200.0))
+    assert part.times[0] == 100.0 and part.times[-1] == pytest.approx(200.0) and len(part.rows) == 1001
+
+
+@pytest.mark.parametrize("span", [(5.0, 1.0), (-1.0, 2.0), (0.0, 20.0)])
+def test_a_bad_time_span_is_refused(span):
+    with pytest.raises(gp.GIDError, match="time span"):
+        playback_frames(np.linspace(0, 10, 11), 30, span)
+
+
+def test_rp_arm_has_visual_geometry_for_both_links(rp_robot):
+    geom = visual_model(rp_robot)
+    parents = {rp_robot.model.names[o.parentJoint] for o in geom.geometryObjects}
+    assert parents == {"theta", "d"}  # the rotating arm and the sliding link
+
+
+def test_panda_meshes_resolve_through_package_dirs_with_fingers_locked():
+    robot = gp.load_urdf(gp.find_robot("panda").urdf, {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
+    geom = visual_model(robot)
+    assert geom.ngeoms == 11 and all(o.meshPath.endswith(".dae") for o in geom.geometryObjects)
+
+
+def test_a_missing_mesh_is_named(tmp_path):
+    src = gp.find_robot("ur5").urdf
+    bad = tmp_path / "ur5_bad.urdf"
+    text = src.read_text()
+    first = re.search(r'<mesh filename="([^"]+)"', text).group(1)
+    bad.write_text(text.replace(first, first.replace(".dae", "_nowhere.dae").replace(".stl", "_nowhere.stl"), 1))
+    robot = gp.load_urdf(bad)
+    with pytest.raises(gp.URDFError, match="_nowhere") as err:
+        check_meshes(robot)
+    assert "cannot be found" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_recording_window_keeps_commands_in_order():
+    import meshcat
+
+    win = RecordingWindow()
+    vis = meshcat.Visualizer(window=win)
+    vis["a"].set_transform(np.eye(4))
+    vis["a"].delete()
+    assert len(win.commands) == 2 and b"set_transform" in win.commands[0] and b"delete" in win.commands[1]
+
+
+@pytest.fixture(scope="module")
+def rp_html(tmp_path_factory):
+    """What a user types: gid-sim --urdf urdf/rp.urdf --config configs/rp.yaml --html rp.html (4 s of it)."""
+    tmp = tmp_path_factory.mktemp("html")
+    path = tmp / "rp.html"
+    argv = ["--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--html", str(path), "--out", str(tmp / "run"),
+            "--set", "simulation.duration=4", "--no-plots", "--quiet"]  # fmt: skip
+    assert main(argv) == 0
+    return path
+
+
+def test_html_is_self_contained(rp_html):
+    text = rp_html.read_text()
+    assert "MeshCat.Viewer" in text and "<script src" not in text  # the viewer is inlined
+    assert not re.search(r"(src|href)=\"https?://", text)  # nothing to fetch from a network
+
+
+def test_html_plays_the_arm_in_chromium_from_file_url(rp_html, tmp_path):
+    path = rp_html
+    early = screenshot(path.as_uri(), tmp_path / "early.png", budget_ms=300)
+    late = screenshot(path.as_uri(), tmp_path / "late.png", budget_ms=2500)
+    for shot in (early, late):
+        assert colour_fraction(shot, ORANGE) > 5e-4  # the slider is drawn
+        assert colour_fraction(shot, BLUE) > 2e-3  # the arm is drawn
+    changed = np.any(np.abs(early - late) > 30, axis=-1).mean()
+    assert changed > 0.005, f"the two animation times look the same ({changed:.4f} of pixels differ)"

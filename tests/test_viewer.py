@@ -1,0 +1,104 @@
+"""Live playback: the meshcat server listens on loopback only; gid-sim --view serves and stops cleanly."""
+
+from __future__ import annotations
+
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import RP_CONFIG, RP_URDF
+
+from gid_pin.viewer import LoopbackServer
+
+
+def listening_addresses(port: int) -> set[str]:
+    """Local addresses in LISTEN state on a TCP port, from /proc/net/tcp and tcp6."""
+    out = set()
+    for name in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            lines = open(name).read().splitlines()[1:]
+        except FileNotFoundError:
+            continue
+        for line in lines:
+            local, state = line.split()[1], line.split()[3]
+            addr, p = local.rsplit(":", 1)
+            if state == "0A" and int(p, 16) == port:
+                if len(addr) == 8:
+                    out.add(socket.inet_ntop(socket.AF_INET, bytes.fromhex(addr)[::-1]))
+                else:
+                    raw = b"".join(bytes.fromhex(addr[i : i + 8])[::-1] for i in range(0, 32, 8))
+                    out.add(socket.inet_ntop(socket.AF_INET6, raw))
+    return out
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _other_address() -> str | None:
+    """An address of this machine that is not loopback, if it has one."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.connect(("10.255.255.255", 1))
+            addr = s.getsockname()[0]
+        except OSError:
+            return None
+    return None if addr.startswith("127.") else addr
+
+
+def test_server_listens_on_loopback_only():
+    port = _free_port()
+    with LoopbackServer(port) as server:
+        assert server.web_url == f"http://127.0.0.1:{port}/static/"
+        assert listening_addresses(port) == {"127.0.0.1"}
+        with socket.create_connection(("127.0.0.1", port), timeout=5):
+            pass
+        other = _other_address()
+        if other is not None:
+            with pytest.raises(OSError):
+                socket.create_connection((other, port), timeout=2).close()
+    time.sleep(0.2)
+    assert listening_addresses(port) == set()
+
+
+def test_a_busy_port_is_a_clear_error():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        from gid_pin.errors import GIDError
+
+        with pytest.raises(GIDError, match="--port"):
+            LoopbackServer(port).__enter__()
+
+
+def test_gid_sim_view_serves_on_loopback_and_stops_on_ctrl_c(tmp_path):
+    port = _free_port()
+    cmd = [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG),
+           "--set", "simulation.duration=0.2", "--out", str(tmp_path / "run"), "--no-plots", "--view",
+           "--port", str(port)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        lines = []
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            assert line, f"gid-sim exited early: {proc.stderr.read()}"
+            lines.append(line)
+            if line.startswith("meshcat"):
+                break
+        assert f"http://127.0.0.1:{port}/static/" in lines[-1] and "127.0.0.1 only" in lines[-1]
+        assert listening_addresses(port) == {"127.0.0.1"}
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err and "stopped" in out
+    assert (tmp_path / "run" / "summary.json").is_file()
