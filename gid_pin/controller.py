@@ -7,11 +7,11 @@ the defaults are the issue's default readings (see the README, "Readings of the 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 
-from . import law
+from . import fastlaw, law
+from .control_step import ControlStep
 from .errors import ParameterError
 from .model import RobotModel
 from .trajectories import Reference
@@ -68,41 +68,36 @@ class GIDParameters:
         object.__setattr__(self, "h", law.h_of_delta(self.delta))
 
 
-class ControlStep(NamedTuple):
-    """Everything the law computed at one state."""
-
-    tau: np.ndarray  #: tau_s (111) [m/s^2 or rad/s^2]
-    F: np.ndarray  #: F = M tau_s (4) [N or N m]
-    u_r: np.ndarray  #: reference velocity used
-    u_r_dot: np.ndarray  #: reference internal dynamics (41)
-    e_q: np.ndarray  #: q - q_r (5)
-    e_u: np.ndarray  #: u - u_r (23)
-    phi: float  #: (6)
-    phi_dot: float  #: (8)
-    A: np.ndarray  #: (12)
-    A_s: np.ndarray  #: the DSGI A_s^+ (22) used in tau_s
-    B: float  #: (13)
-    X: np.ndarray  #: nullprojected gain P K of (56)
-    damped: bool  #: |A| < beta, the damped branch of (109)
-    q_r: np.ndarray  #: reference joint coordinates
-    qd_r: np.ndarray  #: reference velocity q_r_dot
-
-    @property
-    def realisation(self) -> float:
-        """The DSGI realisation factor A A_s^+ of (96): 1 when (10) is realised exactly, < 1 while scaled."""
-        return float(self.A @ self.A_s)
+#: how the law is evaluated: ``fast`` (:mod:`gid_pin.fastlaw`) or ``reference`` (one function per paper object)
+IMPLEMENTATIONS = ("fast", "reference")
 
 
 class GIDController:
-    """tau_s(q, u, t) of (111) on a :class:`RobotModel`, tracking a :class:`Reference`."""
+    """tau_s(q, u, t) of (111) on a :class:`RobotModel`, tracking a :class:`Reference`.
 
-    def __init__(self, robot: RobotModel, reference: Reference, params: GIDParameters):
+    ``implementation="fast"`` (default) evaluates the law with two Pinocchio calls and one
+    Cholesky solve (:mod:`gid_pin.fastlaw`); ``"reference"`` composes the functions of
+    :mod:`gid_pin.law` one paper object at a time.  They agree to about 1e-12 (a test checks
+    1e-10 on every benchmark model); the Kronecker reading of (56) always uses the reference.
+    """
+
+    def __init__(self, robot: RobotModel, reference: Reference, params: GIDParameters, implementation: str = "fast"):
         n = robot.nv
         if reference.n != n:
             raise ParameterError(f"reference has {reference.n} joints, the model {n}")
         if params.Q.shape != (n, n):
             raise ParameterError(f"Q: expected a {n}x{n} matrix, got shape {params.Q.shape}")
+        if implementation not in IMPLEMENTATIONS:
+            allowed = ", ".join(IMPLEMENTATIONS)
+            raise ParameterError(f"implementation: expected one of {allowed}, got {implementation!r}")
         self.robot, self.reference, self.params = robot, reference, params
+        self.implementation = implementation
+        self._fast = implementation == "fast" and params.sylvester == "closed_form"
+        self._zeros = np.zeros(n)
+        self._rhs = np.empty((n, n + 2), order="F")  # [C+G at u, C+G at u_r, C_m] for one Cholesky solve
+        self._Q = params.Q
+        self._desired = params.reference_velocity == "desired"
+        self._kernel_params = fastlaw.kernel_parameters(params)
         self._u_r: np.ndarray | None = None
         self.last: ControlStep | None = None  #: what the last :meth:`step` computed
 
@@ -171,6 +166,12 @@ class GIDController:
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
         """Evaluate the law at time t [s], configuration q, velocity u and reference velocity state u_r."""
+        if self._fast:
+            return fastlaw.step(self, t, q, u, u_r_state)
+        return self.reference_step(t, q, u, u_r_state)
+
+    def reference_step(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
+        """The law composed of :mod:`gid_pin.law`'s functions, one paper object at a time (the reference path)."""
         robot, prm = self.robot, self.params
         ref = self.reference(t)
         e_q = robot.difference(robot.configuration(ref.q), q)

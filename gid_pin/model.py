@@ -51,6 +51,8 @@ class RobotModel:
     def __post_init__(self) -> None:
         self.data = self.model.createData()
         self.neutral = pin.neutral(self.model)
+        #: only revolute and prismatic joints: a configuration is its joint coordinates (neutral = 0)
+        self.flat = self.model.nq == self.model.nv and not np.any(self.neutral)
         self._lower = np.tril_indices(self.model.nv, -1)
 
     # ------------------------------------------------------------------ sizes

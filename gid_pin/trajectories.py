@@ -84,15 +84,14 @@ class Sinusoid(Reference):
         self.amplitude = per_joint(amplitude, "amplitude")
         self.omega = 2.0 * math.pi * per_joint(frequency, "frequency")
         self.phase = per_joint(phase, "phase")
+        self._aw = self.amplitude * self.omega  # q_r_dot amplitude
+        self._maw2 = -self.amplitude * self.omega**2  # q_r_ddot amplitude
 
     def __call__(self, t: float) -> ReferenceSample:
-        arg = self.omega * t + self.phase
-        s, c = np.sin(arg), np.cos(arg)
-        return ReferenceSample(
-            self.offset + self.amplitude * s,
-            self.amplitude * self.omega * c,
-            -self.amplitude * self.omega**2 * s,
-        )
+        arg = self.omega * t
+        arg += self.phase
+        s = np.sin(arg)
+        return ReferenceSample(self.offset + self.amplitude * s, self._aw * np.cos(arg), self._maw2 * s)
 
 
 class Quintic(Reference):

@@ -1,0 +1,229 @@
+"""The law (111) on the hot path: the same numbers as :meth:`GIDController.reference_step`, for less.
+
+What the reference path does, and what this one does instead:
+
+- Pinocchio: the reference path calls CRBA, gravity, RNEA at u, RNEA at u_r,
+  ``computeRNEADerivatives`` and ``computeMinverse`` (six calls).  Here two calls are enough:
+  ``nonLinearEffects(q, u)`` gives C(q, u) + G, and ``computeRNEADerivatives(q, u_r, 0)``
+  gives C_m = 1/2 dtau/dv (57), M = dtau/da, and in ``data.tau`` the RNEA value C(q, u_r) + G.
+- No dense inverse: one Cholesky factorization of M and triangular solves for
+  M^-1 [C+G at u, C+G at u_r, C_m].
+- No n x n projector products: P = I - k A^T A, so P Y = Y - k A^T (A Y) and P X u = X u -
+  A^T (A X u) / |A|^2; R of (56) is built from outer products, the gain from the closed
+  form of :func:`gid_pin.law.nullprojected_gain`.  Apart from the Cholesky solve, O(n^2).
+- The algebra runs in one numba-compiled kernel (:func:`_kernel`), so a small arm does not
+  pay numpy's microsecond per array operation fifty times a step.  The first call in a
+  process compiles it (a few seconds; numba caches the machine code on disk afterwards).
+
+The Kronecker reading of (56) (``sylvester: kronecker``) always takes the reference path.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+from numba import njit
+
+from . import law
+from .control_step import ControlStep
+from .errors import SingularGainError
+
+_new = tuple.__new__
+
+
+def _ControlStep(values: tuple) -> ControlStep:
+    return _new(ControlStep, values)
+
+SCALINGS = {"p_power": 0, "squared": 1, "none": 2}
+
+
+def kernel_parameters(prm) -> np.ndarray:
+    """The scalar parameters of :func:`_kernel`, packed once per controller (one argument, not eleven)."""
+    return np.array([prm.a1, prm.a2, prm.p, SCALINGS[prm.scaling], prm.beta, prm.h, prm.nullspace_gain == "projected",
+                     prm.reference_velocity == "desired", prm.reference_inverse == "ccgi", law.A_ZERO,
+                     law.SINGULAR_TOL], dtype=float)  # fmt: skip
+
+
+def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray):
+    """Evaluate the law at (t, q, u, u_r): a :class:`gid_pin.controller.ControlStep`."""
+    robot = ctrl.robot
+    model, data = robot.model, robot.data
+    ref = ctrl.reference(t)
+    if robot.flat:  # revolute and prismatic joints only: configuration = coordinates
+        e_q = q - ref.q
+    else:
+        e_q = pin.difference(model, pin.integrate(model, robot.neutral, ref.q), q)
+    u_r = ref.qd if ctrl._desired else u_r_state
+    # --- Pinocchio: two calls (see the module docstring)
+    nle_u = pin.nonLinearEffects(model, data, q, u)  # C(q, u) + G(q)
+    _, dtau_dv, M = pin.computeRNEADerivatives(model, data, q, u_r, ctrl._zeros)
+    tau, F, u_r_dot, A, A_s, B, X, damped, status, phi, phi_dot, e_u = _kernel(
+        e_q, u, u_r, ref.qd, ref.qdd, nle_u, data.tau, dtau_dv, M, ctrl._Q, ctrl._kernel_params
+    )
+    if status:
+        raise SingularGainError("P~ of (24) makes the Lyapunov equation (69) singular (c = 1 or 2)")
+    return _ControlStep((tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))
+
+
+@njit(cache=True)
+def _dot(a, b):
+    acc = 0.0
+    for i in range(a.shape[0]):
+        acc += a[i] * b[i]
+    return acc
+
+
+@njit(cache=True)
+def _matvec(X, v):
+    n = v.shape[0]
+    out = np.zeros(n)
+    for i in range(n):
+        for j in range(n):
+            out[i] += X[i, j] * v[j]
+    return out
+
+
+@njit(cache=True)
+def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm):
+    """The law's algebra given Pinocchio's terms; see :meth:`GIDController.reference_step` for the objects.
+
+    prm = :func:`kernel_parameters`.
+    """
+    a1, a2, p, scaling, beta, h = prm[0], prm[1], prm[2], int(prm[3]), prm[4], prm[5]
+    projected, desired, ref_ccgi, a_zero, sing_tol = prm[6] != 0.0, prm[7] != 0.0, prm[8] != 0.0, prm[9], prm[10]
+    n = e_q.shape[0]
+    e_qd = u - qd_r
+    e_u = u - u_r
+    # M^-1 [C+G at u, C+G at u_r, C_m]: Cholesky M = L L^T, then two triangular solves per column
+    L = np.linalg.cholesky(np.ascontiguousarray(M))
+    S = np.empty((n, n + 2))
+    for i in range(n):
+        S[i, 0] = nle_u[i]
+        S[i, 1] = nle_r[i]
+        for j in range(n):
+            S[i, 2 + j] = 0.5 * dtau_dv[i, j]  # C_m (57)
+    for col in range(n + 2):
+        for i in range(n):
+            acc = S[i, col]
+            for k in range(i):
+                acc -= L[i, k] * S[k, col]
+            S[i, col] = acc / L[i, i]
+        for i in range(n - 1, -1, -1):
+            acc = S[i, col]
+            for k in range(i + 1, n):
+                acc -= L[k, i] * S[k, col]
+            S[i, col] = acc / L[i, i]
+
+    A = 2.0 * e_q  # (12)
+    nrm2 = _dot(A, A)
+    ee = 0.25 * nrm2
+    dq = np.empty(n)
+    for i in range(n):
+        dq[i] = S[i, 0] + qdd_r[i]
+    B = -2.0 * _dot(e_qd, e_qd) + 2.0 * _dot(e_q, dq) - 2.0 * a1 * _dot(e_q, e_qd) - a2 * ee  # (13)
+
+    # DSGI (22)
+    if scaling == 2:
+        den = nrm2 if nrm2 > a_zero else 0.0
+    else:
+        sum_p = 0.0
+        for i in range(n):
+            x = abs(e_u[i])
+            sum_p += x * x * x * x if p == 4.0 else x**p
+        den = nrm2 + (sum_p if scaling == 0 else sum_p ** (2.0 / p))
+    A_s = A / den if den > a_zero else np.zeros(n)
+
+    A_dot = 2.0 * e_qd
+    zero = nrm2 <= a_zero
+    damped = math.sqrt(nrm2) < beta
+    if damped:  # (109)
+        k = 1.0 / beta**2
+        s = k
+        r = 0.0
+        c = h * nrm2 / beta**2
+    elif zero:
+        k = 0.0
+        s = 0.0
+        r = 0.0
+        c = h
+    else:
+        k = 1.0 / nrm2
+        s = k
+        r = 2.0 * _dot(A, A_dot) / nrm2**2
+        c = h
+
+    # R = P_dot + P_L Q - 4 P_L M^-1 C_m, with P_L = I - k A^T A and P_dot = -s (A_dot^T A + A^T A_dot) + r A^T A
+    Z = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            Z[i, j] = Q[i, j] - 4.0 * S[i, 2 + j]
+    w = np.empty(n)
+    for j in range(n):
+        g = 0.0
+        for i in range(n):
+            g += A[i] * Z[i, j]
+        w[j] = k * g - r * A[j] + s * A_dot[j]
+    R = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            R[i, j] = Z[i, j] - A[i] * w[j] - s * A_dot[i] * A[j]
+
+    # the gain (56) in closed form (gid_pin.law.nullprojected_gain)
+    X = np.empty((n, n))
+    status = 0
+    if zero:
+        for i in range(n):
+            for j in range(n):
+                X[i, j] = -0.5 * R[i, j]
+    elif abs(1.0 - c) < sing_tol or abs(2.0 - c) < sing_tol:
+        status = 1
+        X[:, :] = 0.0
+    else:
+        a = A / math.sqrt(nrm2)
+        aR = np.zeros(n)
+        Ra = np.zeros(n)
+        for i in range(n):
+            for j in range(n):
+                aR[j] += a[i] * R[i, j]
+                Ra[i] += R[i, j] * a[j]
+        aRa = _dot(a, Ra)
+        mixed = 1.0 / (2.0 - c) - 0.5
+        corner = (0.5 - 2.0 / (2.0 - c) + 1.0 / (2.0 * (1.0 - c))) * aRa
+        for i in range(n):
+            for j in range(n):
+                X[i, j] = -(0.5 * R[i, j] + mixed * (a[i] * aR[j] + Ra[i] * a[j]) + corner * a[i] * a[j])
+
+    inv_nrm2 = 0.0 if zero else 1.0 / nrm2
+    tau = np.empty(n)
+    y = _matvec(X, u)
+    proj = inv_nrm2 * _dot(A, y) if projected else 0.0
+    BB = B
+    for i in range(n):
+        tau[i] = A_s[i] * BB + y[i] - A[i] * proj  # (111): A_s^+ B + P X u
+    F = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += M[i, j] * tau[j]
+        F[i] = acc  # (4)
+
+    u_r_dot = np.empty(n)
+    if desired:
+        for i in range(n):
+            u_r_dot[i] = qdd_r[i]
+    else:  # (41)
+        e_r = u_r - qd_r
+        for i in range(n):
+            dq[i] = S[i, 1] + qdd_r[i]
+        B_r = -2.0 * _dot(e_r, e_r) + 2.0 * _dot(e_q, dq) - 2.0 * a1 * _dot(e_q, e_r) - a2 * ee
+        yr = _matvec(X, u_r)
+        proj_r = inv_nrm2 * _dot(A, yr) if projected else 0.0
+        for i in range(n):
+            a_inv = A[i] * inv_nrm2 if ref_ccgi else A_s[i]
+            u_r_dot[i] = -S[i, 1] + a_inv * B_r + yr[i] - A[i] * proj_r
+    return tau, F, u_r_dot, A, A_s, B, X, damped, status, ee, 2.0 * _dot(e_q, e_qd), e_u
+
+
+__all__ = ["step"]

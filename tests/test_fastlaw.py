@@ -1,0 +1,77 @@
+"""The fast path (gid_pin.fastlaw) gives the reference path's control output on every benchmark model."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+import gid_pin as gp
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from models import benchmark_models  # noqa: E402
+
+MODELS = benchmark_models()
+MODELS["double_pendulum_continuous"] = gp.load_urdf(gp.find_robot("double_pendulum_continuous").urdf)
+READINGS = [
+    {},
+    {"beta": 0.0},
+    {"reference_velocity": "desired"},
+    {"scaling": "none", "nullspace_gain": "literal"},
+    {"reference_inverse": "dsgi", "scaling": "squared", "p": 3.0},
+]
+FIELDS = ("F", "tau", "u_r_dot", "X", "A_s", "e_q", "e_u")
+
+
+def _relative_gap(a, b) -> float:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+def test_fast_and_reference_paths_agree(name):
+    """Same control output to 1e-10 relative.
+
+    Both paths solve with M; where M is ill-conditioned (cond(M) >= 1e6: the 50-link chain
+    reaches 1.7e6) each solve carries cond(M) * eps ~ 1e-10 of its own, so there the bound
+    is 1e-9 (measured: 3.5e-10 on F).  B is compared to the size of its terms, not to
+    itself: it is a sum that cancels as e_q -> 0.
+    """
+    robot = MODELS[name]
+    n = robot.nv
+    ref = gp.default_reference(robot)
+    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    for kw in READINGS:
+        params = gp.GIDParameters(Q=60 * np.eye(n) + 0.1 * np.diag(np.arange(n)), a1=6.0, a2=8.0, **kw)
+        fast = gp.GIDController(robot, ref, params)
+        slow = gp.GIDController(robot, ref, params, implementation="reference")
+        assert fast._fast and not slow._fast
+        for k in range(6):
+            t = float(rng.uniform(0, 10))
+            scale = (1.0, 0.2, 1e-4)[k % 3]  # outside, inside the damped region (109), near e_q = 0
+            q = robot.configuration(ref(t).q + scale * rng.normal(size=n) / np.sqrt(n))
+            u, u_r = rng.normal(size=n), rng.normal(size=n)
+            a, b = fast(t, q, u, u_r), slow(t, q, u, u_r)
+            tol = 1e-10 if np.linalg.cond(robot.mass_matrix(q)) < 1e6 else 1e-9
+            assert a.damped == b.damped
+            assert a.phi == pytest.approx(b.phi, rel=1e-12)
+            e_qd, drift = u - b.qd_r, -robot.forward_dynamics(q, u, np.zeros(n))  # M^-1 (C + G)
+            e, ed = np.linalg.norm(b.e_q), np.linalg.norm(e_qd)
+            # the sizes of the terms of (13), a1 = 6, a2 = 8
+            terms = 2 * ed**2 + 2 * e * np.linalg.norm(drift + ref(t).qdd) + 12 * e * ed + 8 * e**2
+            assert abs(a.B - b.B) <= tol * terms
+            for f in FIELDS:
+                gap = _relative_gap(getattr(a, f), getattr(b, f))
+                assert gap < tol, f"{name} {kw} {f}: relative gap {gap:.2e} (tolerance {tol:g})"
+
+
+def test_kronecker_reading_takes_the_reference_path(rp_robot):
+    c = gp.GIDController(rp_robot, gp.PaperRPReference(1.0), gp.GIDParameters(Q=60 * np.eye(2), sylvester="kronecker"))
+    assert not c._fast
+
+
+def test_unknown_implementation_is_refused(rp_robot):
+    with pytest.raises(gp.GIDError, match="implementation"):
+        gp.GIDController(rp_robot, gp.PaperRPReference(1.0), gp.GIDParameters(Q=60 * np.eye(2)), implementation="c++")
