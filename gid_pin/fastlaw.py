@@ -86,6 +86,38 @@ def _matvec(X, v):
 
 
 @njit(cache=True)
+def closed_form_gain(A, nrm2, c, R, a_zero, sing_tol):
+    """X solving P~ X + X P~ = -R, P~ = I - c A^T A / |A|^2: :func:`gid_pin.law.nullprojected_gain`, compiled.
+
+    Returns (X, status); status 1 where c = 1 or 2 (no unique solution).
+    """
+    n = A.shape[0]
+    X = np.empty((n, n))
+    if nrm2 <= a_zero:
+        for i in range(n):
+            for j in range(n):
+                X[i, j] = -0.5 * R[i, j]
+        return X, 0
+    if abs(1.0 - c) < sing_tol or abs(2.0 - c) < sing_tol:
+        X[:, :] = 0.0
+        return X, 1
+    a = A / math.sqrt(nrm2)
+    aR = np.zeros(n)
+    Ra = np.zeros(n)
+    for i in range(n):
+        for j in range(n):
+            aR[j] += a[i] * R[i, j]
+            Ra[i] += R[i, j] * a[j]
+    aRa = _dot(a, Ra)
+    mixed = 1.0 / (2.0 - c) - 0.5
+    corner = (0.5 - 2.0 / (2.0 - c) + 1.0 / (2.0 * (1.0 - c))) * aRa
+    for i in range(n):
+        for j in range(n):
+            X[i, j] = -(0.5 * R[i, j] + mixed * (a[i] * aR[j] + Ra[i] * a[j]) + corner * a[i] * a[j])
+    return X, 0
+
+
+@njit(cache=True)
 def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm):
     """The law's algebra given Pinocchio's terms; see :meth:`GIDController.reference_step` for the objects.
 
@@ -170,30 +202,7 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm):
         for j in range(n):
             R[i, j] = Z[i, j] - A[i] * w[j] - s * A_dot[i] * A[j]
 
-    # the gain (56) in closed form (gid_pin.law.nullprojected_gain)
-    X = np.empty((n, n))
-    status = 0
-    if zero:
-        for i in range(n):
-            for j in range(n):
-                X[i, j] = -0.5 * R[i, j]
-    elif abs(1.0 - c) < sing_tol or abs(2.0 - c) < sing_tol:
-        status = 1
-        X[:, :] = 0.0
-    else:
-        a = A / math.sqrt(nrm2)
-        aR = np.zeros(n)
-        Ra = np.zeros(n)
-        for i in range(n):
-            for j in range(n):
-                aR[j] += a[i] * R[i, j]
-                Ra[i] += R[i, j] * a[j]
-        aRa = _dot(a, Ra)
-        mixed = 1.0 / (2.0 - c) - 0.5
-        corner = (0.5 - 2.0 / (2.0 - c) + 1.0 / (2.0 * (1.0 - c))) * aRa
-        for i in range(n):
-            for j in range(n):
-                X[i, j] = -(0.5 * R[i, j] + mixed * (a[i] * aR[j] + Ra[i] * a[j]) + corner * a[i] * a[j])
+    X, status = closed_form_gain(A, nrm2, c, R, a_zero, sing_tol)
 
     inv_nrm2 = 0.0 if zero else 1.0 / nrm2
     tau = np.empty(n)
