@@ -159,8 +159,10 @@ def main(argv: list[str] | None = None) -> int:
         rows = [bench_model(k, v, args.budget, args.rtf_duration, kron_max_n=30) for k, v in models.items()]
         grows = gain_rows(args.budget / 4, gain_sizes)
 
-    print("\n| model | n | Pinocchio calls [us] | GID step [us] | GID / Pinocchio | reference path [us] "
-          "| Kronecker step [us] | Kronecker / GID | computed torque [us] | GID / CT | RK4 step [us] | RTF |")
+    print(
+        "\n| model | n | Pinocchio calls [us] | GID step [us] | GID / Pinocchio | reference path [us] "
+        "| Kronecker step [us] | Kronecker / GID | computed torque [us] | GID / CT | RK4 step [us] | RTF |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         kron = r.get("kron")
@@ -171,8 +173,10 @@ def main(argv: list[str] | None = None) -> int:
     print("\nPinocchio calls, each alone [us]: " + "; ".join(
         f"{r['model']}: crba {us(r['crba'])}, nle {us(r['nle'])}, gravity {us(r['gravity'])}, "
         f"rnea_derivatives {us(r['rnea_derivatives'])}" for r in rows))  # fmt: skip
-    print("\n| n | closed-form gain, compiled [us] | closed form, numpy [us] | Kronecker (70) [us] "
-          "| Kronecker / compiled |")
+    print(
+        "\n| n | closed-form gain, compiled [us] | closed form, numpy [us] | Kronecker (70) [us] "
+        "| Kronecker / compiled |"
+    )
     print("|---|---|---|---|---|")
     for g in grows:
         ratio = g["kron"] / g["compiled"]

@@ -87,9 +87,9 @@ def run_one(name: str, duration: float) -> dict:
     if res.status != "ok":
         row.update(result="diverged", why=res.message)
     elif err >= TOL:
-        row.update(result="not converged", why=f"|e_q(T)| = {err:.2e} >= {TOL:g}")
+        row.update(result="not converged", why=f"‖e_q(T)‖ = {err:.2e} ≥ {TOL:g}")
     elif finite.any() and ratio[worst] > 1:
-        why = f"{robot.joint_names[worst]}: peak |F| = {ratio[worst]:.3g} x effort limit"
+        why = f"{robot.joint_names[worst]}: peak ‖F‖ = {ratio[worst]:.3g} × effort limit"
         row.update(result="limit exceeded", why=why)
     else:
         row.update(result="converged", why="")
@@ -98,8 +98,8 @@ def run_one(name: str, duration: float) -> dict:
 
 def table(rows: list[dict], duration: float) -> str:
     lines = [
-        f"| robot | nv | locked joints | result | |e_q(0)| | |e_q({duration:g} s)| "
-        "| max peak |F| / effort limit (joint) | why |",
+        f"| robot | nv | locked joints | result | ‖e_q(0)‖ | ‖e_q({duration:g} s)‖ "
+        "| max peak ‖F‖ / effort limit (joint) | why |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:

@@ -31,10 +31,7 @@ from .control_step import ControlStep
 from .errors import SingularGainError
 
 _new = tuple.__new__
-
-
-def _ControlStep(values: tuple) -> ControlStep:
-    return _new(ControlStep, values)
+_empty = np.empty
 
 SCALINGS = {"p_power": 0, "squared": 1, "none": 2}
 
@@ -59,12 +56,15 @@ def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray):
     # --- Pinocchio: two calls (see the module docstring)
     nle_u = pin.nonLinearEffects(model, data, q, u)  # C(q, u) + G(q)
     _, dtau_dv, M = pin.computeRNEADerivatives(model, data, q, u_r, ctrl._zeros)
-    tau, F, u_r_dot, A, A_s, B, X, damped, status, phi, phi_dot, e_u = _kernel(
-        e_q, u, u_r, ref.qd, ref.qdd, nle_u, data.tau, dtau_dv, M, ctrl._Q, ctrl._kernel_params
+    n = robot.nv
+    out, X = _empty((6, n)), _empty((n, n))  # fresh each call: the ControlStep owns them (a log may keep them)
+    B, damped, status, phi, phi_dot = _kernel(
+        e_q, u, u_r, ref.qd, ref.qdd, nle_u, data.tau, dtau_dv, M, ctrl._Q, ctrl._kernel_params, out, X
     )
     if status:
         raise SingularGainError("P~ of (24) makes the Lyapunov equation (69) singular (c = 1 or 2)")
-    return _ControlStep((tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))
+    tau, F, u_r_dot, A, A_s, e_u = out
+    return _new(ControlStep, (tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))
 
 
 @njit(cache=True)
@@ -118,10 +118,12 @@ def closed_form_gain(A, nrm2, c, R, a_zero, sing_tol):
 
 
 @njit(cache=True)
-def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm):
+def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
     """The law's algebra given Pinocchio's terms; see :meth:`GIDController.reference_step` for the objects.
 
-    prm = :func:`kernel_parameters`.
+    prm = :func:`kernel_parameters`.  Writes tau, F, u_r_dot, A, A_s, e_u into the rows of out
+    (6 x n) and the gain into X (n x n); returns the scalars (B, damped, status, phi, phi_dot).
+    Outputs are written, not returned, because numba boxes each returned array at about 1 us.
     """
     a1, a2, p, scaling, beta, h = prm[0], prm[1], prm[2], int(prm[3]), prm[4], prm[5]
     projected, desired, ref_ccgi, a_zero, sing_tol = prm[6] != 0.0, prm[7] != 0.0, prm[8] != 0.0, prm[9], prm[10]
@@ -202,7 +204,8 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm):
         for j in range(n):
             R[i, j] = Z[i, j] - A[i] * w[j] - s * A_dot[i] * A[j]
 
-    X, status = closed_form_gain(A, nrm2, c, R, a_zero, sing_tol)
+    Xg, status = closed_form_gain(A, nrm2, c, R, a_zero, sing_tol)
+    X[:, :] = Xg
 
     inv_nrm2 = 0.0 if zero else 1.0 / nrm2
     tau = np.empty(n)
@@ -232,7 +235,13 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm):
         for i in range(n):
             a_inv = A[i] * inv_nrm2 if ref_ccgi else A_s[i]
             u_r_dot[i] = -S[i, 1] + a_inv * B_r + yr[i] - A[i] * proj_r
-    return tau, F, u_r_dot, A, A_s, B, X, damped, status, ee, 2.0 * _dot(e_q, e_qd), e_u
+    out[0, :] = tau
+    out[1, :] = F
+    out[2, :] = u_r_dot
+    out[3, :] = A
+    out[4, :] = A_s
+    out[5, :] = e_u
+    return B, damped, status, ee, 2.0 * _dot(e_q, e_qd)
 
 
 __all__ = ["step"]

@@ -138,8 +138,10 @@ class ArmScene:
         pts = np.array(pts)
         centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
         radius = max(float(np.linalg.norm(pts - centre, axis=1).max()), 0.3)
-        eye = centre + 2.4 * radius * np.array([0.35, -1.0, 0.45]) / np.linalg.norm([0.35, -1.0, 0.45])
-        # the camera orbits the origin; it lives in a y-up frame: world (x, y, z) -> (x, z, -y)
+        # meshcat's camera orbits the origin: stand back far enough to see the swept space from there
+        distance = 2.4 * (float(np.linalg.norm(centre)) + radius)
+        eye = distance * np.array([0.35, -1.0, 0.45]) / np.linalg.norm([0.35, -1.0, 0.45])
+        # the camera lives in a y-up frame: world (x, y, z) -> (x, z, -y)
         self.vis["/Cameras/default/rotated/<object>"].set_property("position", [eye[0], eye[2], -eye[1]])
 
     def display(self, q: np.ndarray, q_r: np.ndarray | None = None) -> None:

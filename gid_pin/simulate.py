@@ -108,6 +108,10 @@ class _Log:
 
 
 def _state_problem(y_parts: tuple[np.ndarray, np.ndarray, np.ndarray], threshold: float) -> str | None:
+    q, u, ur = y_parts
+    # the common case in three reductions (a NaN fails every comparison and falls through)
+    if float(np.abs(u).max()) <= threshold and float(np.abs(ur).max()) <= threshold and math.isfinite(float(q @ q)):
+        return None
     for name, v in zip(("q", "u", "u_r"), y_parts, strict=True):
         if not np.all(np.isfinite(v)):
             return f"non-finite {name}"

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from .errors import ParameterError
 from .expression import Expression
@@ -84,14 +85,28 @@ class Sinusoid(Reference):
         self.amplitude = per_joint(amplitude, "amplitude")
         self.omega = 2.0 * math.pi * per_joint(frequency, "frequency")
         self.phase = per_joint(phase, "phase")
-        self._aw = self.amplitude * self.omega  # q_r_dot amplitude
-        self._maw2 = -self.amplitude * self.omega**2  # q_r_ddot amplitude
+        # rows: offset, amplitude, omega, phase, q_r_dot amplitude, q_r_ddot amplitude
+        self._table = np.array([self.offset, self.amplitude, self.omega, self.phase, self.amplitude * self.omega,
+                                -self.amplitude * self.omega**2])  # fmt: skip
 
     def __call__(self, t: float) -> ReferenceSample:
-        arg = self.omega * t
-        arg += self.phase
-        s = np.sin(arg)
-        return ReferenceSample(self.offset + self.amplitude * s, self._aw * np.cos(arg), self._maw2 * s)
+        out = np.empty((3, self.n))  # fresh each call: the sample owns it
+        _sinusoid(float(t), self._table, out)
+        return _new(ReferenceSample, (out[0], out[1], out[2]))
+
+
+_new = tuple.__new__
+
+
+@njit(cache=True)
+def _sinusoid(t, table, out):
+    """q_r, q_r_dot, q_r_ddot of :class:`Sinusoid` into the rows of out (compiled: one call, not eight numpy ops)."""
+    for i in range(table.shape[1]):
+        arg = table[2, i] * t + table[3, i]
+        s = math.sin(arg)
+        out[0, i] = table[0, i] + table[1, i] * s
+        out[1, i] = table[4, i] * math.cos(arg)
+        out[2, i] = table[5, i] * s
 
 
 class Quintic(Reference):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import zlib
 
 import numpy as np
 import pytest
@@ -32,17 +33,17 @@ def _relative_gap(a, b) -> float:
 
 @pytest.mark.parametrize("name", list(MODELS))
 def test_fast_and_reference_paths_agree(name):
-    """Same control output to 1e-10 relative.
+    """Same control output to 1e-10 relative, or 10 cond(M) eps where M is ill-conditioned.
 
-    Both paths solve with M; where M is ill-conditioned (cond(M) >= 1e6: the 50-link chain
-    reaches 1.7e6) each solve carries cond(M) * eps ~ 1e-10 of its own, so there the bound
-    is 1e-9 (measured: 3.5e-10 on F).  B is compared to the size of its terms, not to
-    itself: it is a sum that cancels as e_q -> 0.
+    Both paths solve with M, each to about cond(M) * eps of its own: on the arms (cond(M) up
+    to about 3e3) they agree to 1e-13; on the synthetic 20- to 50-link chains (cond(M) up to
+    8.5e6) the largest gap measured over 300 states was 0.5 cond(M) eps.  B is compared to
+    the size of its terms, not to itself: it is a sum that cancels as e_q -> 0.
     """
     robot = MODELS[name]
     n = robot.nv
     ref = gp.default_reference(robot)
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))
     for kw in READINGS:
         params = gp.GIDParameters(Q=60 * np.eye(n) + 0.1 * np.diag(np.arange(n)), a1=6.0, a2=8.0, **kw)
         fast = gp.GIDController(robot, ref, params)
@@ -54,7 +55,7 @@ def test_fast_and_reference_paths_agree(name):
             q = robot.configuration(ref(t).q + scale * rng.normal(size=n) / np.sqrt(n))
             u, u_r = rng.normal(size=n), rng.normal(size=n)
             a, b = fast(t, q, u, u_r), slow(t, q, u, u_r)
-            tol = 1e-10 if np.linalg.cond(robot.mass_matrix(q)) < 1e6 else 1e-9
+            tol = max(1e-10, 10 * np.linalg.cond(robot.mass_matrix(q)) * np.finfo(float).eps)
             assert a.damped == b.damped
             assert a.phi == pytest.approx(b.phi, rel=1e-12)
             e_qd, drift = u - b.qd_r, -robot.forward_dynamics(q, u, np.zeros(n))  # M^-1 (C + G)

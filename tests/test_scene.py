@@ -17,6 +17,12 @@ from gid_pin.scene import RecordingWindow, check_meshes, playback_frames, visual
 BLUE, ORANGE = (38, 89, 217), (242, 128, 26)
 
 
+def greenish(pixels: np.ndarray) -> float:
+    """Fraction of clearly green pixels (the ghost's colour; the sky, the grid and the arm are not)."""
+    r, g, b = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return float(((g > r + 40) & (g > b + 20)).mean())
+
+
 def test_frames_subsample_a_long_run_and_cover_all_of_it():
     t = np.arange(0.0, 1000.0 + 1e-9, 0.01)  # 1000 s logged at 100 Hz
     f = playback_frames(t, fps=30)
@@ -91,5 +97,18 @@ def test_html_plays_the_arm_in_chromium_from_file_url(rp_html, tmp_path):
     for shot in (early, late):
         assert colour_fraction(shot, ORANGE) > 5e-4  # the slider is drawn
         assert colour_fraction(shot, BLUE) > 2e-3  # the arm is drawn
+        assert greenish(shot) > 1e-3  # the reference ghost is drawn (measured 4e-3)
     changed = np.any(np.abs(early - late) > 30, axis=-1).mean()
     assert changed > 0.005, f"the two animation times look the same ({changed:.4f} of pixels differ)"
+
+
+def test_panda_meshes_and_ghost_render_in_chromium(tmp_path):
+    """Collada meshes through package:// and the ghost (drawn from Pinocchio's triangles) reach the page."""
+    path = tmp_path / "panda.html"
+    argv = ["--robot", "panda", "--config", str(RP_CONFIG.parent / "panda.yaml"), "--html", str(path),
+            "--out", str(tmp_path / "run"), "--set", "simulation.duration=0.5", "--no-plots", "--quiet"]  # fmt: skip
+    assert main(argv) == 0
+    shot = screenshot(path.as_uri(), tmp_path / "panda.png", budget_ms=1500)
+    white = colour_fraction(shot, (235, 235, 235), tol=20)  # the Panda's white links (measured 3e-3)
+    assert white > 1e-3, f"no Panda mesh drawn ({white:.4f} white)"
+    assert greenish(shot) > 2e-3, f"no reference ghost drawn ({greenish(shot):.4f} green)"  # measured 1e-2

@@ -102,3 +102,35 @@ def test_gid_sim_view_serves_on_loopback_and_stops_on_ctrl_c(tmp_path):
     assert proc.returncode == 0, err
     assert "Traceback" not in err and "stopped" in out
     assert (tmp_path / "run" / "summary.json").is_file()
+
+
+def test_view_plays_the_run_to_a_real_browser(tmp_path):
+    """A headless Chromium connects to the printed URL; the run plays and the arm is drawn."""
+    import numpy as np
+    from browser import colour_fraction, require_chromium, screenshot
+    from test_scene import BLUE, ORANGE
+
+    require_chromium()
+    port = _free_port()
+    cmd = [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG),
+           "--set", "simulation.duration=1.0", "--out", str(tmp_path / "run"), "--no-plots", "--view",
+           "--port", str(port)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        url = None
+        while url is None:
+            line = proc.stdout.readline()
+            assert line, f"gid-sim exited early: {proc.stderr.read()}"
+            if line.startswith("meshcat"):
+                url = line.split()[1]
+        shot = screenshot(url, tmp_path / "live.png", budget_ms=3000)
+        assert colour_fraction(shot, ORANGE) > 5e-4 and colour_fraction(shot, BLUE) > 2e-3
+        played = proc.stdout.readline() + proc.stdout.readline()
+        assert "played" in played, played
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0 and "Traceback" not in err
+    assert np.isfinite(shot).all()
