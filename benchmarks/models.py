@@ -11,6 +11,7 @@ from os.path import join
 from pathlib import Path
 
 import gid_pin as gp
+from gid_pin.robots import load_with_locks
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAIN_SIZES = (2, 5, 10, 20, 30, 50)
@@ -44,15 +45,7 @@ def talos_fixed_base() -> gp.RobotModel:
     cls = robots_loader.ROBOTS["talos_full"]
     sub = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
     urdf = Path(join(cls.model_path or getModelPath(sub), sub))
-    locked: dict[str, float] = {}
-    for _ in range(40):
-        try:
-            return gp.load_urdf(urdf, locked)
-        except gp.URDFError as exc:
-            if exc.joint is None or exc.joint in locked:
-                raise
-            locked.update({j: 0.0 for j in (exc.joint, *exc.related)})
-    raise gp.URDFError(str(urdf), "does not load")
+    return load_with_locks(urdf)[0]
 
 
 def benchmark_models(chain_sizes=CHAIN_SIZES, talos: bool = True) -> dict[str, gp.RobotModel]:

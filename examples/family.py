@@ -27,27 +27,11 @@ import numpy as np
 import yaml
 
 import gid_pin as gp
-from gid_pin.robots import find_robot, robot_names
+from gid_pin.robots import find_robot, load_with_locks, robot_names
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-3
 START, END = "<!-- family-table -->", "<!-- /family-table -->"
-
-
-def load_with_locks(urdf: Path, max_locks: int = 40) -> tuple[gp.RobotModel, dict[str, float], list[str]]:
-    """Load ``urdf``, locking (at 0) each joint the loader names as the obstacle; returns the reasons too."""
-    locked: dict[str, float] = {}
-    reasons: list[str] = []
-    for _ in range(max_locks):
-        try:
-            return gp.load_urdf(urdf, locked), locked, reasons
-        except gp.URDFError as exc:
-            if exc.joint is None or exc.joint in locked:
-                raise
-            for j in (exc.joint, *exc.related):
-                locked.setdefault(j, 0.0)
-            reasons.append("mimic" if "mimics" in str(exc) else "no mass")
-    raise gp.URDFError(str(urdf), f"still does not load after locking {len(locked)} joints")
 
 
 def run_one(name: str, duration: float) -> dict:

@@ -61,6 +61,29 @@ def find_robot(name: str) -> RobotEntry:
     return RobotEntry(name, urdf, (share, Path(normpath(model_path))))
 
 
+def load_with_locks(urdf: str | Path, max_locks: int = 40):
+    """Load a URDF, locking (at coordinate 0) each joint the loader names as what keeps it from loading.
+
+    That is a mimic joint (with the joint it mimics) or a joint that moves no mass.  Returns
+    (robot, locked joints {name: 0.0}, the reasons: "mimic" / "no mass").  Other errors pass through.
+    """
+    from .errors import URDFError
+    from .model import load_urdf
+
+    locked: dict[str, float] = {}
+    reasons: list[str] = []
+    for _ in range(max_locks):
+        try:
+            return load_urdf(urdf, locked), locked, reasons
+        except URDFError as exc:
+            if exc.joint is None or exc.joint in locked:
+                raise
+            for j in (exc.joint, *exc.related):
+                locked.setdefault(j, 0.0)
+            reasons.append("mimic" if "mimics" in str(exc) else "no mass")
+    raise URDFError(str(urdf), f"still does not load after locking {len(locked)} joints")
+
+
 def package_dirs_for(urdf: str | Path) -> tuple[Path, ...]:
     """Package directories to try for a URDF given by path: its own ancestors, and example-robot-data's share/."""
     urdf = Path(urdf).resolve()
@@ -75,4 +98,4 @@ def package_dirs_for(urdf: str | Path) -> tuple[Path, ...]:
     return tuple(dict.fromkeys(dirs))
 
 
-__all__ = ["RobotEntry", "UnknownRobot", "find_robot", "package_dirs_for", "robot_names"]
+__all__ = ["RobotEntry", "UnknownRobot", "find_robot", "load_with_locks", "package_dirs_for", "robot_names"]

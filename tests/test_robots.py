@@ -44,3 +44,15 @@ def test_a_joint_that_moves_no_mass_is_named():
     with pytest.raises(gp.URDFError, match="moves no mass") as err:
         gp.load_urdf(find_robot("bravo7_gripper").urdf)
     assert err.value.joint == "bravo_finger1_joint"
+
+
+def test_load_with_locks_locks_exactly_what_blocks_loading():
+    from gid_pin.robots import load_with_locks
+
+    robot, locked, reasons = load_with_locks(find_robot("panda").urdf)
+    assert locked == {"panda_finger_joint2": 0.0, "panda_finger_joint1": 0.0} and reasons == ["mimic"]
+    assert robot.nv == 7
+    robot, locked, reasons = load_with_locks(find_robot("ur5").urdf)
+    assert locked == {} and reasons == [] and robot.nv == 6
+    _, locked, reasons = load_with_locks(find_robot("bravo7_gripper").urdf)
+    assert "bravo_finger1_joint" in locked and set(reasons) == {"no mass"}
