@@ -15,6 +15,7 @@ written, with status "diverged"), 2 bad input (one line on stderr, nothing writt
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import time
@@ -188,6 +189,7 @@ def run(args: argparse.Namespace) -> int:
     res = simulate(spec.controller, spec.q0, spec.u0, spec.options, plant=spec.plant, progress=_Progress())
     summ = write_run(res, out, {"urdf": str(Path(args.urdf).resolve()), "config": str(Path(args.config).resolve()),
                                 "overrides": list(args.set)})  # fmt: skip
+    args.exit_code = 0 if res.status == "ok" else 1  # known before anything is printed (see main: a broken pipe)
     lines: list[str] = []
     if not args.no_plots:
         from .defaults import joint_kinds
@@ -396,6 +398,9 @@ def main(argv: list[str] | None = None) -> int:
     except GIDError as exc:
         print(f"gid-sim: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the output was piped into e.g. `head`, which stopped reading
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - Python flushes stdout at exit
+        return getattr(args, "exit_code", 1)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -12,7 +12,7 @@ import numpy as np
 
 from . import fastlaw, law
 from .control_step import ControlStep
-from .errors import ParameterError
+from .errors import GIDError, ParameterError
 from .model import RobotModel
 from .trajectories import Reference
 
@@ -125,6 +125,9 @@ class GIDController:
         u_r follows the reference internal dynamics (41) by one explicit Euler step of dt [s]
         (the tick period), so a loop at 1 kHz integrates u_r with dt = 1e-3.  What the law
         computed is kept in :attr:`last`.
+
+        Raises:
+            GIDError: the law gave non-finite forces (the loop diverged); nothing is updated.
         """
         if self._u_r is None:
             raise ParameterError("call reset(t0, q0, u0) before step()")
@@ -133,6 +136,11 @@ class GIDController:
         q = self.robot.check_vector(q, self.robot.nq, "q")
         u = self.robot.check_vector(u, self.robot.nv, "u")
         out = self(t, q, u, self._u_r)
+        if not (np.isfinite(out.F).all() and np.isfinite(out.u_r_dot).all()):
+            raise GIDError(
+                f"the law gave non-finite forces at t = {t:.6g} s (|e_q| = {np.linalg.norm(out.e_q):.3g}); "
+                "the loop has diverged"
+            )
         self._u_r = self._u_r + dt * out.u_r_dot
         self.last = out
         return out.F

@@ -157,3 +157,13 @@ def test_a_loop_of_steps_tracks_like_the_simulator(rp_controller):
     e_loop = np.linalg.norm(c.robot.difference(c.robot.configuration(c.reference(T).q), q))
     assert e_loop < 0.5 * ref_run.e_q_norm[0]  # the error fell
     assert abs(e_loop - ref_run.e_q_norm[-1]) < 1e-4 * ref_run.e_q_norm[0]  # measured: 1.3e-6 rad apart
+
+
+def test_step_refuses_non_finite_forces(rp_controller):
+    c = rp_controller()
+    q, u = c.robot.configuration([-np.pi / 2, 2.8]), np.array([0.4, -0.2])
+    c.reset(0.0, q, u)
+    before = c.reference_velocity
+    with pytest.raises(gp.GIDError, match="non-finite forces"):
+        c.step(0.0, q, np.array([np.nan, 0.0]), 1e-3)
+    assert np.array_equal(c.reference_velocity, before)  # nothing was updated
