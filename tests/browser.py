@@ -1,11 +1,25 @@
-"""Headless Chromium for the tests: screenshots of a page, and the colours in them."""
+"""Headless Chromium for the tests, driven over the DevTools protocol: wait on a condition, then look.
+
+A test never waits a fixed (virtual) time: :class:`Page` polls a JavaScript condition, or
+screenshots until a pixel condition holds, with a generous deadline that only a hung
+browser reaches.  The DevTools websocket is opened with tornado (already a dependency of
+meshcat), on 127.0.0.1.
+"""
 
 from __future__ import annotations
 
+import asyncio
+import base64
+import io
+import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
+import time
+import urllib.request
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +27,7 @@ from PIL import Image
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--no-first-run",
          "--disable-component-update", "--disable-sync", "--hide-scrollbars"]  # fmt: skip
+DEADLINE = 120.0  #: [s] what a condition may take on a loaded machine before the test fails
 
 
 def chromium() -> str | None:
@@ -35,14 +50,139 @@ def require_chromium():
     return path
 
 
-def screenshot(url: str, out: Path, budget_ms: int, size=(800, 600), timeout: float = 120) -> np.ndarray:
-    """Load url, let ``budget_ms`` of virtual time pass (animations run), save a PNG; returns its RGB pixels."""
-    with tempfile.TemporaryDirectory() as profile:
-        cmd = [require_chromium(), *FLAGS, f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
-               f"--virtual-time-budget={budget_ms}", f"--screenshot={out}", url]  # fmt: skip
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    assert out.is_file(), f"chromium wrote no screenshot (exit {proc.returncode}): {proc.stderr[-500:]}"
-    return np.asarray(Image.open(out).convert("RGB"), dtype=int)
+class Page:
+    """One headless Chromium with one page, opened on ``url`` (use as a context manager)."""
+
+    def __init__(self, url: str, size=(800, 600)):
+        self._profile = tempfile.TemporaryDirectory()
+        cmd = [require_chromium(), *FLAGS, f"--user-data-dir={self._profile.name}",
+               f"--window-size={size[0]},{size[1]}", "--remote-debugging-address=127.0.0.1",
+               "--remote-debugging-port=0", "about:blank"]  # fmt: skip
+        self._proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        self._loop = asyncio.new_event_loop()
+        self._id = 0
+        try:
+            port = self._devtools_port()
+            targets = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30).read())
+            ws_url = next(t["webSocketDebuggerUrl"] for t in targets if t.get("type") == "page")
+            from tornado.websocket import websocket_connect
+
+            self._ws = self._run(lambda: websocket_connect(ws_url, max_message_size=256 * 2**20))
+            self.call("Page.enable")
+            # the viewport is the window size (a headless window's own viewport is smaller)
+            self.call("Emulation.setDeviceMetricsOverride", width=size[0], height=size[1], deviceScaleFactor=1,
+                      mobile=False)  # fmt: skip
+            self.call("Page.navigate", url=url)
+            self.wait_for("document.readyState === 'complete' && location.href !== 'about:blank'", "the page to load")
+        except BaseException:
+            self.close()
+            raise
+
+    def _devtools_port(self) -> int:
+        start = time.monotonic()
+        seen = []
+        while time.monotonic() - start < DEADLINE:
+            line = self._proc.stderr.readline()
+            if not line and self._proc.poll() is not None:
+                break
+            seen.append(line)
+            m = re.search(r"DevTools listening on ws://127\.0\.0\.1:(\d+)/", line)
+            if m:
+                return int(m.group(1))
+        raise AssertionError(f"chromium did not start its DevTools server: {''.join(seen)[-500:]}")
+
+    def _run(self, awaitable):
+        """Await a tornado future inside this page's own event loop (futures are made where awaited)."""
+
+        async def inner():
+            return await asyncio.wait_for(awaitable(), DEADLINE)
+
+        return self._loop.run_until_complete(inner())
+
+    def call(self, method: str, **params) -> dict:
+        """One DevTools command; its result (events in between are skipped)."""
+        self._id += 1
+        msg_id = self._id
+        self._ws.write_message(json.dumps({"id": msg_id, "method": method, "params": params}))
+        while True:
+            raw = self._run(self._ws.read_message)
+            if raw is None:
+                raise AssertionError(f"chromium closed the DevTools connection during {method}")
+            msg = json.loads(raw)
+            if msg.get("id") == msg_id:
+                if "error" in msg:
+                    raise AssertionError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+
+    def evaluate(self, expression: str):
+        """The value of a JavaScript expression in the page (None when it throws)."""
+        try:
+            res = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
+        except AssertionError:  # no execution context yet (a navigation is committing)
+            return None
+        if "exceptionDetails" in res:
+            return None
+        return res.get("result", {}).get("value")
+
+    def wait_for(self, expression: str, what: str, deadline: float = DEADLINE) -> None:
+        """Poll until the expression is truthy."""
+        start = time.monotonic()
+        while not self.evaluate(expression):
+            if time.monotonic() - start > deadline:
+                raise AssertionError(f"timed out after {deadline:g} s waiting for {what} ({expression})")
+            time.sleep(0.05)
+
+    def screenshot(self, out: Path | None = None) -> np.ndarray:
+        """The page's pixels (RGB); also saved to ``out`` when given."""
+        png = base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
+        if out is not None:
+            Path(out).write_bytes(png)
+        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
+
+    def screenshot_until(self, condition: Callable[[np.ndarray], bool], what: str, out: Path | None = None,
+                         deadline: float = DEADLINE) -> np.ndarray:  # fmt: skip
+        """Screenshots until ``condition(pixels)`` holds; the first one that does."""
+        start = time.monotonic()
+        while True:
+            try:
+                shot = self.screenshot(out)
+            except AssertionError:  # e.g. "Not attached to an active page" while a navigation commits
+                shot = None
+            if shot is not None and condition(shot):
+                return shot
+            if time.monotonic() - start > deadline:
+                raise AssertionError(f"timed out after {deadline:g} s waiting for {what}")
+            time.sleep(0.1)
+
+    def close(self) -> None:
+        ws = getattr(self, "_ws", None)
+        if ws is not None:
+            ws.close()
+        if self._proc.poll() is None:
+            self._proc.terminate()
+            try:
+                self._proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+                self._proc.wait()
+        self._proc.stderr.close()
+        self._loop.close()
+        self._profile.cleanup()
+
+    def __enter__(self) -> Page:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+#: the meshcat viewer of the page has loaded the recorded animation
+ANIMATION_LOADED = "typeof viewer !== 'undefined' && viewer.animator.actions.length > 0"
+
+
+def seek(page: Page, t: float) -> None:
+    """Pause the page's meshcat animation at time t [s] (it renders on the next frame)."""
+    page.evaluate(f"viewer.animator.pause(); viewer.animator.seek({float(t)}); true")
 
 
 def colour_fraction(pixels: np.ndarray, rgb: tuple[int, int, int], tol: int = 40) -> float:

@@ -6,7 +6,7 @@ import re
 
 import numpy as np
 import pytest
-from browser import colour_fraction, screenshot
+from browser import ANIMATION_LOADED, Page, colour_fraction, seek
 from conftest import RP_CONFIG, RP_URDF
 
 import gid_pin as gp
@@ -90,10 +90,23 @@ def test_html_is_self_contained(rp_html):
     assert not re.search(r"(src|href)=\"https?://", text)  # nothing to fetch from a network
 
 
+def rp_drawn(shot: np.ndarray) -> bool:
+    """The RP arm, its slider and the reference ghost are all on the picture."""
+    return colour_fraction(shot, ORANGE) > 5e-4 and colour_fraction(shot, BLUE) > 2e-3 and greenish(shot) > 1e-3
+
+
 def test_html_plays_the_arm_in_chromium_from_file_url(rp_html, tmp_path):
-    path = rp_html
-    early = screenshot(path.as_uri(), tmp_path / "early.png", budget_ms=300)
-    late = screenshot(path.as_uri(), tmp_path / "late.png", budget_ms=2500)
+    """From file://: the scene is drawn, and two animation times (seeked, not waited for) differ."""
+    with Page(rp_html.as_uri()) as page:
+        page.wait_for(ANIMATION_LOADED, "the recorded animation to load")
+        seek(page, 0.1)
+        early = page.screenshot_until(rp_drawn, "the arm at t = 0.1 s", tmp_path / "early.png")
+        seek(page, 3.5)
+
+        def moved(shot):
+            return rp_drawn(shot) and np.any(np.abs(early - shot) > 30, axis=-1).mean() > 0.005
+
+        late = page.screenshot_until(moved, "the arm to move by t = 3.5 s", tmp_path / "late.png")
     for shot in (early, late):
         assert colour_fraction(shot, ORANGE) > 5e-4  # the slider is drawn
         assert colour_fraction(shot, BLUE) > 2e-3  # the arm is drawn
@@ -108,7 +121,13 @@ def test_panda_meshes_and_ghost_render_in_chromium(tmp_path):
     argv = ["--robot", "panda", "--config", str(RP_CONFIG.parent / "panda.yaml"), "--html", str(path),
             "--out", str(tmp_path / "run"), "--set", "simulation.duration=0.5", "--no-plots", "--quiet"]  # fmt: skip
     assert main(argv) == 0
-    shot = screenshot(path.as_uri(), tmp_path / "panda.png", budget_ms=1500)
+    with Page(path.as_uri()) as page:
+        page.wait_for(ANIMATION_LOADED, "the recorded animation to load")
+
+        def drawn(shot):
+            return colour_fraction(shot, (235, 235, 235), tol=20) > 1e-3 and greenish(shot) > 2e-3
+
+        shot = page.screenshot_until(drawn, "the Panda and its ghost", tmp_path / "panda.png")
     white = colour_fraction(shot, (235, 235, 235), tol=20)  # the Panda's white links (measured 3e-3)
     assert white > 1e-3, f"no Panda mesh drawn ({white:.4f} white)"
     assert greenish(shot) > 2e-3, f"no reference ghost drawn ({greenish(shot):.4f} green)"  # measured 1e-2

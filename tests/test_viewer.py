@@ -95,7 +95,7 @@ def test_gid_sim_view_serves_on_loopback_and_stops_on_ctrl_c(tmp_path):
         assert f"http://127.0.0.1:{port}/static/" in lines[-1] and "127.0.0.1 only" in lines[-1]
         assert listening_addresses(port) == {"127.0.0.1"}
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=30)
+        out, err = proc.communicate(timeout=120)  # generous: a loaded machine
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -107,7 +107,7 @@ def test_gid_sim_view_serves_on_loopback_and_stops_on_ctrl_c(tmp_path):
 def test_view_plays_the_run_to_a_real_browser(tmp_path):
     """A headless Chromium connects to the printed URL; the run plays and the arm is drawn."""
     import numpy as np
-    from browser import colour_fraction, require_chromium, screenshot
+    from browser import Page, colour_fraction, require_chromium
     from test_scene import BLUE, ORANGE
 
     require_chromium()
@@ -123,12 +123,17 @@ def test_view_plays_the_run_to_a_real_browser(tmp_path):
             assert line, f"gid-sim exited early: {proc.stderr.read()}"
             if line.startswith("meshcat"):
                 url = line.split()[1]
-        shot = screenshot(url, tmp_path / "live.png", budget_ms=3000)
+        with Page(url) as page:
+
+            def drawn(shot):
+                return colour_fraction(shot, ORANGE) > 5e-4 and colour_fraction(shot, BLUE) > 2e-3
+
+            shot = page.screenshot_until(drawn, "the live arm", tmp_path / "live.png")
         assert colour_fraction(shot, ORANGE) > 5e-4 and colour_fraction(shot, BLUE) > 2e-3
         played = proc.stdout.readline() + proc.stdout.readline()
         assert "played" in played, played
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=30)
+        out, err = proc.communicate(timeout=120)  # generous: a loaded machine
     finally:
         if proc.poll() is None:
             proc.kill()
