@@ -45,6 +45,7 @@ def run_one(name: str, duration: float) -> dict:
     data = yaml.safe_load((ROOT / "configs" / "default.yaml").read_text())
     data = copy.deepcopy(data)
     data.setdefault("simulation", {})["duration"] = duration
+    data["simulation"]["mode"] = "continuous"  # the table is the continuous-time law (gp.simulate)
     if locked:
         data["robot"] = {"locked_joints": locked}
     run = gp.from_mapping(data, name).build(robot)

@@ -3,6 +3,7 @@
     gid-sim --urdf urdf/rp.urdf --config configs/rp.yaml [--out DIR]
     gid-sim design --urdf ... --config ...     the design procedure of section 11 -> design.json
     gid-sim sweep --urdf ... --config ...      empirical domain of attraction -> sweep.json, sweep.png
+    gid-sim robustness --urdf ... --config ... controllers x cases of the sampled loop -> robustness.json/.md/.png
     gid-sim robots                             the example-robot-data models usable with --robot NAME
     gid-sim view RUN_DIR [--html FILE]         play a finished run (also: gid-sim --view RUN_DIR)
 
@@ -22,11 +23,10 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .config import load_config
-from .errors import ConfigError, GIDError, JointNotFound
+from .config import load_config, load_model
+from .errors import ConfigError, GIDError
 from .model import load_urdf
-from .results import write_json, write_run
-from .simulate import simulate
+from .results import atomic_write, write_json, write_run
 
 
 class _Progress:
@@ -163,12 +163,7 @@ def _urdf(args: argparse.Namespace) -> str:
 
 
 def _load(urdf, cfg):
-    try:
-        return load_urdf(urdf, cfg.locked_joints, cfg.gravity)
-    except JointNotFound as exc:
-        raise ConfigError(
-            cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name
-        ) from None
+    return load_model(urdf, cfg)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -186,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
                 f"got {plant.joint_names}"
             )
     spec = cfg.build(robot, plant)
-    res = simulate(spec.controller, spec.q0, spec.u0, spec.options, plant=spec.plant, progress=_Progress())
+    res = spec.simulate(progress=_Progress())
     summ = write_run(res, out, {"urdf": str(Path(args.urdf).resolve()), "config": str(Path(args.config).resolve()),
                                 "overrides": list(args.set)})  # fmt: skip
     args.exit_code = 0 if res.status == "ok" else 1  # known before anything is printed (see main: a broken pipe)
@@ -208,6 +203,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"rms |e_q|         {summ['rms_error']:.3e}")
         forces = ", ".join(f"{j} {v:.4g}" for j, v in summ["max_abs_force"].items())
         print(f"max |F|           {forces}")
+        if "loop" in summ:
+            lp = summ["loop"]
+            rate, engine = spec.options.control_rate, spec.plant_spec.engine
+            print(f"sampled loop      {lp['ticks']} ticks at {rate:g} Hz, {engine} plant; "
+                  f"step() {lp['step_time_mean_s'] * 1e6:.1f} us mean, chatter {lp['chatter']:.3g}")  # fmt: skip
         print(f"wrote             {out / 'trajectory.csv'}, {out / 'summary.json'}")
     _playback(args, robot, res.t, res.q, res.q_r, lines)
     if not args.quiet:
@@ -315,6 +315,73 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def robustness_parser() -> argparse.ArgumentParser:
+    from .baselines import CONTROLLER_TYPES
+    from .robustness import CASE_NAMES
+
+    p = argparse.ArgumentParser(
+        prog="gid-sim robustness",
+        description="Controllers x cases of the sampled loop (rates, noise, model error, payload, saturation, delay).",
+    )
+    _common(p)
+    p.add_argument("--duration", type=float, default=30.0, help="simulated time per run [s] (default 30)")
+    p.add_argument("--engine", choices=("pinocchio", "mujoco"), help="the plant (default: the config's plant.engine)")
+    p.add_argument("--controllers", default=",".join(CONTROLLER_TYPES), help="comma-separated controller.type values")
+    p.add_argument("--cases", default=",".join(CASE_NAMES), help="comma-separated case names")
+    p.add_argument("--jobs", type=int, help="worker processes (default: one per core)")
+    p.add_argument("--serial", action="store_true", help="run in this process, no pool")
+    return p
+
+
+def _names(text: str, allowed: tuple[str, ...], what: str) -> list[str]:
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    bad = [x for x in names if x not in allowed]
+    if not names or bad:
+        raise GIDError(f"{what}: expected comma-separated names from {', '.join(allowed)}, got {text!r}")
+    return names
+
+
+def run_robustness(args: argparse.Namespace) -> int:
+    from .baselines import CONTROLLER_TYPES
+    from .plants import last_link
+    from .robustness import CASE_NAMES, RobustnessResult, make_specs, markdown, plot, run_cell
+    from .sweep import LocalPoolExecutor, SerialExecutor
+
+    if not (args.duration > 0 and args.duration < float("inf")):
+        raise GIDError(f"--duration: expected a time > 0 [s], got {args.duration}")
+    if args.jobs is not None and args.jobs < 1:
+        raise GIDError(f"--jobs: expected an integer >= 1, got {args.jobs}")
+    controllers = _names(args.controllers, CONTROLLER_TYPES, "--controllers")
+    case_names = _names(args.cases, CASE_NAMES, "--cases")
+    cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
+    args.urdf = _urdf(args)
+    robot = _load(args.urdf, cfg)
+    engine = args.engine or cfg.plant_spec(robot).engine
+    # everything a run needs is checked here once, before any run starts
+    cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"plant.engine={engine}"])
+    spec = cfg.build(robot)
+    spec.make_plant()
+    specs = make_specs(str(Path(args.urdf).resolve()), str(Path(args.config).resolve()), last_link(robot),
+                       args.duration, engine, controllers, case_names, args.set)  # fmt: skip
+    progress = _Progress()
+    executor = SerialExecutor(progress) if args.serial else LocalPoolExecutor(args.jobs, progress)
+    outcomes = executor.map(run_cell, specs)
+    result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes)
+    out = Path(args.out) if args.out else Path("runs") / f"{cfg.name}_robustness"
+    out.mkdir(parents=True, exist_ok=True)
+    table = markdown(result)
+    write_json(out / "robustness.json", {"urdf": str(args.urdf), "config": str(args.config),
+                                          "overrides": list(args.set), **result.to_dict()})  # fmt: skip
+    atomic_write(out / "robustness.md", table)
+    plot(result, out / "robustness.png")
+    print(table, end="")
+    for o in outcomes:
+        if not o.bounded:
+            print(f"failed: {o.controller} {o.case} at t = {o.failure_time:.6g} s: {o.message}")
+    print(f"wrote   {out / 'robustness.json'}, {out / 'robustness.md'}, {out / 'robustness.png'}")
+    return 0
+
+
 def view_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="gid-sim view", description="Play a finished run directory: live in meshcat, or into an HTML file."
@@ -381,6 +448,7 @@ COMMANDS = {
     "sweep": (sweep_parser, run_sweep_command),
     "robots": (robots_parser, run_robots),
     "view": (view_parser, run_view),
+    "robustness": (robustness_parser, run_robustness),
 }
 
 

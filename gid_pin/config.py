@@ -16,13 +16,17 @@ from typing import Any
 import numpy as np
 import yaml
 
+from .baselines import CONTROLLER_TYPES, ComputedTorqueController, PDGravityController, default_gains
 from .controller import READINGS, GIDController, GIDParameters
 from .defaults import default_initial, default_reference
 from .errors import ConfigError, ExpressionError, ParameterError
 from .expression import Expression, depends_on_t, parse
 from .model import RobotModel
-from .simulate import INTEGRATORS, SimulationOptions
+from .plants import ENGINES, Payload, PlantSpec
+from .sampled import LoopOptions
+from .simulate import INTEGRATORS, MODES, SimulationOptions
 from .trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
+from .watchdog import Watchdog
 
 REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "paper_rp": ("l",),
@@ -36,23 +40,58 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "robot": ("gravity", "locked_joints", "plant_urdf"),
     "reference": ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v})),
     "initial": ("q", "u"),
-    "controller": ("a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS),
-    "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step"),
+    "controller": ("type", "a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS, "kp", "kd",
+                   "watchdog_force_factor", "watchdog_error_bound"),
+    "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step",
+                   "mode", "control_rate", "plant_dt"),
+    "plant": ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity"),
+    "loop": ("noise_q", "noise_u", "seed", "delay", "saturation"),
     "design": ("q_lower", "q_upper", "velocity_bound", "samples", "seed"),
 }
 #: sections a config must have; without ``reference`` / ``initial`` the defaults of :mod:`gid_pin.defaults` apply
 REQUIRED = ("controller",)
 
 
+#: the keys of a payload mapping (plant.payload)
+PAYLOAD_KEYS = ("link", "mass", "offset")
+
+
 @dataclass
 class Run:
-    """What a config builds for one robot: the controller, the initial state, the options, the plant."""
+    """What a config builds for one robot: the controller, the initial state, the options, the plant.
 
-    controller: GIDController
+    ``plant`` is the plant's Pinocchio model (robot.plant_urdf, or the controller's model, with
+    ``plant.mass_scale`` and ``plant.payload`` applied) for the continuous mode; the sampled
+    mode builds its engine from ``plant_spec`` (see :meth:`simulate`).
+    """
+
+    controller: object  #: a GIDController, ComputedTorqueController or PDGravityController
     q0: np.ndarray
     u0: np.ndarray
     options: SimulationOptions
     plant: RobotModel | None = None
+    plant_spec: PlantSpec = field(default_factory=PlantSpec)
+    loop: LoopOptions = field(default_factory=LoopOptions)
+    plant_urdf: str | None = None  #: the URDF file the plant is built from (MuJoCo reads it)
+    locked_joints: dict[str, float] = field(default_factory=dict)
+    plant_base: RobotModel | None = None  #: the unperturbed plant model (robot.plant_urdf), if not the controller's
+
+    def make_plant(self):
+        """The sampled mode's plant: MuJoCo or Pinocchio, with the spec's perturbations."""
+        from .plants import make_plant
+
+        base = self.plant_base if self.plant_base is not None else self.controller.robot
+        return make_plant(base, self.plant_urdf or base.source, self.locked_joints, self.plant_spec)
+
+    def simulate(self, progress=None):
+        """Run the closed loop in the config's mode; a :class:`gid_pin.SimulationResult`."""
+        from .sampled import simulate_sampled
+        from .simulate import simulate
+
+        if self.options.mode == "sampled":
+            return simulate_sampled(self.controller, self.make_plant(), self.q0, self.u0, self.options, self.loop,
+                                    progress)  # fmt: skip
+        return simulate(self.controller, self.q0, self.u0, self.options, plant=self.plant, progress=progress)
 
 
 @dataclass
@@ -157,7 +196,21 @@ class Config:
         if plant is not None and not isinstance(plant, str):
             raise self.error("robot.plant_urdf", "a path to a URDF file", plant)
         self.parameters(None)
-        self.options()
+        self.watchdog()
+        opt = self.options()
+        self.controller_type  # noqa: B018
+        spec = self.plant_spec(None)
+        self.loop_options(None)
+        if opt.mode == "continuous":
+            if spec.engine != "pinocchio":
+                raise self.error("plant.engine", "pinocchio in the continuous mode (other engines need "
+                                 "simulation.mode: sampled)", spec.engine)  # fmt: skip
+            for name in ("loop",):
+                if self.section(name):
+                    raise self.error(name, "no loop section in the continuous mode (it needs simulation.mode: sampled)")
+            for k in ("viscous_friction", "coulomb_friction"):
+                if k in self.section("plant"):
+                    raise self.error(f"plant.{k}", "simulation.mode: sampled (friction is a plant of the sampled loop)")
 
     def parameters(self, n: int | None) -> GIDParameters:
         """Controller parameters; Q is checked for size once n is known."""
@@ -185,6 +238,8 @@ class Config:
                 if c[name] not in allowed:
                     raise self.error(key + name, f"one of {', '.join(allowed)}", c[name])
                 kw[name] = c[name]
+        if "Q" not in c and c.get("type", "gid") != "gid":
+            c = {**c, "Q": 1.0}  # a baseline does not use Q
         if "Q" not in c:
             raise self.error(key + "Q", "a number (Q = number * I) or an n x n symmetric positive definite matrix")
         kw["Q"] = self._q_matrix(c["Q"], n)
@@ -217,13 +272,119 @@ class Config:
             if s["integrator"] not in INTEGRATORS:
                 raise self.error(key + "integrator", f"one of {', '.join(INTEGRATORS)}", s["integrator"])
             kw["integrator"] = s["integrator"]
+        if "mode" in s:
+            if s["mode"] not in MODES:
+                raise self.error(key + "mode", f"one of {', '.join(MODES)}", s["mode"])
+            kw["mode"] = s["mode"]
+        if "control_rate" in s:
+            kw["control_rate"] = self._number(s["control_rate"], key + "control_rate", positive=True, unit="[Hz]")
+        if "plant_dt" in s:
+            self._number(s["plant_dt"], key + "plant_dt", positive=True, unit="[s]")
         opt = SimulationOptions(**kw)
+        if opt.mode == "sampled":
+            period = 1.0 / opt.control_rate
+            if period > opt.duration:
+                raise self.error(key + "control_rate", f"a rate >= 1/duration ({1 / opt.duration:g} Hz)",
+                                 opt.control_rate)  # fmt: skip
+            ratio = opt.log_interval / period
+            if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+                raise self.error(key + "log_interval", f"a whole multiple of the control period {period:g} s",
+                                 opt.log_interval)  # fmt: skip
+            return opt
         if opt.dt > opt.duration:
             raise self.error(key + "dt", f"a step <= duration ({opt.duration:g} s)", opt.dt)
         ratio = opt.log_interval / opt.dt
         if opt.integrator == "rk4" and (ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6):
             raise self.error(key + "log_interval", f"a whole multiple of dt = {opt.dt:g} s", opt.log_interval)
         return opt
+
+    # --------------------------------------------------- plant, loop, controller type
+    @property
+    def controller_type(self) -> str:
+        kind = self.section("controller").get("type", "gid")
+        if kind not in CONTROLLER_TYPES:
+            raise self.error("controller.type", f"one of {', '.join(CONTROLLER_TYPES)}", kind)
+        return kind
+
+    def _per_joint(self, v: object, key: str, robot: RobotModel | None, unit: str) -> tuple[float, ...] | None:
+        """A number >= 0 for every joint, or one per joint (a list, or a mapping joint -> number)."""
+        if v is None:
+            return None
+        if isinstance(v, (int, float, str)) and not isinstance(v, bool):
+            x = self._number(v, key, nonneg=True, unit=unit)
+            return None if robot is None else (x,) * robot.nv
+        if robot is None:
+            if not isinstance(v, (list, tuple, Mapping)):
+                raise self.error(key, f"a number >= 0 {unit} or one per joint", v)
+            return None
+        return tuple(self._vector(v, key, robot.nv, robot, unit=unit, nonneg=True))
+
+    def plant_spec(self, robot: RobotModel | None) -> PlantSpec:
+        """The ``plant`` section (and simulation.plant_dt) as a :class:`PlantSpec` (sizes checked with a robot)."""
+        p = self.section("plant")
+        kw: dict[str, Any] = {}
+        if "engine" in p:
+            if p["engine"] not in ENGINES:
+                raise self.error("plant.engine", f"one of {', '.join(ENGINES)}", p["engine"])
+            kw["engine"] = p["engine"]
+        plant_dt = self.section("simulation").get("plant_dt")
+        if plant_dt is not None:
+            kw["plant_dt"] = self._number(plant_dt, "simulation.plant_dt", positive=True, unit="[s]")
+        if "mass_scale" in p:
+            kw["mass_scale"] = self._number(p["mass_scale"], "plant.mass_scale", positive=True)
+        if "coulomb_velocity" in p:
+            kw["coulomb_velocity"] = self._number(p["coulomb_velocity"], "plant.coulomb_velocity", positive=True,
+                                                  unit="[rad/s or m/s]")  # fmt: skip
+        kw["viscous"] = self._per_joint(p.get("viscous_friction"), "plant.viscous_friction", robot,
+                                        "[N m s/rad or N s/m]")  # fmt: skip
+        kw["coulomb"] = self._per_joint(p.get("coulomb_friction"), "plant.coulomb_friction", robot, "[N m or N]")
+        pay = p.get("payload")
+        if pay is not None:
+            what = "a mapping with link (a URDF link name), mass [kg] and optional offset [m] (3 numbers)"
+            if not isinstance(pay, Mapping) or "link" not in pay or "mass" not in pay:
+                raise self.error("plant.payload", what, pay)
+            for k in pay:
+                if k not in PAYLOAD_KEYS:
+                    raise self.error(f"plant.payload.{k}", f"a key of a payload ({', '.join(PAYLOAD_KEYS)})")
+            if not isinstance(pay["link"], str):
+                raise self.error("plant.payload.link", "a URDF link name", pay["link"])
+            mass = self._number(pay["mass"], "plant.payload.mass", positive=True, unit="[kg]")
+            offset = tuple(self._vector(pay.get("offset", [0, 0, 0]), "plant.payload.offset", 3, unit="[m]"))
+            kw["payload"] = Payload(pay["link"], mass, offset)
+        return PlantSpec(**kw)
+
+    def loop_options(self, robot: RobotModel | None) -> LoopOptions:
+        """The ``loop`` section as :class:`gid_pin.sampled.LoopOptions`."""
+        lp = self.section("loop")
+        kw: dict[str, Any] = {}
+        for name, unit in (("noise_q", "[rad or m]"), ("noise_u", "[rad/s or m/s]")):
+            v = self._per_joint(lp.get(name), f"loop.{name}", robot, unit)
+            if v is not None:
+                kw[name] = v
+        for name in ("seed", "delay"):
+            if name in lp:
+                v = lp[name]
+                if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                    unit = " [ticks]" if name == "delay" else ""
+                    raise self.error(f"loop.{name}", f"a whole number >= 0{unit}", v)
+                kw[name] = v
+        sat = lp.get("saturation")
+        if sat is not None and sat is not False:
+            if sat is True:
+                if robot is not None:
+                    eff = robot.effort_limits()
+                    if not np.all(np.isfinite(eff)):
+                        missing = [j for j, e in zip(robot.joint_names, eff, strict=True) if not np.isfinite(e)]
+                        raise self.error("loop.saturation", f"effort limits in the URDF for every joint (none for "
+                                         f"{', '.join(missing)}), or a list of limits", sat)  # fmt: skip
+                    kw["saturation"] = tuple(float(e) for e in eff)
+            else:
+                lim = self._per_joint(sat, "loop.saturation", robot, "[N m or N]")
+                if lim is not None:
+                    if min(lim) <= 0:
+                        raise self.error("loop.saturation", "limits > 0 [N m or N]", sat)
+                    kw["saturation"] = lim
+        return LoopOptions(**kw)
 
     def reference(self, robot: RobotModel) -> Reference:
         """The reference of the config, or :func:`gid_pin.defaults.default_reference` when it has none."""
@@ -329,11 +490,63 @@ class Config:
         x_def, u_def = default_initial(robot, reference(0.0).q)
         x0 = self._vector(init["q"], "initial.q", n, robot, unit="[rad or m]") if "q" in init else x_def
         u0 = self._vector(init["u"], "initial.u", n, robot, unit="[rad/s or m/s]") if "u" in init else u_def
+        q0 = robot.configuration(x0)
+        watchdog = self.watchdog()
+        kind = self.controller_type
         try:
-            controller = GIDController(robot, reference, params)
+            if kind == "gid":
+                controller = GIDController(robot, reference, params, watchdog=watchdog)
+            else:
+                kp, kd = default_gains(kind, robot, params.a1, params.a2, q0)
+                c = self.section("controller")
+                unit = "[1/s^2]" if kind == "computed_torque" else "[N m/rad or N/m]"
+                kp = np.array(self._per_joint(c["kp"], "controller.kp", robot, unit)) if "kp" in c else kp
+                unit = "[1/s]" if kind == "computed_torque" else "[N m s/rad or N s/m]"
+                kd = np.array(self._per_joint(c["kd"], "controller.kd", robot, unit)) if "kd" in c else kd
+                cls = ComputedTorqueController if kind == "computed_torque" else PDGravityController
+                controller = cls(robot, reference, kp, kd, watchdog)
         except ParameterError as exc:
             raise self.error("controller", str(exc)) from None
-        return Run(controller, robot.configuration(x0), np.array(u0), self.options(), plant)
+        opt = self.options()
+        spec = self.plant_spec(robot)
+        base = plant if plant is not None else robot
+        from .plants import link_names, perturbed_model
+
+        if spec.payload is not None and spec.payload.link not in link_names(base):
+            raise self.error("plant.payload.link", f"a link of {base.source} ({', '.join(link_names(base))})",
+                             spec.payload.link)  # fmt: skip
+        continuous_plant = perturbed_model(base, spec) if (spec.mass_scale != 1.0 or spec.payload) else plant
+        return Run(controller, q0, np.array(u0), opt, continuous_plant, spec, self.loop_options(robot),
+                   plant_urdf=None if plant is None else plant.source, locked_joints=self.locked_joints,
+                   plant_base=plant)  # fmt: skip
+
+    def watchdog(self) -> Watchdog:
+        """The watchdog of step() from controller.watchdog_force_factor / watchdog_error_bound (inf disables)."""
+        c = self.section("controller")
+        kw = {}
+        for name, key in (("force_factor", "watchdog_force_factor"), ("error_bound", "watchdog_error_bound")):
+            if key in c:
+                v = c[key]
+                if isinstance(v, str) and v.strip() in ("inf", ".inf"):
+                    kw[name] = math.inf
+                elif isinstance(v, float) and math.isinf(v) and v > 0:
+                    kw[name] = math.inf
+                else:
+                    kw[name] = self._number(v, f"controller.{key}", positive=True)
+        return Watchdog(**kw)
+
+
+def load_model(urdf: str | Path, cfg: Config) -> RobotModel:
+    """The URDF loaded with the config's locked joints and gravity (a bad locked joint names the config's key)."""
+    from .errors import JointNotFound
+    from .model import load_urdf
+
+    try:
+        return load_urdf(urdf, cfg.locked_joints, cfg.gravity)
+    except JointNotFound as exc:
+        raise ConfigError(
+            cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name
+        ) from None
 
 
 def apply_overrides(data: Any, overrides: list[str], file: str) -> dict[str, Any]:
@@ -385,4 +598,4 @@ def from_mapping(data: dict[str, Any], name: str = "config") -> Config:
     return cfg
 
 
-__all__ = ["Config", "Run", "SCHEMA", "apply_overrides", "from_mapping", "load_config"]
+__all__ = ["Config", "Run", "SCHEMA", "apply_overrides", "from_mapping", "load_config", "load_model"]

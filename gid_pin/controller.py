@@ -15,6 +15,7 @@ from .control_step import ControlStep
 from .errors import GIDError, ParameterError
 from .model import RobotModel
 from .trajectories import Reference
+from .watchdog import DEFAULT_WATCHDOG, Watchdog
 
 #: the options that select a reading of the paper, with their allowed values (first = default)
 READINGS: dict[str, tuple[str, ...]] = {
@@ -81,7 +82,8 @@ class GIDController:
     1e-10 on every benchmark model); the Kronecker reading of (56) always uses the reference.
     """
 
-    def __init__(self, robot: RobotModel, reference: Reference, params: GIDParameters, implementation: str = "fast"):
+    def __init__(self, robot: RobotModel, reference: Reference, params: GIDParameters, implementation: str = "fast",
+                 watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
         n = robot.nv
         if reference.n != n:
             raise ParameterError(f"reference has {reference.n} joints, the model {n}")
@@ -100,6 +102,8 @@ class GIDController:
         self._kernel_params = fastlaw.kernel_parameters(params)
         self._u_r: np.ndarray | None = None
         self.last: ControlStep | None = None  #: what the last :meth:`step` computed
+        self.watchdog = watchdog  #: checks the forces of :meth:`step` (None: no check)
+        self._effort = robot.effort_limits()
 
     # ------------------------------------------------ stateful use, in someone else's loop
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
@@ -128,6 +132,7 @@ class GIDController:
 
         Raises:
             GIDError: the law gave non-finite forces (the loop diverged); nothing is updated.
+            WatchdogError: F exceeds the watchdog's multiple of the effort limits, or |e_q| its bound.
         """
         if self._u_r is None:
             raise ParameterError("call reset(t0, q0, u0) before step()")
@@ -141,6 +146,8 @@ class GIDController:
                 f"the law gave non-finite forces at t = {t:.6g} s (|e_q| = {np.linalg.norm(out.e_q):.3g}); "
                 "the loop has diverged"
             )
+        if self.watchdog is not None:
+            self.watchdog.check(t, out.F, out.e_q, self._effort, self.robot.joint_names)
         self._u_r = self._u_r + dt * out.u_r_dot
         self.last = out
         return out.F

@@ -40,7 +40,7 @@ def summary(res: SimulationResult) -> dict[str, Any]:
     velocity error), rms_error = sqrt(mean over logged rows of |e_q|^2), max_abs_force per joint.
     """
     e_q = res.e_q_norm
-    return {
+    out = {
         "status": res.status,
         "message": res.message,
         "final_time": res.final_time,
@@ -52,6 +52,16 @@ def summary(res: SimulationResult) -> dict[str, Any]:
         "steps": int(res.steps),
         "wall_time_s": float(res.wall_time_s),
     }
+    st = res.loop_stats
+    if st is not None:  # a sampled run: what happened between the logged rows
+        out["loop"] = {
+            "ticks": int(st.ticks),
+            "chatter": float(st.chatter),
+            "step_time_mean_s": float(st.step_time_mean_s),
+            "step_time_p99_s": float(st.step_time_p99_s),
+            "peak_command": {j: float(st.peak_command[i]) for i, j in enumerate(res.joint_names)},
+        }
+    return out
 
 
 def atomic_write(path: Path, text: str) -> None:

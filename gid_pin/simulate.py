@@ -21,12 +21,16 @@ from .errors import GIDError, ParameterError
 from .model import RobotModel
 
 INTEGRATORS = ("rk4", "adaptive")
+#: simulation.mode: ``continuous`` (the law at every RK4 stage, on the controller's model) or
+#: ``sampled`` (step() at control_rate, torque held, against a plant of gid_pin.plants)
+MODES = ("continuous", "sampled")
 
 
 @dataclass(frozen=True)
 class SimulationOptions:
     """duration [s], dt [s] (RK4 step), integrator, log_interval [s], divergence_threshold
-    (largest |u|, |u_r| component accepted [rad/s or m/s]), rtol/atol/max_step [s] of the adaptive integrator."""
+    (largest |u|, |u_r| component accepted [rad/s or m/s]), rtol/atol/max_step [s] of the adaptive integrator;
+    mode (``continuous`` or ``sampled``) and control_rate [Hz] of the sampled loop."""
 
     duration: float = 40.0
     dt: float = 1e-3
@@ -36,6 +40,8 @@ class SimulationOptions:
     rtol: float = 1e-8
     atol: float = 1e-10
     max_step: float = 1e-2
+    mode: str = "continuous"
+    control_rate: float = 1000.0
 
 
 @dataclass
@@ -58,6 +64,7 @@ class SimulationResult:
     realisation: np.ndarray  #: DSGI realisation factor A A_s^+ (96) [-]
     steps: int
     wall_time_s: float
+    loop_stats: object = None  #: a sampled run's :class:`gid_pin.sampled.LoopStats` (None when continuous)
 
     @property
     def final_time(self) -> float:

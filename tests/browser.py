@@ -63,8 +63,7 @@ class Page:
         self._id = 0
         try:
             port = self._devtools_port()
-            targets = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30).read())
-            ws_url = next(t["webSocketDebuggerUrl"] for t in targets if t.get("type") == "page")
+            ws_url = self._page_target(port)
             from tornado.websocket import websocket_connect
 
             self._ws = self._run(lambda: websocket_connect(ws_url, max_message_size=256 * 2**20))
@@ -90,6 +89,20 @@ class Page:
             if m:
                 return int(m.group(1))
         raise AssertionError(f"chromium did not start its DevTools server: {''.join(seen)[-500:]}")
+
+    def _page_target(self, port: int) -> str:
+        """The websocket URL of the browser's page, polled until the DevTools HTTP endpoint answers with one."""
+        start, last = time.monotonic(), None
+        while time.monotonic() - start < DEADLINE:
+            try:
+                targets = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30).read())
+                pages = [t["webSocketDebuggerUrl"] for t in targets if t.get("type") == "page"]
+                if pages:
+                    return pages[0]
+            except OSError as exc:  # not listening yet, or reset while starting
+                last = exc
+            time.sleep(0.1)
+        raise AssertionError(f"chromium's DevTools endpoint gave no page in {DEADLINE:g} s ({last})")
 
     def _run(self, awaitable):
         """Await a tornado future inside this page's own event loop (futures are made where awaited)."""

@@ -157,9 +157,12 @@ def test_plant_urdf_with_other_joints_is_refused(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name,config", [("panda", "panda.yaml"), ("ur5", "ur5.yaml")])
-def test_panda_and_ur5_converge_from_their_configs(tmp_path, name, config):
+def test_panda_and_ur5_converge_from_their_configs_in_the_continuous_mode(tmp_path, name, config):
+    """The continuous-time law (RK4, the law at every stage); the sampled loop is the robustness matrix's."""
     out = tmp_path / name
-    assert main(["--robot", name, "--config", str(ROOT / "configs" / config), "--out", str(out), "--quiet"]) == 0
+    argv = ["--robot", name, "--config", str(ROOT / "configs" / config), "--out", str(out), "--quiet",
+            "--set", "simulation.mode=continuous"]  # fmt: skip
+    assert main(argv) == 0
     summ = json.loads((out / "summary.json").read_text())
     assert summ["status"] == "ok" and summ["final_time"] == pytest.approx(10.0)
     assert summ["final_error_norm"] < 1e-3
@@ -215,3 +218,51 @@ def test_bad_playback_options_fail_before_the_run(tmp_path, capsys, extra, expec
 def test_view_of_something_that_is_not_a_run(tmp_path, capsys):
     assert main(["view", str(tmp_path)]) == 2
     assert "no summary.json" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "items, needle",
+    [
+        (["simulation.mode=hybrid"], "simulation.mode: expected one of continuous, sampled"),
+        (["simulation.mode=sampled", "simulation.control_rate=0"], "simulation.control_rate: expected a number > 0"),
+        (["simulation.mode=sampled", "simulation.control_rate=333"], "simulation.log_interval: expected a whole"),
+        (["simulation.mode=sampled", "simulation.plant_dt=-1"], "simulation.plant_dt: expected a number > 0"),
+        (["simulation.mode=sampled", "plant.engine=bullet"], "plant.engine: expected one of pinocchio, mujoco"),
+        (["plant.engine=mujoco"], "plant.engine: expected pinocchio in the continuous mode"),
+        (["loop.delay=1"], "loop: expected no loop section in the continuous mode"),
+        (["simulation.mode=sampled", "loop.delay=-1"], "loop.delay: expected a whole number >= 0"),
+        (["simulation.mode=sampled", "loop.noise_q=[1, 2, 3]"], "loop.noise_q: expected a list of 2 numbers"),
+        (["simulation.mode=sampled", "loop.saturation=[10, -1]"], "loop.saturation[1]: expected a number >= 0"),
+        (["simulation.mode=sampled", "plant.payload={link: arm2}"], "plant.payload: expected a mapping with link"),
+        (["simulation.mode=sampled", "plant.payload={link: hand, mass: 1}"], "plant.payload.link: expected a link of"),
+        (["simulation.mode=sampled", "plant.payload={link: arm2, mass: 1, where: 0}"], "plant.payload.where"),
+        (["simulation.mode=sampled", "plant.mass_scale=0"], "plant.mass_scale: expected a number > 0"),
+        (["controller.type=lqr"], "controller.type: expected one of gid, computed_torque, pd_gravity"),
+        (["controller.type=computed_torque", "controller.kp=[1]"], "controller.kp: expected a list of 2 numbers"),
+        (["controller.watchdog_force_factor=0"], "controller.watchdog_force_factor: expected a number > 0"),
+    ],
+)
+def test_new_keys_validate_like_the_old_ones(tmp_path, capsys, items, needle):
+    cfg = short_config(tmp_path, duration=0.01)
+    out = tmp_path / "out"
+    argv = ["--urdf", str(RP_URDF), "--config", str(cfg), "--out", str(out)]
+    for item in items:
+        argv += ["--set", item]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("gid-sim: error: ") and needle in err, err
+    assert not out.exists()
+
+
+def test_sampled_run_on_mujoco_writes_the_loop_summary(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    out = tmp_path / "out"
+    cfg = short_config(tmp_path, duration=0.2)
+    argv = ["--urdf", str(RP_URDF), "--config", str(cfg), "--out", str(out), "--no-plots",
+            "--set", "simulation.mode=sampled", "--set", "plant.engine=mujoco",
+            "--set", "simulation.control_rate=500", "--set", "simulation.log_interval=0.01"]  # fmt: skip
+    assert main(argv) == 0
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["status"] == "ok" and summ["loop"]["ticks"] == 100 and summ["loop"]["step_time_mean_s"] > 0
+    assert set(summ["loop"]["peak_command"]) == {"theta", "d"}
+    assert "sampled loop      100 ticks at 500 Hz, mujoco plant" in capsys.readouterr().out

@@ -1,0 +1,139 @@
+"""Plants of the sampled loop: MuJoCo and Pinocchio integrate the same robot; perturbations act."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+from conftest import RP_URDF
+
+import gid_pin as gp
+from gid_pin.plants import (
+    MuJoCoPlant,
+    Payload,
+    PinocchioPlant,
+    PlantError,
+    PlantSpec,
+    last_link,
+    make_plant,
+    perturbed_model,
+)
+from gid_pin.robots import find_robot
+
+pytest.importorskip("mujoco")
+
+PANDA_LOCKS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+
+
+def _arm(name):
+    if name == "rp":
+        return str(RP_URDF), {}
+    return str(find_robot(name).urdf), (PANDA_LOCKS if name == "panda" else {})
+
+
+def _open_loop(plant, robot, seed=1, seconds=1.0, dt=1e-3):
+    """1 s with a fixed torque near gravity compensation, from a seeded state; the final (q, u)."""
+    rng = np.random.default_rng(seed)
+    x0 = rng.uniform(-0.5, 0.5, robot.nv) + (np.array([0.0, 2.0]) if robot.nv == 2 else 0.0)
+    q0, u0 = robot.configuration(x0), rng.uniform(-0.3, 0.3, robot.nv)
+    F = 0.9 * robot.gravity(q0) + rng.uniform(-1.0, 1.0, robot.nv)
+    plant.reset(q0, u0)
+    for _ in range(round(seconds / dt)):
+        plant.advance(F, dt)
+    return q0, plant.q, plant.u
+
+
+@pytest.mark.parametrize("name", ["rp", "ur5", "panda"])
+@pytest.mark.parametrize(
+    "perturb",
+    [{}, {"mass_scale": 1.2, "viscous": "all", "payload": (0.01, 0.02, 0.03)}],
+    ids=["nominal", "mass_payload_viscous"],
+)
+def test_mujoco_and_pinocchio_plants_integrate_the_same_trajectory(name, perturb):
+    urdf, locks = _arm(name)
+    robot = gp.load_urdf(urdf, locks)
+    kw = {}
+    if perturb:
+        kw = {"mass_scale": perturb["mass_scale"], "viscous": (0.1,) * robot.nv,
+              "payload": Payload(last_link(robot), 1.0, perturb["payload"])}  # fmt: skip
+    mj = MuJoCoPlant(robot, urdf, locks, PlantSpec(engine="mujoco", **kw))
+    pn = PinocchioPlant(robot, PlantSpec(**kw))
+    q0, q_mj, u_mj = _open_loop(mj, robot)
+    _, q_pn, u_pn = _open_loop(pn, robot)
+    moved = np.abs(robot.difference(q0, q_pn)).max()
+    assert moved > 0.05  # the arm moved: the comparison is not of two resting states
+    assert np.abs(robot.difference(q_pn, q_mj)).max() < 1e-6
+    assert np.abs(u_pn - u_mj).max() < 1e-6
+
+
+def test_mujoco_agrees_with_pinocchio_at_load_and_refuses_another_robot():
+    urdf, _ = _arm("ur5")
+    robot = gp.load_urdf(urdf)
+    assert MuJoCoPlant(robot, urdf).check_against_pinocchio() < 1e-12
+    # a model whose masses differ from the URDF's: MuJoCo (built from the URDF) must disagree
+    heavier = perturbed_model(robot, PlantSpec(mass_scale=1.01))
+    with pytest.raises(PlantError, match=r"differs from Pinocchio's"):
+        MuJoCoPlant(heavier, urdf)
+
+
+def test_a_locked_joint_at_a_nonzero_angle_is_folded_into_the_mujoco_model():
+    """UR5 with its elbow locked at 1.1 rad: MuJoCo's fixed joint must carry the rotation."""
+    urdf, _ = _arm("ur5")
+    robot = gp.load_urdf(urdf, {"elbow_joint": 1.1})
+    plant = MuJoCoPlant(robot, urdf, {"elbow_joint": 1.1})
+    assert plant.check_against_pinocchio(states=6) < 1e-12
+    with pytest.raises(PlantError, match="differs"):  # folded at the wrong angle, it is another robot
+        MuJoCoPlant(robot, urdf, {"elbow_joint": 0.0})
+
+
+def test_payload_changes_gravity_by_its_weight():
+    robot = gp.load_urdf(RP_URDF)
+    link = last_link(robot)
+    plant = PinocchioPlant(robot, PlantSpec(payload=Payload(link, 2.0)))
+    q = robot.configuration([0.0, 2.0])  # arm horizontal, slider at 2 m
+    dG = plant.robot.gravity(q) - robot.gravity(q)
+    # the slider axis is the arm: 2 kg at d = 2 m adds m g d to the revolute joint, nothing along the arm
+    assert abs(dG[0]) == pytest.approx(2.0 * 9.81 * 2.0, rel=1e-6)
+    assert abs(dG[1]) < 1e-9
+
+
+def test_mass_scale_scales_the_mass_matrix():
+    robot = gp.load_urdf(RP_URDF)
+    q = robot.configuration([0.3, 1.5])
+    scaled = perturbed_model(robot, PlantSpec(mass_scale=1.2))
+    np.testing.assert_allclose(scaled.mass_matrix(q), 1.2 * robot.mass_matrix(q), rtol=1e-12)
+
+
+@pytest.mark.parametrize("friction", [{"viscous": (50.0, 50.0)}, {"coulomb": (50.0, 50.0)}])
+def test_friction_slows_the_pinocchio_plant(friction):
+    robot = gp.load_urdf(RP_URDF)
+    free, rubbing = PinocchioPlant(robot), PinocchioPlant(robot, PlantSpec(**friction))
+    q0 = robot.configuration([0.0, 2.0])
+    G = robot.gravity(q0)
+    for p in (free, rubbing):
+        p.reset(q0, np.array([1.0, 0.5]))
+        for _ in range(100):  # 0.1 s, gravity held
+            p.advance(G, 1e-3)
+    assert np.all(rubbing.u < free.u)  # both joints move forward; friction opposes each
+    assert rubbing.u[1] < 0.6 * free.u[1]  # the slider (7 kg) loses much of its speed (measured 0.34, 0.0012)
+
+
+def test_unknown_payload_link_is_named():
+    robot = gp.load_urdf(RP_URDF)
+    with pytest.raises(PlantError, match="'no_such_link' is not a link"):
+        PinocchioPlant(robot, PlantSpec(payload=Payload("no_such_link", 1.0)))
+
+
+def test_missing_mujoco_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # what an install without the extra sees
+    robot = gp.load_urdf(RP_URDF)
+    with pytest.raises(PlantError, match=r"gid_pin\[mujoco\]"):
+        make_plant(robot, RP_URDF, {}, PlantSpec(engine="mujoco"))
+
+
+@pytest.mark.parametrize("bad", [{"engine": "bullet"}, {"plant_dt": 0.0}, {"mass_scale": -1.0},
+                                 {"viscous": (-1.0, 0.0)}])  # fmt: skip
+def test_bad_plant_spec_is_a_parameter_error(bad):
+    with pytest.raises(gp.GIDError):
+        PlantSpec(**bad)

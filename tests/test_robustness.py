@@ -1,0 +1,59 @@
+"""gid-sim robustness: the matrix of controllers x cases, its files and its table."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from conftest import RP_CONFIG, RP_URDF
+
+from gid_pin.cli import main
+from gid_pin.robustness import CASE_NAMES, cases, failure_cause
+
+
+def test_the_cases_are_the_issue_s_matrix():
+    assert CASE_NAMES == ("nominal_1kHz", "nominal_500Hz", "nominal_2kHz", "noise", "mass_x1.2", "mass_x0.8",
+                          "payload_1kg", "saturation", "delay_1")  # fmt: skip
+    by_name = {c.name: c for c in cases("tool")}
+    assert "plant.payload={link: tool, mass: 1.0}" in by_name["payload_1kg"].overrides
+    assert "simulation.control_rate=500" in by_name["nominal_500Hz"].overrides
+
+
+def test_failure_causes_read_from_messages():
+    assert failure_cause("the controller refused at t = 1 s: watchdog at t = 1 s: |F| = 3 at joint") == (
+        "watchdog: |F| bound"
+    )
+    assert failure_cause("runaway u (|u| > 1e+06) at t = 2 s") == "runaway u"
+
+
+def test_robustness_writes_json_table_and_plot(tmp_path, capsys):
+    out = tmp_path / "rob"
+    argv = ["robustness", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(out), "--duration", "0.3",
+            "--cases", "nominal_1kHz,saturation", "--controllers", "gid,computed_torque", "--serial"]  # fmt: skip
+    assert main(argv) == 0
+    data = json.loads((out / "robustness.json").read_text())
+    assert [(o["controller"], o["case"]) for o in data["outcomes"]] == [
+        ("gid", "nominal_1kHz"), ("gid", "saturation"), ("computed_torque", "nominal_1kHz"),
+        ("computed_torque", "saturation")]  # fmt: skip
+    for o in data["outcomes"]:
+        assert o["bounded"] and o["final_time"] == pytest.approx(0.3) and o["e_q_at"]["1"] is None
+        assert o["chatter"] > 0 and o["step_time_p99_s"] >= o["step_time_mean_s"] * 0.5
+    sat = data["outcomes"][1]
+    assert max(sat["peak_force"]) <= 1000 + 1e-9  # saturated at the RP's effort limit
+    table = (out / "robustness.md").read_text()
+    assert table.count("| gid |") == 2 and "Bounded runs: gid 2/2, computed_torque 2/2." in table
+    assert (out / "robustness.png").stat().st_size > 10_000
+    assert table in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "extra, needle",
+    [(["--cases", "nominal,x"], "--cases: expected comma-separated names"),
+     (["--controllers", "mpc"], "--controllers: expected"), (["--duration", "inf"], "--duration"),
+     (["--jobs", "0"], "--jobs")],
+)  # fmt: skip
+def test_bad_robustness_options_are_one_line(tmp_path, capsys, extra, needle):
+    out = tmp_path / "rob"
+    assert main(["robustness", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err and not out.exists()
