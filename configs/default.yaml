@@ -11,5 +11,10 @@ controller:
   delta: 0.1
 simulation:
   duration: 10.0   # [s]
-  dt: 0.001        # [s]
-  log_interval: 0.01
+  mode: sampled        # step() at control_rate, torque held (zero-order hold), as a real arm runs it;
+  control_rate: 1000   # [Hz]                 `mode: continuous` is the law at every RK4 stage instead
+  plant_dt: 0.0001     # [s] the plant's own RK4 step
+  dt: 0.001            # [s] the RK4 step of the continuous mode
+  log_interval: 0.01   # [s] a whole number of control periods
+plant:
+  engine: pinocchio    # or mujoco (pip install -e '.[mujoco]'): a plant the controller did not write
