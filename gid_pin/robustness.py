@@ -165,6 +165,11 @@ class RobustnessResult:
             out[o.controller] = (b + int(o.bounded), n + 1)
         return out
 
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RobustnessResult:
+        """The result back from its robustness.json."""
+        return cls(data["robot"], data["engine"], data["duration"], [RobustnessOutcome(**o) for o in data["outcomes"]])
+
     def to_dict(self) -> dict[str, Any]:
         return {"robot": self.robot, "engine": self.engine, "duration": self.duration,
                 "report_times": list(REPORT_TIMES), "tail": TAIL,
@@ -175,7 +180,7 @@ class RobustnessResult:
 def failure_cause(message: str) -> str:
     """A few words on why a run stopped, from its message."""
     if "watchdog" in message:
-        return "watchdog: |F| bound" if "|F|" in message else "watchdog: |e_q| bound"
+        return "watchdog: F bound" if "|F|" in message else "watchdog: e_q bound"
     for key in ("runaway u_r", "runaway u", "non-finite"):
         if key in message:
             return key

@@ -8,7 +8,7 @@ import pytest
 from conftest import RP_CONFIG, RP_URDF
 
 from gid_pin.cli import main
-from gid_pin.robustness import CASE_NAMES, cases, failure_cause
+from gid_pin.robustness import CASE_NAMES, RobustnessResult, cases, failure_cause, markdown
 
 
 def test_the_cases_are_the_issue_s_matrix():
@@ -21,8 +21,8 @@ def test_the_cases_are_the_issue_s_matrix():
 
 def test_failure_causes_read_from_messages():
     assert failure_cause("the controller refused at t = 1 s: watchdog at t = 1 s: |F| = 3 at joint") == (
-        "watchdog: |F| bound"
-    )
+        "watchdog: F bound"
+    )  # no "|" in a Markdown table cell
     assert failure_cause("runaway u (|u| > 1e+06) at t = 2 s") == "runaway u"
 
 
@@ -44,6 +44,7 @@ def test_robustness_writes_json_table_and_plot(tmp_path, capsys):
     assert table.count("| gid |") == 2 and "Bounded runs: gid 2/2, computed_torque 2/2." in table
     assert (out / "robustness.png").stat().st_size > 10_000
     assert table in capsys.readouterr().out
+    assert markdown(RobustnessResult.from_dict(data)) == table  # the JSON holds the whole table
 
 
 @pytest.mark.parametrize(
