@@ -44,7 +44,8 @@ SCHEMA: dict[str, tuple[str, ...]] = {
                    "watchdog_force_factor", "watchdog_error_bound"),
     "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step",
                    "mode", "control_rate", "plant_dt"),
-    "plant": ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity"),
+    "plant": ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity",
+              "joint_limits"),
     "loop": ("noise_q", "noise_u", "seed", "delay", "saturation"),
     "design": ("q_lower", "q_upper", "velocity_bound", "samples", "seed"),
 }
@@ -338,6 +339,13 @@ class Config:
         kw["viscous"] = self._per_joint(p.get("viscous_friction"), "plant.viscous_friction", robot,
                                         "[N m s/rad or N s/m]")  # fmt: skip
         kw["coulomb"] = self._per_joint(p.get("coulomb_friction"), "plant.coulomb_friction", robot, "[N m or N]")
+        if "joint_limits" in p:
+            if not isinstance(p["joint_limits"], bool):
+                raise self.error("plant.joint_limits", "true or false", p["joint_limits"])
+            if p["joint_limits"] and kw.get("engine", "pinocchio") != "mujoco":
+                raise self.error("plant.joint_limits", "plant.engine: mujoco (only MuJoCo enforces joint limits)",
+                                 p["joint_limits"])  # fmt: skip
+            kw["joint_limits"] = p["joint_limits"]
         pay = p.get("payload")
         if pay is not None:
             what = "a mapping with link (a URDF link name), mass [kg] and optional offset [m] (3 numbers)"

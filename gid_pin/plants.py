@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -67,6 +67,8 @@ class PlantSpec:
         coulomb: Coulomb friction per joint [N m or N], added to the URDF's friction.  Pinocchio
             applies -c tanh(u / coulomb_velocity); MuJoCo its own frictionloss constraint.
         coulomb_velocity: the velocity [rad/s or m/s] of the tanh smoothing of the Pinocchio plant.
+        joint_limits: MuJoCo only: keep the URDF's joint limits as MuJoCo limit constraints
+            (off by default: the controller's model has none).
     """
 
     engine: str = "pinocchio"
@@ -76,7 +78,7 @@ class PlantSpec:
     viscous: tuple[float, ...] | None = None
     coulomb: tuple[float, ...] | None = None
     coulomb_velocity: float = 1e-2
-    extra: dict = field(default_factory=dict, compare=False)
+    joint_limits: bool = False
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
@@ -91,6 +93,8 @@ class PlantSpec:
                 raise ParameterError(f"{name} friction: expected numbers >= 0, got {v!r}")
         if not (math.isfinite(self.coulomb_velocity) and self.coulomb_velocity > 0):
             raise ParameterError(f"coulomb_velocity: expected a number > 0, got {self.coulomb_velocity!r}")
+        if self.joint_limits and self.engine != "mujoco":
+            raise ParameterError("plant.joint_limits: only the mujoco engine enforces joint limits")
 
 
 def _frictions(robot: RobotModel, spec: PlantSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -302,7 +306,9 @@ class MuJoCoPlant:
             raise PlantError(f"{urdf}: MuJoCo does not compile this URDF: {first}") from None
         m.opt.timestep = spec.plant_dt
         m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT) | int(mujoco.mjtDisableBit.mjDSBL_LIMIT)
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        if not spec.joint_limits:
+            m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_LIMIT)
         m.opt.gravity[:] = np.array(self.robot.model.gravity.linear)
         self._mj, self.model = mujoco, m
         self.data = mujoco.MjData(m)

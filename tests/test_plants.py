@@ -137,3 +137,20 @@ def test_missing_mujoco_names_the_extra(monkeypatch):
 def test_bad_plant_spec_is_a_parameter_error(bad):
     with pytest.raises(gp.GIDError):
         PlantSpec(**bad)
+
+
+def test_mujoco_joint_limits_only_when_asked():
+    """The RP slider (0 <= d <= 3.5 m) pushed outwards: free, it leaves its range; with limits, it stops near 3.5."""
+    robot = gp.load_urdf(RP_URDF)
+    q0 = robot.configuration([0.0, 3.3])
+    ends = {}
+    for limits in (False, True):
+        plant = MuJoCoPlant(robot, RP_URDF, {}, PlantSpec(engine="mujoco", joint_limits=limits))
+        plant.reset(q0, np.zeros(2))
+        F = robot.gravity(q0) + np.array([0.0, 40.0])  # 40 N outwards along the arm
+        for _ in range(300):
+            plant.advance(F, 1e-3)
+        ends[limits] = robot.coordinates(plant.q)[1]
+    assert ends[False] > 3.54 and ends[True] < 3.52, ends  # measured 3.557 and 3.509 (a soft constraint)
+    with pytest.raises(gp.GIDError, match="joint_limits"):
+        PlantSpec(joint_limits=True)  # Pinocchio's plant has no limit constraints
