@@ -264,7 +264,8 @@ def run_design(args: argparse.Namespace) -> int:
     args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     spec = cfg.build(robot)
-    report = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot))
+    report = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot),
+                           control_rate=spec.options.control_rate)  # fmt: skip
     out = Path(args.out) if args.out else Path("runs") / cfg.name
     out.mkdir(parents=True, exist_ok=True)
     data = {"urdf": str(args.urdf), "config": str(args.config), "joints": robot.joint_names, **report.to_dict()}

@@ -21,6 +21,7 @@ from .controller import READINGS, GIDController, GIDParameters
 from .defaults import default_initial, default_reference
 from .errors import ConfigError, ExpressionError, ParameterError
 from .expression import Expression, depends_on_t, parse
+from .guards import GUARDS
 from .model import RobotModel
 from .plants import ENGINES, Payload, PlantSpec
 from .sampled import LoopOptions
@@ -40,8 +41,8 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "robot": ("gravity", "locked_joints", "plant_urdf"),
     "reference": ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v})),
     "initial": ("q", "u"),
-    "controller": ("type", "a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS, "kp", "kd",
-                   "watchdog_force_factor", "watchdog_error_bound"),
+    "controller": ("type", "a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS, "guard", "rho_0", "kappa",
+                   "epsilon", "kp", "kd", "watchdog_force_factor", "watchdog_error_bound"),
     "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step",
                    "mode", "control_rate", "plant_dt"),
     "plant": ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity",
@@ -234,6 +235,13 @@ class Config:
                 raise self.error(
                     key + "delta", "delta with h(delta) = 1 - delta not 1 or 2 (delta != 0, -1)", c["delta"]
                 )
+        if "guard" in c:
+            if c["guard"] not in GUARDS:
+                raise self.error(key + "guard", f"one of {', '.join(GUARDS)}", c["guard"])
+            kw["guard"] = c["guard"]
+        for name, unit in (("rho_0", "[rad^2]"), ("kappa", "[rad or m]"), ("epsilon", "[rad or m]")):
+            if name in c:
+                kw[name] = self._number(c[name], key + name, positive=True, unit=unit)
         for name, allowed in READINGS.items():
             if name in c:
                 if c[name] not in allowed:

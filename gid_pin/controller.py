@@ -6,11 +6,12 @@ the defaults are the issue's default readings (see the README, "Readings of the 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import fastlaw, law
+from . import fastlaw, guards, law
 from .control_step import ControlStep
 from .errors import GIDError, ParameterError
 from .model import RobotModel
@@ -45,6 +46,11 @@ class GIDParameters:
             ``none`` (exact CCGI, no scaling).
         nullspace_gain: ``projected`` tau_s = A_s^+ B + P X u, or ``literal`` tau_s = A_s^+ B + X u.
         sylvester: solve of (56): ``closed_form`` or ``kronecker`` (70) as printed.
+        guard: what keeps the law bounded at e_q = 0 (:mod:`gid_pin.guards`): ``none`` (as printed),
+            ``floor``, ``error_damping``, ``feedforward`` or ``handoff``.
+        rho_0: the floor of ``floor``, ``feedforward`` and ``handoff`` [rad^2, the units of |A|^2], > 0.
+        kappa: the error-proportional floor kappa |A| of ``error_damping`` [rad or m], > 0.
+        epsilon: the |e_q| below which ``handoff`` is the linear error feedback [rad or m], > 0.
     """
 
     Q: np.ndarray
@@ -59,12 +65,22 @@ class GIDParameters:
     scaling: str = "p_power"
     nullspace_gain: str = "projected"
     sylvester: str = "closed_form"
+    guard: str = "none"
+    rho_0: float = 1e-6
+    kappa: float = 1e-3
+    epsilon: float = 1e-3
     h: float = field(init=False)
 
     def __post_init__(self) -> None:
         for key, allowed in READINGS.items():
             if getattr(self, key) not in allowed:
                 raise ParameterError(f"{key}: expected one of {', '.join(allowed)}, got {getattr(self, key)!r}")
+        if self.guard not in guards.GUARDS:
+            raise ParameterError(f"guard: expected one of {', '.join(guards.GUARDS)}, got {self.guard!r}")
+        for name in ("rho_0", "kappa", "epsilon"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ParameterError(f"{name}: expected a number > 0, got {v!r}")
         object.__setattr__(self, "Q", np.array(self.Q, dtype=float))
         object.__setattr__(self, "h", law.h_of_delta(self.delta))
 
@@ -95,6 +111,8 @@ class GIDController:
         self.robot, self.reference, self.params = robot, reference, params
         self.implementation = implementation
         self._fast = implementation == "fast" and params.sylvester == "closed_form"
+        w = guards.servo_bandwidth(params.a1, params.a2)
+        self._handoff_gains = (w * w, 2.0 * w)  #: (K_p, K_d) of the handoff guard
         self._zeros = np.zeros(n)
         self._rhs = np.empty((n, n + 2), order="F")  # [C+G at u, C+G at u_r, C_m] for one Cholesky solve
         self._Q = params.Q
@@ -179,6 +197,16 @@ class GIDController:
             return law.nullprojected_gain_kronecker(Pt, R), damped
         return law.nullprojected_gain(A, c, R), damped
 
+    def _guarded_tau(self, A_s, B, P, X, u, e_q, e_qd, w, projected) -> np.ndarray:
+        """tau of (111), or with a feedforward guard w + tau' with tau' the law on the error dynamics."""
+        prm = self.params
+        if prm.guard not in guards.FEEDFORWARD:
+            return law.control_law(A_s, B, P, X, u, projected)
+        tau_e = law.control_law(A_s, B, P, X, e_qd, projected)  # y = K e_qd on the error dynamics
+        if prm.guard == "handoff":
+            tau_e = guards.handoff(tau_e, e_q, e_qd, prm.epsilon, *self._handoff_gains)
+        return w + tau_e
+
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
         """Evaluate the law at time t [s], configuration q, velocity u and reference velocity state u_r."""
         if self._fast:
@@ -203,19 +231,37 @@ class GIDController:
         drift_u, drift_r, Minv_Cm = Minv @ (C_u + G), Minv @ (C_r + G), Minv @ Cm
 
         A = law.controls_coefficient(e_q)
-        B = law.controls_load(e_q, e_qd, drift_u, ref.qdd, prm.a1, prm.a2)
-        A_s = law.dsgi(A, e_u, prm.p, prm.scaling)
+        guard = prm.guard
+        ff = guard in guards.FEEDFORWARD
+        rho = guards.regularisation(guard, A, prm.rho_0, prm.kappa)
+        w = drift_u + ref.qdd  # the acceleration that keeps the arm on the reference
+        B = guards.error_controls_load(e_q, e_qd, prm.a1, prm.a2) if ff else law.controls_load(
+            e_q, e_qd, drift_u, ref.qdd, prm.a1, prm.a2)  # fmt: skip
+        A_s = law.dsgi(A, e_u, prm.p, prm.scaling, rho)
         P = law.nullprojector(A)
-        X, damped = self.gain(A, 2.0 * e_qd, Minv_Cm, P)
+        # on the error dynamics e_q'' = tau' (guards feedforward, handoff) the drift and its C_m are gone
+        X, damped = self.gain(A, 2.0 * e_qd, np.zeros_like(Minv_Cm) if ff else Minv_Cm, P)
         projected = prm.nullspace_gain == "projected"
-        tau = law.control_law(A_s, B, P, X, u, projected)
+        # the auxiliary part's projector: P (16), or P_rho under floor / error_damping (continuous at A = 0)
+        P_aux = guards.regularised_nullprojector(A, rho) if guard in ("floor", "error_damping") else P
+        tau = self._guarded_tau(A_s, B, P_aux, X, u, e_q, e_qd, w, projected)
 
         if prm.reference_velocity == "desired":
             u_r_dot = ref.qdd
         else:  # (41): the reference internal dynamics, the same law at u_r with y_r = K u_r (40)
-            B_r = law.controls_load(e_q, u_r - ref.qd, drift_r, ref.qdd, prm.a1, prm.a2)
-            A_inv = law.ccgi(A) if prm.reference_inverse == "ccgi" else A_s
-            u_r_dot = -drift_r + law.control_law(A_inv, B_r, P, X, u_r, projected)
+            # the reference inverse: A^+ as printed, or the guard's A^T / (|A|^2 + rho) when guarded
+            if prm.reference_inverse == "ccgi":
+                A_inv = law.ccgi(A) if guard == "none" else law.dsgi(A, e_u, prm.p, "none", rho)
+            else:
+                A_inv = A_s
+            e_r = u_r - ref.qd
+            if ff:
+                B_r = guards.error_controls_load(e_q, e_r, prm.a1, prm.a2)
+                drift_r_ff = drift_r + ref.qdd
+                u_r_dot = -drift_r + self._guarded_tau(A_inv, B_r, P_aux, X, u_r, e_q, e_r, drift_r_ff, projected)
+            else:
+                B_r = law.controls_load(e_q, e_r, drift_r, ref.qdd, prm.a1, prm.a2)
+                u_r_dot = -drift_r + law.control_law(A_inv, B_r, P_aux, X, u_r, projected)
 
         return ControlStep(
             tau=tau,

@@ -138,6 +138,23 @@ def domain_of_attraction_estimate(
     return float(np.linalg.norm(e_u0)), float(np.linalg.norm(g) / (2.0 * sup_sigma))
 
 
+#: the largest dt lambda_max(Q) / 2 the design accepts for a sampled loop (see :func:`sampled_data_index`)
+SAMPLED_INDEX_MAX = 0.25
+
+
+def sampled_data_index(Q: np.ndarray, control_rate: float) -> float:
+    """dt lambda_max(Q) / 2, dt = 1 / control_rate: the discrete-time size of the nullspace gain.
+
+    Near the goal the nullprojected gain is X = -R/2 with R ~ P Q (the closed form of (56) at
+    c -> 0), a velocity damping of rate up to lambda_max(Q)/2 [1/s].  Held over a period dt, a
+    damping u_dot = -k u_k gives u_k+1 = (1 - k dt) u_k: stable for k dt < 2, free of tick-to-tick
+    sign flips for k dt < 1.  One tick of delay, u_k+1 = u_k - k dt u_k-1, is stable only for
+    k dt < 1, and its roots are real (no oscillation) for k dt <= 1/4.  So the design asks
+    dt lambda_max(Q) / 2 <= 1/4 (:data:`SAMPLED_INDEX_MAX`), i.e. lambda_max(Q) <= control_rate / 2.
+    """
+    return float(np.linalg.eigvalsh(Q)[-1]) / (2.0 * control_rate)
+
+
 @dataclass
 class DesignReport:
     """Everything the design procedure computed; ``to_dict`` is design.json."""
@@ -162,6 +179,10 @@ class DesignReport:
     e_u0_norm: float
     e_u_gamma_norm: float
     in_domain: bool
+    control_rate: float = 1000.0  #: [Hz] the rate the sampled-data limit is computed for
+    sampled_index: float = 0.0  #: dt lambda_max(Q) / 2 with dt = 1 / control_rate
+    sampled_ok: bool = True  #: sampled_index <= SAMPLED_INDEX_MAX
+    Q_max_for_rate: float = 0.0  #: the largest c of Q = c I that keeps sampled_index <= SAMPLED_INDEX_MAX
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -179,8 +200,10 @@ def design_report(
     velocity_bound=None,
     samples: int = 2000,
     seed: int = 0,
+    control_rate: float = 1000.0,
 ) -> DesignReport:
-    """Run steps 2, 4, 5 and 7 of section 11 for a controller and an initial state."""
+    """Run steps 2, 4, 5 and 7 of section 11 for a controller and an initial state, and the
+    sampled-data limit of :func:`sampled_data_index` at ``control_rate`` [Hz]."""
     robot, prm = controller.robot, controller.params
     roots, overdamped = servo_constraint_roots(prm.a1, prm.a2)
     q_box = position_box(robot, q_lower, q_upper)
@@ -219,6 +242,10 @@ def design_report(
         e_u0_norm=e_u0,
         e_u_gamma_norm=e_ug,
         in_domain=bool(e_u0 < e_ug),
+        control_rate=float(control_rate),
+        sampled_index=sampled_data_index(prm.Q, control_rate),
+        sampled_ok=bool(sampled_data_index(prm.Q, control_rate) <= SAMPLED_INDEX_MAX),
+        Q_max_for_rate=2.0 * SAMPLED_INDEX_MAX * control_rate,
     )
 
 
@@ -247,5 +274,12 @@ def format_report(r: DesignReport, joint_names: list[str]) -> str:
         f"        with gamma = gamma_min, Q = c I needs c > {r.Q_threshold_at_gamma_min:.6g}",
         f"step 7  (84)-(85): |e_u(t0)| = {r.e_u0_norm:.4g}, |e_u_gamma| = {r.e_u_gamma_norm:.4g}: "
         + ("e_u(t0) is in D" if r.in_domain else "e_u(t0) is NOT in the estimated domain D"),
+        f"rate    sampled loop at {r.control_rate:g} Hz: dt lambda_max(Q) / 2 = {r.sampled_index:.3g} "
+        + (f"<= {SAMPLED_INDEX_MAX:g}: fine" if r.sampled_ok else
+           f"> {SAMPLED_INDEX_MAX:g}: the nullspace gain rings or diverges at this rate; "
+           f"use Q = c I with c <= {r.Q_max_for_rate:.4g}"),  # fmt: skip
     ]
+    if r.Q_threshold > r.Q_max_for_rate:
+        lines.append(f"        (81) asks c > {r.Q_threshold:.4g} but the rate allows c <= {r.Q_max_for_rate:.4g}: "
+                     "they cannot both hold; a sampled loop needs the rate's bound (see the README)")  # fmt: skip
     return "\n".join(lines)

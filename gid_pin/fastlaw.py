@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from . import law
+from . import guards, law
 from .control_step import ControlStep
 from .errors import SingularGainError
 
@@ -34,13 +34,17 @@ _new = tuple.__new__
 _empty = np.empty
 
 SCALINGS = {"p_power": 0, "squared": 1, "none": 2}
+#: the guards of :mod:`gid_pin.guards`, numbered for the kernel (feedforward ones are >= 3)
+GUARD_CODES = {"none": 0, "floor": 1, "error_damping": 2, "feedforward": 3, "handoff": 4}
 
 
 def kernel_parameters(prm) -> np.ndarray:
-    """The scalar parameters of :func:`_kernel`, packed once per controller (one argument, not eleven)."""
+    """The scalar parameters of :func:`_kernel`, packed once per controller (one argument, not seventeen)."""
+    w = guards.servo_bandwidth(prm.a1, prm.a2)
     return np.array([prm.a1, prm.a2, prm.p, SCALINGS[prm.scaling], prm.beta, prm.h, prm.nullspace_gain == "projected",
                      prm.reference_velocity == "desired", prm.reference_inverse == "ccgi", law.A_ZERO,
-                     law.SINGULAR_TOL], dtype=float)  # fmt: skip
+                     law.SINGULAR_TOL, GUARD_CODES[prm.guard], prm.rho_0, prm.kappa, prm.epsilon, w * w, 2.0 * w],
+                    dtype=float)  # fmt: skip
 
 
 def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray):
@@ -127,6 +131,8 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
     """
     a1, a2, p, scaling, beta, h = prm[0], prm[1], prm[2], int(prm[3]), prm[4], prm[5]
     projected, desired, ref_ccgi, a_zero, sing_tol = prm[6] != 0.0, prm[7] != 0.0, prm[8] != 0.0, prm[9], prm[10]
+    guard, rho_0, kappa, epsilon, kp, kd = int(prm[11]), prm[12], prm[13], prm[14], prm[15], prm[16]
+    ff = guard >= 3  # feedforward outside the servo-constraint (guards feedforward, handoff)
     n = e_q.shape[0]
     e_qd = u - qd_r
     e_u = u - u_r
@@ -156,17 +162,27 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
     dq = np.empty(n)
     for i in range(n):
         dq[i] = S[i, 0] + qdd_r[i]
-    B = -2.0 * _dot(e_qd, e_qd) + 2.0 * _dot(e_q, dq) - 2.0 * a1 * _dot(e_q, e_qd) - a2 * ee  # (13)
+    if ff:  # B' of the error dynamics (guards.error_controls_load)
+        B = -2.0 * _dot(e_qd, e_qd) - 2.0 * a1 * _dot(e_q, e_qd) - a2 * ee
+    else:
+        B = -2.0 * _dot(e_qd, e_qd) + 2.0 * _dot(e_q, dq) - 2.0 * a1 * _dot(e_q, e_qd) - a2 * ee  # (13)
 
+    # the guard's term rho (guards.regularisation)
+    if guard == 0:
+        rho = 0.0
+    elif guard == 2:
+        rho = kappa * math.sqrt(nrm2)
+    else:
+        rho = rho_0
     # DSGI (22)
     if scaling == 2:
-        den = nrm2 if nrm2 > a_zero else 0.0
+        den = nrm2 + rho if nrm2 + rho > a_zero else 0.0
     else:
         sum_p = 0.0
         for i in range(n):
             x = abs(e_u[i])
             sum_p += x * x * x * x if p == 4.0 else x**p
-        den = nrm2 + (sum_p if scaling == 0 else sum_p ** (2.0 / p))
+        den = nrm2 + (sum_p if scaling == 0 else sum_p ** (2.0 / p)) + rho
     A_s = A / den if den > a_zero else np.zeros(n)
 
     A_dot = 2.0 * e_qd
@@ -192,7 +208,7 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
     Z = np.empty((n, n))
     for i in range(n):
         for j in range(n):
-            Z[i, j] = Q[i, j] - 4.0 * S[i, 2 + j]
+            Z[i, j] = Q[i, j] if ff else Q[i, j] - 4.0 * S[i, 2 + j]  # no drift, no C_m on the error dynamics
     w = np.empty(n)
     for j in range(n):
         g = 0.0
@@ -208,12 +224,23 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
     X[:, :] = Xg
 
     inv_nrm2 = 0.0 if zero else 1.0 / nrm2
+    inv_g = 1.0 / (nrm2 + rho) if nrm2 + rho > a_zero else 0.0  # the guard's A^T / (|A|^2 + rho)
+    # the auxiliary part's projector: P (16), or P_rho = I - A^T A / (|A|^2 + rho) (guards.regularised_nullprojector)
+    inv_p = inv_g if (guard == 1 or guard == 2) else inv_nrm2
+    sigma = 1.0
+    if guard == 4:  # guards.handoff_weight
+        sh = min(max((math.sqrt(ee) - epsilon) / epsilon, 0.0), 1.0)
+        sigma = sh * sh * (3.0 - 2.0 * sh)
     tau = np.empty(n)
-    y = _matvec(X, u)
-    proj = inv_nrm2 * _dot(A, y) if projected else 0.0
+    y = _matvec(X, e_qd if ff else u)  # y = K e_qd on the error dynamics, K u as printed
+    proj = inv_p * _dot(A, y) if projected else 0.0
     BB = B
     for i in range(n):
         tau[i] = A_s[i] * BB + y[i] - A[i] * proj  # (111): A_s^+ B + P X u
+        if guard == 4:
+            tau[i] = sigma * tau[i] + (1.0 - sigma) * (-kd * e_qd[i] - kp * e_q[i])
+        if ff:
+            tau[i] += S[i, 0] + qdd_r[i]  # F = M (qdd_r + tau') + C + G
     F = np.empty(n)
     for i in range(n):
         acc = 0.0
@@ -227,14 +254,27 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
             u_r_dot[i] = qdd_r[i]
     else:  # (41)
         e_r = u_r - qd_r
+        if ff:
+            B_r = -2.0 * _dot(e_r, e_r) - 2.0 * a1 * _dot(e_q, e_r) - a2 * ee
+            yr = _matvec(X, e_r)
+        else:
+            for i in range(n):
+                dq[i] = S[i, 1] + qdd_r[i]
+            B_r = -2.0 * _dot(e_r, e_r) + 2.0 * _dot(e_q, dq) - 2.0 * a1 * _dot(e_q, e_r) - a2 * ee
+            yr = _matvec(X, u_r)
+        proj_r = inv_p * _dot(A, yr) if projected else 0.0
         for i in range(n):
-            dq[i] = S[i, 1] + qdd_r[i]
-        B_r = -2.0 * _dot(e_r, e_r) + 2.0 * _dot(e_q, dq) - 2.0 * a1 * _dot(e_q, e_r) - a2 * ee
-        yr = _matvec(X, u_r)
-        proj_r = inv_nrm2 * _dot(A, yr) if projected else 0.0
-        for i in range(n):
-            a_inv = A[i] * inv_nrm2 if ref_ccgi else A_s[i]
-            u_r_dot[i] = -S[i, 1] + a_inv * B_r + yr[i] - A[i] * proj_r
+            if ref_ccgi:
+                a_inv = A[i] * (inv_nrm2 if guard == 0 else inv_g)
+            else:
+                a_inv = A_s[i]
+            t_r = a_inv * B_r + yr[i] - A[i] * proj_r
+            if ff:
+                if guard == 4:
+                    t_r = sigma * t_r + (1.0 - sigma) * (-kd * e_r[i] - kp * e_q[i])
+                u_r_dot[i] = qdd_r[i] + t_r
+            else:
+                u_r_dot[i] = -S[i, 1] + t_r
     out[0, :] = tau
     out[1, :] = F
     out[2, :] = u_r_dot

@@ -72,10 +72,11 @@ def nullprojector(A: np.ndarray) -> np.ndarray:
     return np.eye(A.size) - _outer(ccgi(A), A)
 
 
-def dsgi(A: np.ndarray, e_u: np.ndarray, p: float, scaling: str = "p_power") -> np.ndarray:
+def dsgi(A: np.ndarray, e_u: np.ndarray, p: float, scaling: str = "p_power", rho: float = 0.0) -> np.ndarray:
     """Dynamically scaled generalized inverse A_s^+ (22).
 
-    A_s^+ = A^T / (A A^T + s),  with the dynamic scaling
+    A_s^+ = A^T / (A A^T + s + rho),  with rho >= 0 a guard's term (:mod:`gid_pin.guards`, 0 as
+    printed) and the dynamic scaling
 
     * ``p_power``: s = |e_u|_p^p, as printed in (22) (default);
     * ``squared``: s = |e_u|_p^2, as printed in (96);
@@ -83,8 +84,10 @@ def dsgi(A: np.ndarray, e_u: np.ndarray, p: float, scaling: str = "p_power") -> 
 
     e_u = u - u_r (23).  Returns 0 where the denominator is 0 (A = 0 and e_u = 0).
     """
-    if scaling == "none":
+    if scaling == "none" and rho == 0.0:
         return ccgi(A)
+    if scaling == "none":
+        return A / (float(A @ A) + rho)
     sum_p = float(np.sum(np.abs(e_u) ** p))  # |e_u|_p^p
     if scaling == "p_power":
         s = sum_p
@@ -92,7 +95,7 @@ def dsgi(A: np.ndarray, e_u: np.ndarray, p: float, scaling: str = "p_power") -> 
         s = sum_p ** (2.0 / p)
     else:
         raise ParameterError(f"scaling: expected one of p_power, squared, none, got {scaling!r}")
-    den = float(A @ A) + s
+    den = float(A @ A) + s + rho
     if den <= A_ZERO:
         return np.zeros_like(A)
     return A / den

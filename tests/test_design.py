@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import Q0, U0
+from conftest import Q0, RP_CONFIG, RP_URDF, U0
 
 from gid_pin.design import (
     Box,
@@ -70,3 +70,31 @@ def test_design_report_on_the_papers_example(rp_controller, rp_robot):
     assert r.Q_threshold == pytest.approx(2 * 100 / 7, rel=1e-9)
     assert r.Q_ok == (60 > r.Q_threshold)
     assert r.in_domain == (r.e_u0_norm < r.e_u_gamma_norm)
+
+
+def test_sampled_data_index_and_the_discrete_damping_it_stands_for():
+    """dt lambda_max(Q)/2 = k dt of a held damping; with one tick of delay it is stable below 1, real below 1/4."""
+    from gid_pin.design import SAMPLED_INDEX_MAX, sampled_data_index
+
+    Q = np.diag([100.0, 2000.0])
+    assert sampled_data_index(Q, 1000.0) == pytest.approx(1.0)
+    assert sampled_data_index(Q, 500.0) == pytest.approx(2.0)
+
+    def delayed(kdt, n=400):  # u_k+1 = u_k - k dt u_k-1, from u = 1, 1
+        u = [1.0, 1.0]
+        for _ in range(n):
+            u.append(u[-1] - kdt * u[-2])
+        return np.array(u)
+
+    assert np.abs(delayed(0.9)[-50:]).max() < 1e-3 and np.abs(delayed(1.1)[-50:]).max() > 1e3
+    assert np.all(delayed(SAMPLED_INDEX_MAX) > 0)  # no tick-to-tick sign flips at the accepted limit
+    assert np.any(delayed(0.3) < 0)  # complex roots just above it
+
+
+def test_design_reports_the_rate_limit(capsys, tmp_path):
+    from gid_pin.cli import main
+
+    assert main(["design", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(tmp_path),
+                 "--set", "design.samples=50", "--set", "simulation.control_rate=100"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "sampled loop at 100 Hz: dt lambda_max(Q) / 2 = 0.3 > 0.25" in out and "c <= 50" in out

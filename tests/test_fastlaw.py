@@ -22,6 +22,11 @@ READINGS = [
     {"reference_velocity": "desired"},
     {"scaling": "none", "nullspace_gain": "literal"},
     {"reference_inverse": "dsgi", "scaling": "squared", "p": 3.0},
+    {"guard": "floor", "rho_0": 1e-3},
+    {"guard": "error_damping", "kappa": 1e-2},
+    {"guard": "feedforward"},
+    {"guard": "handoff", "epsilon": 5e-5},  # the scale-1e-4 states sit in the blend (5e-5 .. 1e-4 .. 2e-4)
+    {"guard": "feedforward", "reference_inverse": "dsgi", "scaling": "none"},
 ]
 FIELDS = ("F", "tau", "u_r_dot", "X", "A_s", "e_q", "e_u")
 
@@ -62,6 +67,8 @@ def test_fast_and_reference_paths_agree(name):
             e, ed = np.linalg.norm(b.e_q), np.linalg.norm(e_qd)
             # the sizes of the terms of (13), a1 = 6, a2 = 8
             terms = 2 * ed**2 + 2 * e * np.linalg.norm(drift + ref(t).qdd) + 12 * e * ed + 8 * e**2
+            if kw.get("guard") in ("feedforward", "handoff"):
+                terms += np.linalg.norm(drift + ref(t).qdd)  # tau carries w itself
             assert abs(a.B - b.B) <= tol * terms
             for f in FIELDS:
                 gap = _relative_gap(getattr(a, f), getattr(b, f))
