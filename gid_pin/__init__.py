@@ -2,35 +2,51 @@
 
 __version__ = "0.1.0"
 
-from .config import Config, from_mapping, load_config  # noqa: E402
+from .baselines import ComputedTorqueController, PDGravityController  # noqa: E402
+from .config import Config, Run, from_mapping, load_config  # noqa: E402
 from .controller import READINGS, ControlStep, GIDController, GIDParameters  # noqa: E402
 from .defaults import default_initial, default_reference  # noqa: E402
 from .errors import ConfigError, GIDError, JointNotFound, URDFError  # noqa: E402
+from .guards import GUARDS  # noqa: E402
 from .model import RobotModel, load_urdf  # noqa: E402
+from .plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec  # noqa: E402
 from .robots import RobotEntry, UnknownRobot, find_robot, robot_names  # noqa: E402
+from .sampled import LoopOptions, simulate_sampled  # noqa: E402
 from .simulate import SimulationOptions, SimulationResult, simulate  # noqa: E402
 from .trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid  # noqa: E402
+from .watchdog import Watchdog, WatchdogError  # noqa: E402
 
 __all__ = [
+    "ComputedTorqueController",
     "Config",
     "ConfigError",
     "ControlStep",
     "ExpressionReference",
     "GIDController",
+    "GUARDS",
     "GIDError",
     "GIDParameters",
     "JointNotFound",
+    "LoopOptions",
+    "MuJoCoPlant",
+    "PDGravityController",
     "PaperRPReference",
+    "Payload",
+    "PinocchioPlant",
+    "PlantSpec",
     "Quintic",
     "READINGS",
     "Reference",
     "RobotEntry",
     "RobotModel",
+    "Run",
     "SimulationOptions",
     "SimulationResult",
     "Sinusoid",
     "URDFError",
     "UnknownRobot",
+    "Watchdog",
+    "WatchdogError",
     "default_initial",
     "default_reference",
     "find_robot",
@@ -39,4 +55,5 @@ __all__ = [
     "load_urdf",
     "robot_names",
     "simulate",
+    "simulate_sampled",
 ]

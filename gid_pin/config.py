@@ -17,6 +17,7 @@ import numpy as np
 import yaml
 
 from .baselines import CONTROLLER_TYPES, ComputedTorqueController, PDGravityController, default_gains
+from .control_step import Controller
 from .controller import READINGS, GIDController, GIDParameters
 from .defaults import default_initial, default_reference
 from .errors import ConfigError, ExpressionError, ParameterError
@@ -67,7 +68,7 @@ class Run:
     mode builds its engine from ``plant_spec`` (see :meth:`simulate`).
     """
 
-    controller: object  #: a GIDController, ComputedTorqueController or PDGravityController
+    controller: Controller  #: a GIDController, ComputedTorqueController or PDGravityController
     q0: np.ndarray
     u0: np.ndarray
     options: SimulationOptions

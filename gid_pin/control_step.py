@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -32,4 +32,28 @@ class ControlStep(NamedTuple):
         return float(self.A @ self.A_s)
 
 
-__all__ = ["ControlStep"]
+class Controller(Protocol):
+    """What every controller of gid_pin offers (GIDController, ComputedTorqueController, PDGravityController).
+
+    ``__call__`` evaluates the law at a state (the continuous RK4 calls it at every stage);
+    ``reset`` and ``step`` run it once per tick in a sampled loop, with ``last`` what the last
+    step computed and ``reference_velocity`` the controller's u_r state.
+    """
+
+    robot: object
+    reference: object
+    last: ControlStep | None
+
+    def __call__(self, t: float, q, u, u_r_state) -> ControlStep: ...
+
+    def initial_reference_velocity(self, t0: float = 0.0): ...
+
+    def reset(self, t0: float, q0, u0) -> None: ...
+
+    def step(self, t: float, q, u, dt: float): ...
+
+    @property
+    def reference_velocity(self): ...
+
+
+__all__ = ["ControlStep", "Controller"]
