@@ -5,10 +5,11 @@
 controller:
   a1: 6.0      # [1/s]    servo-constraint (10): roots -2 and -4
   a2: 8.0      # [1/s^2]
-  Q: 60
+  Q: 8         # Q/2 = 2 omega, computed torque's K_d (README, "Bounded at the goal"); not (81)
   p: 4
   beta: 0.6    # [rad or m]
   delta: 0.1
+  guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
 simulation:
   duration: 10.0   # [s]
   mode: sampled        # step() at control_rate, torque held (zero-order hold), as a real arm runs it;

@@ -17,11 +17,12 @@ initial:
 controller:
   a1: 6.0
   a2: 8.0
-  Q: 2000
+  Q: 8         # Q/2 = 2 omega, computed torque's K_d (README, "Bounded at the goal"); not (81)
   gamma: 4
   p: 4
   beta: 0.6
   delta: 0.1
+  guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
 simulation:
   duration: 10.0
   mode: sampled        # step() at control_rate, torque held (zero-order hold), as a real arm runs it;

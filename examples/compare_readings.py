@@ -1,5 +1,8 @@
 """Run the paper's RP example under each reading of the paper and print a table.
 
+Every reading is the law as printed (``guard: none``); the last row is the default guard
+(``feedforward``, see the README's "Bounded at the goal") with the paper's other readings.
+
     python examples/compare_readings.py [--duration 40] [--jobs 2]
 
 For each reading: status, |e_q| at t = 5, 10, 20, 40 s, the peak |F| per joint, and the
@@ -26,6 +29,7 @@ READINGS = {
     "scaling: squared": {"scaling": "squared"},
     "scaling: none (exact CCGI)": {"scaling": "none"},
     "beta: 0 (no damped CCNP)": {"beta": 0.0},
+    "guard: feedforward (gid_pin's default)": {"guard": "feedforward"},
 }
 
 
@@ -33,7 +37,7 @@ def run_one(args):
     label, change, duration = args
     data = yaml.safe_load((ROOT / "configs" / "rp.yaml").read_text())
     data = copy.deepcopy(data)
-    data["controller"].update(change)
+    data["controller"].update({"guard": "none", **change})
     data["simulation"]["duration"] = duration
     robot = load_urdf(ROOT / "urdf" / "rp.urdf")
     run = from_mapping(data).build(robot)

@@ -7,14 +7,12 @@ parameters, then at every tick ``F = controller.step(t, q, u, dt)``, with the pl
 advanced by this script (semi-implicit Euler on Pinocchio's ABA) as a real robot or
 another simulator would be.
 
-Q is 200 I here, not the 2000 I of configs/panda.yaml that (81) asks for: the nullspace
-gain is X ~ -Q/2 [1/s], and an explicit Euler plant at 1 kHz with X ~ -1000 goes unstable.
-
-Measured limit of such a loop (python examples/panda_api.py --duration 14): |e_q| falls
-to 6.7e-6 rad at 8.96 s, then the sampled loop runs away, and at 9.50 s step() refuses
-the non-finite forces.  With Q = 60 I the same happens at 5 kHz and in the ``desired`` reading; the
-continuous-time RK4 of gid_pin.simulate, which evaluates the law at every stage, has not
-shown it (its Panda error settles at 7-8e-5 rad).  The default duration stops before that.
+The controller is gid_pin's default, the ``feedforward`` guard (README, "Bounded at the
+goal"), with Q = 8 I as in configs/panda.yaml.  Measured (python examples/panda_api.py
+--duration 14): |e_q| falls from 0.53 to 2.3e-4 rad at 14 s (between 6e-5 and 2.4e-4 from
+8.7 s on).  The law as printed (``--guard none``, with the Q = 200 I this example used before
+the guards) falls to 3.9e-6 rad at 9.36 s, then the sampled loop runs away and step()'s
+watchdog refuses 277 N m on joint 5 (limit 12) at 9.545 s.
 """
 
 from __future__ import annotations
@@ -26,13 +24,13 @@ import numpy as np
 import gid_pin as gp
 
 
-def main(duration: float = 6.0, dt: float = 1e-3) -> dict:
+def main(duration: float = 6.0, dt: float = 1e-3, guard: str = "feedforward", Q: float = 8.0) -> dict:
     entry = gp.find_robot("panda")
     robot = gp.load_urdf(entry.urdf, locked_joints={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
     reference = gp.Sinusoid(
         offset=[0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8], amplitude=0.4, frequency=0.1, phase=np.arange(7) * 0.9
     )
-    params = gp.GIDParameters(Q=200 * np.eye(robot.nv), a1=6.0, a2=8.0, p=4, beta=0.6, delta=0.1)
+    params = gp.GIDParameters(Q=Q * np.eye(robot.nv), a1=6.0, a2=8.0, p=4, beta=0.6, delta=0.1, guard=guard)
     controller = gp.GIDController(robot, reference, params)
 
     q = robot.configuration(reference(0.0).q + 0.2)  # 0.2 rad off on every joint
@@ -44,7 +42,7 @@ def main(duration: float = 6.0, dt: float = 1e-3) -> dict:
         t = k * dt
         try:
             F = controller.step(t, q, u, dt)  # [N m]
-        except gp.GIDError as exc:  # non-finite forces: never send them to an arm
+        except gp.GIDError as exc:  # the watchdog, or non-finite forces: never send them to an arm
             diverged = str(exc)
             break
         u = u + dt * robot.forward_dynamics(q, u, F)  # the plant: semi-implicit Euler
@@ -66,4 +64,7 @@ def main(duration: float = 6.0, dt: float = 1e-3) -> dict:
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--duration", type=float, default=6.0)
-    main(ap.parse_args().duration)
+    ap.add_argument("--guard", default="feedforward", help="controller.guard (none: the law as printed)")
+    ap.add_argument("--Q", type=float, default=None, help="Q = c I (default 8, or 200 with --guard none)")
+    a = ap.parse_args()
+    main(a.duration, guard=a.guard, Q=a.Q if a.Q is not None else (200.0 if a.guard == "none" else 8.0))

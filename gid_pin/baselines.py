@@ -16,13 +16,12 @@ omega = the magnitude of the slowest root of s^2 + a1 s + a2 (10), K_p = omega^2
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 
 from .control_step import ControlStep
 from .errors import GIDError, ParameterError
+from .guards import servo_bandwidth
 from .model import RobotModel
 from .trajectories import Reference
 from .watchdog import Watchdog
@@ -31,12 +30,8 @@ from .watchdog import Watchdog
 CONTROLLER_TYPES = ("gid", "computed_torque", "pd_gravity")
 
 
-def bandwidth(a1: float, a2: float) -> float:
-    """omega [1/s]: the magnitude of the slowest root of s^2 + a1 s + a2 = 0 (the servo-constraint (10))."""
-    disc = a1 * a1 - 4.0 * a2
-    if disc < 0:  # complex roots: both have magnitude sqrt(a2)
-        return math.sqrt(a2)
-    return (a1 - math.sqrt(disc)) / 2.0
+#: omega [1/s], the magnitude of the slowest root of s^2 + a1 s + a2 (the servo-constraint (10))
+bandwidth = servo_bandwidth
 
 
 def _gain(value, n: int, what: str) -> np.ndarray:

@@ -46,8 +46,9 @@ class GIDParameters:
             ``none`` (exact CCGI, no scaling).
         nullspace_gain: ``projected`` tau_s = A_s^+ B + P X u, or ``literal`` tau_s = A_s^+ B + X u.
         sylvester: solve of (56): ``closed_form`` or ``kronecker`` (70) as printed.
-        guard: what keeps the law bounded at e_q = 0 (:mod:`gid_pin.guards`): ``none`` (as printed),
-            ``floor``, ``error_damping``, ``feedforward`` or ``handoff``.
+        guard: what keeps the law bounded at e_q = 0 (:mod:`gid_pin.guards`): ``feedforward``
+            (default, chosen by the robustness matrix), ``handoff``, ``floor``, ``error_damping``, or
+            ``none`` (the law as printed, singular at e_q = 0).
         rho_0: the floor of ``floor``, ``feedforward`` and ``handoff`` [rad^2, the units of |A|^2], > 0.
         kappa: the error-proportional floor kappa |A| of ``error_damping`` [rad or m], > 0.
         epsilon: the |e_q| below which ``handoff`` is the linear error feedback [rad or m], > 0.
@@ -65,7 +66,7 @@ class GIDParameters:
     scaling: str = "p_power"
     nullspace_gain: str = "projected"
     sylvester: str = "closed_form"
-    guard: str = "none"
+    guard: str = "feedforward"
     rho_0: float = 1e-6
     kappa: float = 1e-3
     epsilon: float = 1e-3

@@ -27,6 +27,8 @@ def rp_robot():
 @pytest.fixture()
 def rp_controller(rp_robot):
     def make(**kw):
+        """The paper's law as printed (guard none) with the paper's gains, unless kw says otherwise."""
+        kw.setdefault("guard", "none")
         return GIDController(rp_robot, PaperRPReference(1.0), GIDParameters(Q=60 * np.eye(2), **kw))
 
     return make

@@ -32,7 +32,12 @@ def test_the_rp_config_builds_the_papers_example(rp_robot):
     run = load_and_build(RP_CONFIG, rp_robot)
     prm = run.controller.params
     assert (prm.a1, prm.a2, prm.gamma, prm.p, prm.beta, prm.delta) == (7, 4, 100, 4, 0.6, 0.1)
-    np.testing.assert_array_equal(prm.Q, 60 * np.eye(2))
+    # the default guard and its Q (README, "Bounded at the goal"); the paper's law is two keys away
+    assert prm.guard == "feedforward"
+    np.testing.assert_array_equal(prm.Q, 2.5 * np.eye(2))
+    paper = load_config(RP_CONFIG, ["controller.guard=none", "controller.Q=60"]).build(rp_robot).controller.params
+    assert paper.guard == "none"
+    np.testing.assert_array_equal(paper.Q, 60 * np.eye(2))
     np.testing.assert_allclose(rp_robot.coordinates(run.q0), [-np.pi / 2, 2.8])
     np.testing.assert_array_equal(run.u0, [0.4, -0.2])
     assert run.options.duration == 40 and run.options.dt == 1e-3

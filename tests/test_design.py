@@ -95,6 +95,7 @@ def test_design_reports_the_rate_limit(capsys, tmp_path):
     from gid_pin.cli import main
 
     assert main(["design", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(tmp_path),
-                 "--set", "design.samples=50", "--set", "simulation.control_rate=100"]) == 0  # fmt: skip
+                 "--set", "design.samples=50", "--set", "simulation.control_rate=100",
+                 "--set", "controller.Q=60"]) == 0  # fmt: skip
     out = capsys.readouterr().out
     assert "sampled loop at 100 Hz: dt lambda_max(Q) / 2 = 0.3 > 0.25" in out and "c <= 50" in out

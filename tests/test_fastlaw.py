@@ -50,6 +50,7 @@ def test_fast_and_reference_paths_agree(name):
     ref = gp.default_reference(robot)
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     for kw in READINGS:
+        kw = {"guard": "none", **kw}  # the readings of the law as printed, then the guards
         params = gp.GIDParameters(Q=60 * np.eye(n) + 0.1 * np.diag(np.arange(n)), a1=6.0, a2=8.0, **kw)
         fast = gp.GIDController(robot, ref, params)
         slow = gp.GIDController(robot, ref, params, implementation="reference")

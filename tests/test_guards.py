@@ -121,3 +121,43 @@ def _on_reference(config, robot_name, guard, mode, duration, extra=()):
     x = run.controller.reference(0.0)
     run.q0, run.u0 = robot.configuration(x.q), x.qd.copy()
     return run.simulate()
+
+
+DEFAULT_GUARD = gp.GIDParameters(Q=np.eye(1)).guard
+ARMS = [("rp", "rp.yaml"), ("ur5", "ur5.yaml"), ("panda", "panda.yaml")]
+
+
+@pytest.mark.parametrize("arm, config", ARMS)
+def test_started_on_the_reference_the_default_guard_stays_there(arm, config):
+    """q0 = q_r(0), u0 = qd_r(0), continuous mode, 10 s: |e_q| <= 1e-6 all along."""
+    from conftest import ROOT
+
+    res = _on_reference(ROOT / "configs" / config, arm, DEFAULT_GUARD, "continuous", 10.0)
+    assert res.status == "ok" and res.final_time == pytest.approx(10.0), res.message
+    assert res.e_q_norm.max() <= 1e-6, res.e_q_norm.max()
+
+
+@pytest.mark.parametrize("arm, config", ARMS)
+def test_the_unguarded_law_leaves_the_reference_within_milliseconds(arm, config):
+    """The paper's law as printed (guard: none), started on the reference: a documented regression."""
+    from conftest import ROOT
+
+    res = _on_reference(ROOT / "configs" / config, arm, "none", "continuous", 0.5)
+    assert res.status == "diverged" and res.final_time < 0.01, (res.status, res.final_time)
+
+
+def test_a_sampled_loop_near_convergence_is_bounded_with_the_default_guard_and_runs_away_without():
+    """UR5 at 1 kHz from 1e-4 rad off the reference, 3 s: the default guard stays near it; none does not."""
+    from conftest import ROOT
+
+    out = {}
+    for guard in (DEFAULT_GUARD, "none"):
+        cfg = load_config(ROOT / "configs" / "ur5.yaml", [f"controller.guard={guard}", "simulation.duration=3"])
+        robot = gp.load_urdf(gp.find_robot("ur5").urdf)
+        run = cfg.build(robot)
+        x = run.controller.reference(0.0)
+        run.q0, run.u0 = robot.configuration(x.q + 1e-4 / np.sqrt(6)), x.qd.copy()
+        out[guard] = run.simulate()
+    ok, bad = out[DEFAULT_GUARD], out["none"]
+    assert ok.status == "ok" and ok.e_q_norm.max() < 1e-2, (ok.message, ok.e_q_norm.max())
+    assert bad.status == "diverged" and bad.final_time < 1.0, bad.message  # the watchdog, or u_r running away

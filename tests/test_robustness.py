@@ -45,6 +45,12 @@ def test_robustness_writes_json_table_and_plot(tmp_path, capsys):
     assert (out / "robustness.png").stat().st_size > 10_000
     assert table in capsys.readouterr().out
     assert markdown(RobustnessResult.from_dict(data)) == table  # the JSON holds the whole table
+    import runpy
+
+    from conftest import ROOT
+
+    lines = runpy.run_path(str(ROOT / "examples" / "guard_table.py"))["rows"](out / "robustness.json")
+    assert len(lines) == 2 and lines[0].startswith("| rp | gid, guard feedforward (the config's) | 2/2 |")
 
 
 @pytest.mark.parametrize(

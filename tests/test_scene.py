@@ -75,11 +75,15 @@ def test_recording_window_keeps_commands_in_order():
 
 @pytest.fixture(scope="module")
 def rp_html(tmp_path_factory):
-    """What a user types: gid-sim --urdf urdf/rp.urdf --config configs/rp.yaml --html rp.html (4 s of it)."""
+    """What a user types: gid-sim --urdf urdf/rp.urdf --config configs/rp.yaml --html rp.html (4 s of it).
+
+    With the paper's law as printed, as the README's pictures: the colour thresholds below were
+    measured on its framing (the camera frames the swept space, which the law decides)."""
     tmp = tmp_path_factory.mktemp("html")
     path = tmp / "rp.html"
     argv = ["--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--html", str(path), "--out", str(tmp / "run"),
-            "--set", "simulation.duration=4", "--no-plots", "--quiet"]  # fmt: skip
+            "--set", "simulation.duration=4", "--set", "controller.guard=none", "--set", "controller.Q=60",
+            "--no-plots", "--quiet"]  # fmt: skip
     assert main(argv) == 0
     return path
 
