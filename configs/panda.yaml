@@ -1,8 +1,10 @@
 # Franka Panda of example-robot-data (fingers locked: 7 arm joints) tracking a per-joint sinusoid.
 #   gid-sim --robot panda --config configs/panda.yaml
 # The reference stays inside the URDF's position limits and below a quarter of its velocity limits;
-# gains: the servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8), Q passes (81)
-# with the design procedure's numbers (gid-sim design --robot panda --config configs/panda.yaml).
+# gains: the servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8); the feedforward guard
+# with Q = 8 I (Q/2 = 2 omega), well inside the 1 kHz rate's bound c <= 500 (gid-sim design
+# --robot panda --config configs/panda.yaml). The law as printed needs (81), c > 1822, which the
+# rate forbids: --set controller.guard=none --set controller.Q=2000 runs it.
 robot:
   locked_joints: {panda_finger_joint1: 0.0, panda_finger_joint2: 0.0}   # [m]; finger 2 mimics finger 1
 reference:

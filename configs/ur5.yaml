@@ -1,8 +1,9 @@
 # UR5 of example-robot-data tracking a per-joint sinusoid.
 #   gid-sim --robot ur5 --config configs/ur5.yaml
 # The reference stays far inside the URDF's limits (+-2 pi rad, 3.15 rad/s); gains: the
-# servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8), gamma = 2.5 >= gamma_min = 2.16
-# of (83) and Q = 400 I passes (81) (gid-sim design --robot ur5 --config configs/ur5.yaml).
+# servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8), the feedforward guard with
+# Q = 8 I (Q/2 = 2 omega). gamma = 2.5 >= gamma_min = 2.16 of (83); the law as printed needs
+# Q = 400 I for (81): --set controller.guard=none --set controller.Q=400.
 reference:
   type: sinusoid
   offset: [0.0, -1.2, 1.4, -1.6, -1.57, 0.0]   # [rad]

@@ -1,7 +1,8 @@
 """Run the paper's RP example under each reading of the paper and print a table.
 
-Every reading is the law as printed (``guard: none``); the last row is the default guard
-(``feedforward``, see the README's "Bounded at the goal") with the paper's other readings.
+Every reading is the law as printed (``guard: none``) with the paper's Q = 60 I (126); the
+last row is configs/rp.yaml as shipped (the ``feedforward`` guard, Q = 2.5 I, see the README's
+"Bounded at the goal") with the paper's other readings.
 
     python examples/compare_readings.py [--duration 40] [--jobs 2]
 
@@ -29,7 +30,7 @@ READINGS = {
     "scaling: squared": {"scaling": "squared"},
     "scaling: none (exact CCGI)": {"scaling": "none"},
     "beta: 0 (no damped CCNP)": {"beta": 0.0},
-    "guard: feedforward (gid_pin's default)": {"guard": "feedforward"},
+    "guard: feedforward, Q = 2.5 I (configs/rp.yaml)": {"guard": "feedforward", "Q": 2.5},
 }
 
 
@@ -37,7 +38,7 @@ def run_one(args):
     label, change, duration = args
     data = yaml.safe_load((ROOT / "configs" / "rp.yaml").read_text())
     data = copy.deepcopy(data)
-    data["controller"].update({"guard": "none", **change})
+    data["controller"].update({"guard": "none", "Q": 60, **change})  # the paper's law and its Q = 60 I (126)
     data["simulation"]["duration"] = duration
     robot = load_urdf(ROOT / "urdf" / "rp.urdf")
     run = from_mapping(data).build(robot)

@@ -268,13 +268,13 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
                 a_inv = A[i] * (inv_nrm2 if guard == 0 else inv_g)
             else:
                 a_inv = A_s[i]
-            t_r = a_inv * B_r + yr[i] - A[i] * proj_r
             if ff:
+                t_r = a_inv * B_r + yr[i] - A[i] * proj_r
                 if guard == 4:
                     t_r = sigma * t_r + (1.0 - sigma) * (-kd * e_r[i] - kp * e_q[i])
                 u_r_dot[i] = qdd_r[i] + t_r
-            else:
-                u_r_dot[i] = -S[i, 1] + t_r
+            else:  # summed in the order of the law as first written, so guard none is bit for bit the same
+                u_r_dot[i] = -S[i, 1] + a_inv * B_r + yr[i] - A[i] * proj_r
     out[0, :] = tau
     out[1, :] = F
     out[2, :] = u_r_dot
