@@ -1,10 +1,12 @@
 """Every fixed-base model of example-robot-data through the generic default config.
 
     python examples/family.py [--duration 10] [--jobs 2] [--readme README.md] [--only ur5,panda]
+                              [--guard none --Q 60]    (the law as printed, with its former gains)
 
 For each model: load it (locking, and saying so, the joints that keep it from loading:
 mimic joints with the joint they mimic, joints that move no mass), run configs/default.yaml
-(the default reference and initial state) for the given duration, and classify:
+(the default reference and initial state, its guard and Q) in the continuous mode for the
+given duration, and classify:
 
 - converged: |e_q(T)| < 1e-3 rad and every peak |F| within the URDF's effort limit;
 - limit exceeded: converged, but some joint's peak |F| is above its effort limit;
@@ -34,7 +36,7 @@ TOL = 1e-3
 START, END = "<!-- family-table -->", "<!-- /family-table -->"
 
 
-def run_one(name: str, duration: float) -> dict:
+def run_one(name: str, duration: float, guard: str | None = None, Q: float | None = None) -> dict:
     row: dict = {"robot": name}
     t0 = time.perf_counter()
     try:
@@ -46,6 +48,10 @@ def run_one(name: str, duration: float) -> dict:
     data = copy.deepcopy(data)
     data.setdefault("simulation", {})["duration"] = duration
     data["simulation"]["mode"] = "continuous"  # the table is the continuous-time law (gp.simulate)
+    if guard is not None:
+        data["controller"]["guard"] = guard
+    if Q is not None:
+        data["controller"]["Q"] = Q
     if locked:
         data["robot"] = {"locked_joints": locked}
     run = gp.from_mapping(data, name).build(robot)
@@ -117,14 +123,17 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", help="comma-separated robot names (default: every fixed-base model)")
     ap.add_argument("--readme", type=Path, help="write the table into this README between the markers")
+    ap.add_argument("--guard", help="controller.guard (default: the config's; none is the law as printed)")
+    ap.add_argument("--Q", type=float, help="Q = c I (default: the config's)")
     args = ap.parse_args(argv)
     names = args.only.split(",") if args.only else robot_names()
     durations = [args.duration] * len(names)
+    guards, qs = [args.guard] * len(names), [args.Q] * len(names)
     if args.jobs <= 1:
-        rows = list(map(run_one, names, durations))
+        rows = list(map(run_one, names, durations, guards, qs))
     else:
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-            rows = list(pool.map(run_one, names, durations))
+            rows = list(pool.map(run_one, names, durations, guards, qs))
     text = table(rows, args.duration)
     print(text)
     if args.readme:
