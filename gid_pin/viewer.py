@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import subprocess
 import sys
 import time
@@ -29,7 +30,7 @@ class LoopbackServer:
         self.zmq_url = self.web_url = ""
 
     def __enter__(self) -> LoopbackServer:
-        cmd = [sys.executable, "-m", "gid_pin.viewer_server", "--host", self.host]
+        cmd = [sys.executable, "-m", "gid_pin.viewer_server", "--host", self.host, "--parent", str(os.getpid())]
         if self.port is not None:
             cmd += ["--port", str(self.port)]
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

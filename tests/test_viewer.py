@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import socket
 import subprocess
@@ -139,3 +140,46 @@ def test_view_plays_the_run_to_a_real_browser(tmp_path):
             proc.kill()
     assert proc.returncode == 0 and "Traceback" not in err
     assert np.isfinite(shot).all()
+
+
+def _children(pid: int) -> list[int]:
+    """The pids whose parent is pid (from /proc)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                stat = open(f"/proc/{d}/stat").read()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d))
+    return out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_the_viewer_server_dies_with_gid_sim(tmp_path, sig):
+    """Killing gid-sim --view (even with SIGKILL, which runs no cleanup) takes its meshcat server with it."""
+    port = _free_port()
+    cmd = [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG),
+           "--set", "simulation.duration=0.2", "--out", str(tmp_path / "run"), "--no-plots", "--view",
+           "--port", str(port)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        while True:
+            line = proc.stdout.readline()
+            assert line, f"gid-sim exited early: {proc.stderr.read()}"
+            if line.startswith("meshcat"):
+                break
+        servers = _children(proc.pid)
+        assert servers and listening_addresses(port) == {"127.0.0.1"}
+        proc.send_signal(sig)
+        proc.wait(60)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and (any(os.path.exists(f"/proc/{p}") for p in servers)
+                                                or listening_addresses(port)):  # fmt: skip
+            time.sleep(0.1)
+        alive = [p for p in servers if os.path.exists(f"/proc/{p}")]
+        assert not alive and listening_addresses(port) == set(), (alive, listening_addresses(port))
+    finally:
+        if proc.poll() is None:
+            proc.kill()
