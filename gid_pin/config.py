@@ -75,7 +75,6 @@ class Run:
     plant: RobotModel | None = None
     plant_spec: PlantSpec = field(default_factory=PlantSpec)
     loop: LoopOptions = field(default_factory=LoopOptions)
-    plant_urdf: str | None = None  #: the URDF file the plant is built from (MuJoCo reads it)
     locked_joints: dict[str, float] = field(default_factory=dict)
     plant_base: RobotModel | None = None  #: the unperturbed plant model (robot.plant_urdf), if not the controller's
 
@@ -84,7 +83,7 @@ class Run:
         from .plants import make_plant
 
         base = self.plant_base if self.plant_base is not None else self.controller.robot
-        return make_plant(base, self.plant_urdf or base.source, self.locked_joints, self.plant_spec)
+        return make_plant(base, base.source, self.locked_joints, self.plant_spec)  # MuJoCo reads base's URDF
 
     def simulate(self, progress=None):
         """Run the closed loop in the config's mode; a :class:`gid_pin.SimulationResult`."""
@@ -534,8 +533,7 @@ class Config:
                              spec.payload.link)  # fmt: skip
         continuous_plant = perturbed_model(base, spec) if (spec.mass_scale != 1.0 or spec.payload) else plant
         return Run(controller, q0, np.array(u0), opt, continuous_plant, spec, self.loop_options(robot),
-                   plant_urdf=None if plant is None else plant.source, locked_joints=self.locked_joints,
-                   plant_base=plant)  # fmt: skip
+                   locked_joints=self.locked_joints, plant_base=plant)  # fmt: skip
 
     def watchdog(self) -> Watchdog:
         """The watchdog of step() from controller.watchdog_force_factor / watchdog_error_bound (inf disables)."""

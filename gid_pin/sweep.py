@@ -21,7 +21,6 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
-import pinocchio as pin
 
 from .config import load_config
 from .model import RobotModel, load_urdf
@@ -105,11 +104,9 @@ def _robot(urdf: str, locked: tuple, gravity: tuple | None) -> RobotModel:
 
 def scaled_plant(robot: RobotModel, scale: float) -> RobotModel:
     """A copy of ``robot`` whose link masses and rotational inertias are multiplied by ``scale``."""
-    model = robot.model.copy()
-    for i in range(1, model.njoints):
-        Y = model.inertias[i]
-        model.inertias[i] = pin.Inertia(Y.mass * scale, Y.lever, Y.inertia * scale)
-    return RobotModel(model, f"{robot.source} (masses x{scale:g})")
+    from .plants import PlantSpec, perturbed_model
+
+    return perturbed_model(robot, PlantSpec(mass_scale=scale))
 
 
 def run_spec(spec: RunSpec) -> RunOutcome:

@@ -78,21 +78,29 @@ def test_a_busy_port_is_a_clear_error():
             LoopbackServer(port).__enter__()
 
 
-def test_gid_sim_view_serves_on_loopback_and_stops_on_ctrl_c(tmp_path):
-    port = _free_port()
+def _start_view(tmp_path, port: int, duration: float = 0.2) -> tuple[subprocess.Popen, list[str]]:
+    """gid-sim --view on the RP arm, read up to its "meshcat" line; (the process, the lines read)."""
     cmd = [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG),
-           "--set", "simulation.duration=0.2", "--out", str(tmp_path / "run"), "--no-plots", "--view",
+           "--set", f"simulation.duration={duration}", "--out", str(tmp_path / "run"), "--no-plots", "--view",
            "--port", str(port)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines = []
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            proc.kill()
+            raise AssertionError(f"gid-sim exited early: {proc.stderr.read()}")
+        lines.append(line)
+        if line.startswith("meshcat"):
+            break
+    return proc, lines
+
+
+def test_gid_sim_view_serves_on_loopback_and_stops_on_ctrl_c(tmp_path):
+    port = _free_port()
+    proc, lines = _start_view(tmp_path, port)
     try:
-        lines = []
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            line = proc.stdout.readline()
-            assert line, f"gid-sim exited early: {proc.stderr.read()}"
-            lines.append(line)
-            if line.startswith("meshcat"):
-                break
         assert f"http://127.0.0.1:{port}/static/" in lines[-1] and "127.0.0.1 only" in lines[-1]
         assert listening_addresses(port) == {"127.0.0.1"}
         proc.send_signal(signal.SIGINT)
@@ -112,18 +120,9 @@ def test_view_plays_the_run_to_a_real_browser(tmp_path):
     from test_scene import BLUE, ORANGE
 
     require_chromium()
-    port = _free_port()
-    cmd = [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG),
-           "--set", "simulation.duration=1.0", "--out", str(tmp_path / "run"), "--no-plots", "--view",
-           "--port", str(port)]  # fmt: skip
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc, lines = _start_view(tmp_path, _free_port(), duration=1.0)
     try:
-        url = None
-        while url is None:
-            line = proc.stdout.readline()
-            assert line, f"gid-sim exited early: {proc.stderr.read()}"
-            if line.startswith("meshcat"):
-                url = line.split()[1]
+        url = lines[-1].split()[1]
         with Page(url) as page:
 
             def drawn(shot):
@@ -160,16 +159,8 @@ def _children(pid: int) -> list[int]:
 def test_the_viewer_server_dies_with_gid_sim(tmp_path, sig):
     """Killing gid-sim --view (even with SIGKILL, which runs no cleanup) takes its meshcat server with it."""
     port = _free_port()
-    cmd = [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG),
-           "--set", "simulation.duration=0.2", "--out", str(tmp_path / "run"), "--no-plots", "--view",
-           "--port", str(port)]  # fmt: skip
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc, _ = _start_view(tmp_path, port)
     try:
-        while True:
-            line = proc.stdout.readline()
-            assert line, f"gid-sim exited early: {proc.stderr.read()}"
-            if line.startswith("meshcat"):
-                break
         servers = _children(proc.pid)
         assert servers and listening_addresses(port) == {"127.0.0.1"}
         proc.send_signal(sig)
