@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import copy
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -40,7 +41,11 @@ def run_one(name: str, duration: float, guard: str | None = None, Q: float | Non
     row: dict = {"robot": name}
     t0 = time.perf_counter()
     try:
-        robot, locked, reasons = load_with_locks(find_robot(name).urdf)
+        with warnings.catch_warnings(record=True) as caught:  # a hand's non-physical inertias: accepted, and said
+            warnings.simplefilter("always", gp.URDFWarning)
+            robot, locked, reasons = load_with_locks(find_robot(name).urdf, nonphysical_inertia="warn")
+        if any("nonphysical_inertia" in str(w.message) for w in caught):
+            reasons = [*reasons, "non-physical inertia accepted"]
     except gp.GIDError as exc:
         row.update(result="model", why=str(exc).split(": ", 1)[-1])
         return row
@@ -52,8 +57,7 @@ def run_one(name: str, duration: float, guard: str | None = None, Q: float | Non
         data["controller"]["guard"] = guard
     if Q is not None:
         data["controller"]["Q"] = Q
-    if locked:
-        data["robot"] = {"locked_joints": locked}
+    data["robot"] = {"locked_joints": locked, "nonphysical_inertia": "warn"}
     run = gp.from_mapping(data, name).build(robot)
     res = gp.simulate(run.controller, run.q0, run.u0, run.options)
     effort = robot.effort_limits()

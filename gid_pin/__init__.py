@@ -6,7 +6,7 @@ from .baselines import ComputedTorqueController, PDGravityController  # noqa: E4
 from .config import Config, Run, from_mapping, load_config  # noqa: E402
 from .controller import READINGS, ControlStep, GIDController, GIDParameters  # noqa: E402
 from .defaults import default_initial, default_reference  # noqa: E402
-from .errors import ConfigError, GIDError, JointNotFound, URDFError  # noqa: E402
+from .errors import ConfigError, GIDError, JointNotFound, ParameterError, URDFError, URDFWarning  # noqa: E402
 from .guards import GUARDS  # noqa: E402
 from .model import RobotModel, load_urdf  # noqa: E402
 from .plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec  # noqa: E402
@@ -44,6 +44,8 @@ __all__ = [
     "SimulationResult",
     "Sinusoid",
     "URDFError",
+    "URDFWarning",
+    "ParameterError",
     "UnknownRobot",
     "Watchdog",
     "WatchdogError",

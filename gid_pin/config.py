@@ -22,7 +22,8 @@ from .controller import READINGS, GIDController, GIDParameters
 from .defaults import default_initial, default_reference
 from .errors import ConfigError, ExpressionError, ParameterError
 from .expression import Expression, depends_on_t, parse
-from .guards import GUARDS
+from .limits import MAX_CONFIG_BYTES, MAX_YAML_NODES
+from .urdf_check import NONPHYSICAL_INERTIA
 from .model import RobotModel
 from .plants import ENGINES, Payload, PlantSpec
 from .sampled import LoopOptions
@@ -39,7 +40,7 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
 
 #: every section and its keys
 SCHEMA: dict[str, tuple[str, ...]] = {
-    "robot": ("gravity", "locked_joints", "plant_urdf"),
+    "robot": ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia"),
     "reference": ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v})),
     "initial": ("q", "u"),
     "controller": ("type", "a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS, "guard", "rho_0", "kappa",
@@ -126,6 +127,13 @@ class Config:
         return self._vector(g, "robot.gravity", 3, unit="[m/s^2]")
 
     @property
+    def nonphysical_inertia(self) -> str:
+        v = self.section("robot").get("nonphysical_inertia", "error")
+        if not isinstance(v, str) or v not in NONPHYSICAL_INERTIA:
+            raise self.error("robot.nonphysical_inertia", f"one of {', '.join(NONPHYSICAL_INERTIA)}", v)
+        return v
+
+    @property
     def plant_urdf(self) -> Path | None:
         p = self.section("robot").get("plant_urdf")
         return None if p is None else (self.base_dir / p if not Path(p).is_absolute() else Path(p))
@@ -138,11 +146,11 @@ class Config:
         if isinstance(v, str):
             try:
                 tree = parse(v)
-            except ExpressionError:
-                raise self.error(key, what + " or a constant expression like -pi/2", v) from None
-            if depends_on_t(tree):
-                raise self.error(key, what + " (a constant, not a function of t)", v)
-            x = Expression(v)(0.0)
+                if depends_on_t(tree):
+                    raise self.error(key, what + " (a constant, not a function of t)", v)
+                x = Expression(v)(0.0)
+            except ExpressionError as exc:
+                raise self.error(key, f"{what} or a constant expression like -pi/2 ({exc})") from None
         elif isinstance(v, (int, float)):
             x = float(v)
         else:
@@ -194,6 +202,7 @@ class Config:
             raise self.error("robot.locked_joints", "a mapping joint name -> coordinate [rad or m]", locked)
         self.locked_joints  # noqa: B018 - validates the values
         self.gravity  # noqa: B018
+        self.nonphysical_inertia  # noqa: B018
         plant = self.section("robot").get("plant_urdf")
         if plant is not None and not isinstance(plant, str):
             raise self.error("robot.plant_urdf", "a path to a URDF file", plant)
@@ -215,44 +224,32 @@ class Config:
                     raise self.error(f"plant.{k}", "simulation.mode: sampled (friction is a plant of the sampled loop)")
 
     def parameters(self, n: int | None) -> GIDParameters:
-        """Controller parameters; Q is checked for size once n is known."""
+        """Controller parameters; Q is checked for size once n is known.
+
+        The values are parsed here (numbers or constant expressions); what they must satisfy is
+        checked by :class:`GIDParameters` itself, and its :class:`ParameterError` is reported
+        under the config's key.
+        """
         c = self.section("controller")
         key = "controller."
         kw: dict[str, Any] = {}
-        for name in ("a1", "a2", "gamma"):
+        for name in ("a1", "a2", "gamma", "p", "beta", "delta", "rho_0", "kappa", "epsilon"):
             if name in c:
-                kw[name] = self._number(c[name], key + name, positive=True)
-        if "p" in c:
-            kw["p"] = self._number(c["p"], key + "p", positive=True)
-            if kw["p"] < 1:
-                raise self.error(key + "p", "a number >= 1 (a vector p-norm)", c["p"])
-        if "beta" in c:
-            kw["beta"] = self._number(c["beta"], key + "beta", nonneg=True, unit="[rad or m]; 0 disables (109)")
-        if "delta" in c:
-            kw["delta"] = self._number(c["delta"], key + "delta")
-            h = 1.0 - kw["delta"]
-            if abs(h - 1.0) < 1e-12 or abs(h - 2.0) < 1e-12:
-                raise self.error(
-                    key + "delta", "delta with h(delta) = 1 - delta not 1 or 2 (delta != 0, -1)", c["delta"]
-                )
-        if "guard" in c:
-            if c["guard"] not in GUARDS:
-                raise self.error(key + "guard", f"one of {', '.join(GUARDS)}", c["guard"])
-            kw["guard"] = c["guard"]
-        for name, unit in (("rho_0", "[rad^2]"), ("kappa", "[rad or m]"), ("epsilon", "[rad or m]")):
+                kw[name] = self._number(c[name], key + name)
+        for name in ("guard", *READINGS):
             if name in c:
-                kw[name] = self._number(c[name], key + name, positive=True, unit=unit)
-        for name, allowed in READINGS.items():
-            if name in c:
-                if c[name] not in allowed:
-                    raise self.error(key + name, f"one of {', '.join(allowed)}", c[name])
                 kw[name] = c[name]
         if "Q" not in c and c.get("type", "gid") != "gid":
             c = {**c, "Q": 1.0}  # a baseline does not use Q
         if "Q" not in c:
             raise self.error(key + "Q", "a number (Q = number * I) or an n x n symmetric positive definite matrix")
         kw["Q"] = self._q_matrix(c["Q"], n)
-        return GIDParameters(**kw)
+        try:
+            return GIDParameters(**kw)
+        except ParameterError as exc:
+            if exc.key is None:
+                raise
+            raise self.error(key + exc.key, exc.expected or "", c.get(exc.key)) from None
 
     def _q_matrix(self, v: object, n: int | None) -> np.ndarray:
         key = "controller.Q"
@@ -264,10 +261,6 @@ class Config:
         Q = np.array([[self._number(x, f"{key}[{i}][{j}]") for j, x in enumerate(r)] for i, r in enumerate(rows)])
         if n is not None and Q.shape != (n, n):
             raise self.error(key, f"a {n}x{n} matrix (the model has {n} joints)", f"{Q.shape[0]}x{Q.shape[1]}")
-        if not np.allclose(Q, Q.T, rtol=0, atol=1e-12 * max(1.0, np.abs(Q).max())):
-            raise self.error(key, "a symmetric matrix", v)
-        if np.linalg.eigvalsh(Q)[0] <= 0:
-            raise self.error(key, "a positive definite matrix (all eigenvalues > 0)", v)
         return Q
 
     def options(self) -> SimulationOptions:
@@ -557,7 +550,7 @@ def load_model(urdf: str | Path, cfg: Config) -> RobotModel:
     from .model import load_urdf
 
     try:
-        return load_urdf(urdf, cfg.locked_joints, cfg.gravity)
+        return load_urdf(urdf, cfg.locked_joints, cfg.gravity, nonphysical_inertia=cfg.nonphysical_inertia)
     except JointNotFound as exc:
         raise ConfigError(
             cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name
@@ -584,6 +577,85 @@ def apply_overrides(data: Any, overrides: list[str], file: str) -> dict[str, Any
     return data
 
 
+class _Loader(yaml.SafeLoader):
+    """yaml's SafeLoader that refuses duplicate keys and documents that expand past MAX_YAML_NODES."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict[object, int] = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                first = seen.setdefault(key, key_node.start_mark.line + 1)
+            except TypeError:  # an unhashable key: yaml's own error follows
+                continue
+            if first != key_node.start_mark.line + 1:
+                raise _DuplicateKey(key, first, key_node.start_mark.line + 1)
+        return super().construct_mapping(node, deep)
+
+    def get_single_node(self):
+        node = super().get_single_node()
+        if node is not None and _expanded_size(node) > MAX_YAML_NODES:
+            raise _TooLarge()
+        return node
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key, first, line):
+        self.key, self.first, self.line = key, first, line
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def _expanded_size(node) -> int:
+    """Nodes of a composed YAML graph, an alias counted at each use (memoised, so this is linear)."""
+    memo: dict[int, int] = {}
+
+    def size(n) -> int:
+        key = id(n)
+        if key not in memo:
+            memo[key] = MAX_YAML_NODES + 1  # a cycle counts as too large
+            if isinstance(n, yaml.MappingNode):
+                total = 1 + sum(size(k) + size(v) for k, v in n.value)
+            elif isinstance(n, yaml.SequenceNode):
+                total = 1 + sum(size(v) for v in n.value)
+            else:
+                total = 1
+            memo[key] = min(total, MAX_YAML_NODES + 1)
+        return memo[key]
+
+    return size(node)
+
+
+def read_yaml(path: Path) -> Any:
+    """A YAML file's data; the errors name the file and the line, never its content."""
+    try:
+        size = path.stat().st_size
+        if size > MAX_CONFIG_BYTES:
+            raise ConfigError(str(path), "", f"a config of at most {MAX_CONFIG_BYTES} bytes (limits.MAX_CONFIG_BYTES)",
+                              f"{size} bytes")  # fmt: skip
+        text = path.read_text()
+    except UnicodeDecodeError:
+        raise ConfigError(str(path), "", "a UTF-8 text file") from None
+    except OSError as exc:
+        raise ConfigError(str(path), "", f"a readable YAML file ({exc.strerror})") from None
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader
+    except _DuplicateKey as exc:
+        raise ConfigError(str(path), str(exc.key) if len(str(exc.key)) <= 40 else "",
+                          f"each key once (line {exc.line} repeats the key of line {exc.first})") from None  # fmt: skip
+    except _TooLarge:
+        raise ConfigError(str(path), "", f"a config of at most {MAX_YAML_NODES} YAML nodes, aliases counted at each "
+                          "use (limits.MAX_YAML_NODES)") from None  # fmt: skip
+    except RecursionError:
+        raise ConfigError(str(path), "", "YAML nested less deeply") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError(str(path), "", f"valid YAML (a parse error{where})") from None
+
+
 def load_config(path: str | Path, overrides: list[str] | None = None) -> Config:
     """Read and structurally validate a YAML config file (sizes are checked by :meth:`Config.build`).
 
@@ -592,14 +664,10 @@ def load_config(path: str | Path, overrides: list[str] | None = None) -> Config:
     path = Path(path)
     if not path.is_file():
         raise ConfigError(str(path), "", "an existing YAML file")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(str(path), "", f"valid YAML (parse error{where}: {getattr(exc, 'problem', exc)})") from None
-    except UnicodeDecodeError:
-        raise ConfigError(str(path), "", "a UTF-8 text file") from None
+    data = read_yaml(path)
+    if data is not None and not isinstance(data, Mapping):  # not a config at all: say nothing of its content
+        raise ConfigError(str(path), "", f"a YAML mapping with sections {', '.join(SCHEMA)}, not a YAML "
+                          f"{type(data).__name__}")  # fmt: skip
     data = apply_overrides(data if data is not None else {}, overrides or [], str(path))
     cfg = Config(data, str(path), path.stem, path.parent)
     cfg.validate_structure()

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import fastlaw, guards, law
+from . import arguments, fastlaw, guards, law
 from .control_step import ControlStep
 from .errors import GIDError, ParameterError
 from .model import RobotModel
@@ -74,15 +74,17 @@ class GIDParameters:
 
     def __post_init__(self) -> None:
         for key, allowed in READINGS.items():
-            if getattr(self, key) not in allowed:
-                raise ParameterError(f"{key}: expected one of {', '.join(allowed)}, got {getattr(self, key)!r}")
-        if self.guard not in guards.GUARDS:
-            raise ParameterError(f"guard: expected one of {', '.join(guards.GUARDS)}, got {self.guard!r}")
-        for name in ("rho_0", "kappa", "epsilon"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ParameterError(f"{name}: expected a number > 0, got {v!r}")
-        object.__setattr__(self, "Q", np.array(self.Q, dtype=float))
+            arguments.choice(key, getattr(self, key), allowed)
+        arguments.choice("guard", self.guard, guards.GUARDS)
+        for name in ("a1", "a2", "gamma", "rho_0", "kappa", "epsilon"):
+            object.__setattr__(self, name, arguments.number(name, getattr(self, name), positive=True))
+        object.__setattr__(self, "p", arguments.number("p", self.p, at_least=1.0))
+        object.__setattr__(self, "beta", arguments.number("beta", self.beta, nonneg=True))
+        delta = arguments.number("delta", self.delta)
+        if abs(delta) < 1e-12 or abs(delta + 1.0) < 1e-12:  # h(delta) = 1 - delta in {1, 2}: (69) is singular
+            raise ParameterError.invalid("delta", "delta != 0 and != -1 (h(delta) = 1 - delta not 1 or 2)", delta)
+        object.__setattr__(self, "delta", delta)
+        object.__setattr__(self, "Q", arguments.spd_matrix("Q", self.Q))
         object.__setattr__(self, "h", law.h_of_delta(self.delta))
 
 

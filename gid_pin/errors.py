@@ -6,6 +6,12 @@ one line and exit with code 2 instead of a traceback.
 
 from __future__ import annotations
 
+import re
+
+from .limits import echo
+
+_KEY = re.compile(r"[A-Za-z0-9_.\[\]\- =,+*/^()]{1,80}")
+
 
 class GIDError(Exception):
     """Base class of every gid_pin error."""
@@ -23,10 +29,12 @@ class ConfigError(GIDError):
 
     def __init__(self, file: str, key: str, expected: str, got: object = None):
         self.file, self.key, self.expected, self.got = file, key, expected, got
+        if key and not _KEY.fullmatch(key):  # a key that is not a name may be a line of some other file
+            key = "a key that is not a name"
         where = f"{file}: {key}" if key else file
         msg = f"{where}: expected {expected}"
         if got is not None:
-            msg += f", got {got!r}"
+            msg += f", got {echo(got)}"  # quoted only when short and plain: never a file's content
         super().__init__(msg)
 
 
@@ -48,7 +56,21 @@ class JointNotFound(GIDError):
 
 
 class ParameterError(GIDError, ValueError):
-    """A library argument is invalid (an unknown option value, a size that does not match)."""
+    """A library argument is invalid (an unknown option value, a size that does not match).
+
+    Made by :meth:`invalid`, it also carries the argument's name (``key``), what was expected
+    and what it got, so the config layer can name its own key for the same check.
+    """
+
+    key: str | None = None
+    expected: str | None = None
+    got: object = None
+
+    @classmethod
+    def invalid(cls, key: str, expected: str, got: object) -> ParameterError:
+        err = cls(f"{key}: expected {expected}, got {echo(got)}")
+        err.key, err.expected, err.got = key, expected, got
+        return err
 
 
 class DimensionError(GIDError):
@@ -61,3 +83,7 @@ class SingularGainError(GIDError):
 
 class ExpressionError(GIDError):
     """A trajectory expression in t cannot be parsed."""
+
+
+class URDFWarning(UserWarning):
+    """Something urdfdom reported about a URDF that parsed (printed by gid-sim as one warning line)."""

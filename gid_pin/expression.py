@@ -5,6 +5,12 @@ parsed by a small recursive-descent parser into a tree; nothing from the config 
 ever evaluated as code (no ``eval``, no ``sympify``).  Derivatives are taken
 symbolically on the tree, so q_r_dot and q_r_ddot are exact.
 
+Limits (:mod:`gid_pin.limits`): at most MAX_EXPRESSION_LENGTH characters, MAX_EXPRESSION_DEPTH
+levels of nesting, and MAX_EXPRESSION_NODES nodes in the tree and in each derivative (counted
+as if nothing were shared), so a short text cannot hang the parser or exhaust memory.
+Evaluation refuses division by zero, overflow and results outside the reals with an
+:class:`ExpressionError` naming the expression and t.
+
 Grammar: numbers, the variable ``t``, the constants ``pi`` and ``e``, ``+ - * /``,
 ``^`` or ``**`` (right-associative), unary minus, parentheses, and the functions
 sin cos tan exp log sqrt sinh cosh tanh atan.
@@ -17,6 +23,7 @@ import re
 from collections.abc import Callable
 
 from .errors import ExpressionError
+from .limits import MAX_EXPRESSION_DEPTH, MAX_EXPRESSION_LENGTH, MAX_EXPRESSION_NODES, echo
 
 Node = tuple  # ('num', v) | ('t',) | (op, a, b) | ('neg', a) | ('fn', name, a)
 
@@ -54,6 +61,7 @@ class _Parser:
         self.text = text
         self.toks = _tokenize(text)
         self.i = 0
+        self.depth = 0
 
     def peek(self) -> str | None:
         return self.toks[self.i] if self.i < len(self.toks) else None
@@ -89,13 +97,19 @@ class _Parser:
         return node
 
     def unary(self) -> Node:
-        if self.peek() == "-":
-            self.take()
-            return ("neg", self.unary())
-        if self.peek() == "+":
-            self.take()
-            return self.unary()
-        return self.power()
+        self.depth += 1  # every level of nesting passes through here
+        if self.depth > MAX_EXPRESSION_DEPTH:
+            raise ExpressionError(f"expression nested deeper than {MAX_EXPRESSION_DEPTH} levels")
+        try:
+            if self.peek() == "-":
+                self.take()
+                return ("neg", self.unary())
+            if self.peek() == "+":
+                self.take()
+                return self.unary()
+            return self.power()
+        finally:
+            self.depth -= 1
 
     def power(self) -> Node:
         base = self.atom()
@@ -128,8 +142,24 @@ class _Parser:
 def parse(text: str) -> Node:
     """Parse ``text`` into an expression tree; raises :class:`ExpressionError`."""
     if not isinstance(text, str):
-        raise ExpressionError(f"expected an expression in t as text, got {text!r}")
+        raise ExpressionError(f"expected an expression in t as text, got {echo(text)}")
+    if len(text) > MAX_EXPRESSION_LENGTH:
+        raise ExpressionError(f"expression of {len(text)} characters; at most {MAX_EXPRESSION_LENGTH} are accepted")
     return _Parser(text).parse()
+
+
+def tree_size(node: Node, limit: int = MAX_EXPRESSION_NODES) -> int:
+    """Nodes of the tree counted as if nothing were shared (the cost of one evaluation); stops past limit."""
+    memo: dict[int, int] = {}
+
+    def size(n: Node) -> int:
+        key = id(n)
+        if key not in memo:
+            kids = [c for c in n[1:] if isinstance(c, tuple)]
+            memo[key] = min(1 + sum(size(c) for c in kids), limit + 1)
+        return memo[key]
+
+    return size(node)
 
 
 # ----------------------------------------------------------------- algebra
@@ -198,40 +228,58 @@ def power(a: Node, b: Node) -> Node:
 
 
 def depends_on_t(node: Node) -> bool:
-    if node[0] == "t":
-        return True
-    if node[0] == "num":
-        return False
-    return any(depends_on_t(c) for c in node[1:] if isinstance(c, tuple))
+    """Whether the tree contains t (a shared subtree is visited once)."""
+    seen: dict[int, bool] = {}
+
+    def dep(n: Node) -> bool:
+        key = id(n)
+        if key not in seen:
+            seen[key] = n[0] == "t" or (n[0] != "num" and any(dep(c) for c in n[1:] if isinstance(c, tuple)))
+        return seen[key]
+
+    return dep(node)
 
 
-def derivative(node: Node) -> Node:
-    """d/dt of an expression tree, exact."""
+def derivative(node: Node, _memo: dict[int, tuple[Node, Node]] | None = None) -> Node:
+    """d/dt of an expression tree, exact (a shared subtree is differentiated once)."""
+    memo = {} if _memo is None else _memo
+    hit = memo.get(id(node))
+    if hit is not None:
+        return hit[1]
+    out = _derivative(node, memo)
+    memo[id(node)] = (node, out)  # keeps node alive, so its id is not reused
+    return out
+
+
+def _derivative(node: Node, memo: dict) -> Node:
+    def d(n: Node) -> Node:
+        return derivative(n, memo)
+
     kind = node[0]
     if kind == "num":
         return _num(0)
     if kind == "t":
         return _num(1)
     if kind == "neg":
-        return neg(derivative(node[1]))
+        return neg(d(node[1]))
     if kind in ("add", "sub"):
         f = add if kind == "add" else sub
-        return f(derivative(node[1]), derivative(node[2]))
+        return f(d(node[1]), d(node[2]))
     if kind == "mul":
         a, b = node[1], node[2]
-        return add(mul(derivative(a), b), mul(a, derivative(b)))
+        return add(mul(d(a), b), mul(a, d(b)))
     if kind == "div":
         a, b = node[1], node[2]
-        return div(sub(mul(derivative(a), b), mul(a, derivative(b))), power(b, _num(2)))
+        return div(sub(mul(d(a), b), mul(a, d(b))), power(b, _num(2)))
     if kind == "pow":
         a, b = node[1], node[2]
         if not depends_on_t(b):  # d a^k = k a^(k-1) a'
-            return mul(mul(b, power(a, sub(b, _num(1)))), derivative(a))
+            return mul(mul(b, power(a, sub(b, _num(1)))), d(a))
         # d a^b = a^b (b' log a + b a'/a)
-        return mul(node, add(mul(derivative(b), ("fn", "log", a)), div(mul(b, derivative(a)), a)))
+        return mul(node, add(mul(d(b), ("fn", "log", a)), div(mul(b, d(a)), a)))
     if kind == "fn":
         name, a = node[1], node[2]
-        da = derivative(a)
+        da = d(a)
         if _is(da, 0):
             return _num(0)
         outer = {
@@ -270,7 +318,7 @@ def compile_node(node: Node) -> Callable[[float], float]:
         "sub": lambda t: f(t) - g(t),
         "mul": lambda t: f(t) * g(t),
         "div": lambda t: f(t) / g(t),
-        "pow": lambda t: f(t) ** g(t),
+        "pow": lambda t: math.pow(f(t), g(t)),  # raises on a complex result, unlike **
     }
     return ops[kind]
 
@@ -288,15 +336,30 @@ class Expression:
         self.tree = parse(text)
         self.tree_d1 = derivative(self.tree)
         self.tree_d2 = derivative(self.tree_d1)
+        for tree, what in ((self.tree, "the expression"), (self.tree_d1, "its derivative"),
+                           (self.tree_d2, "its second derivative")):  # fmt: skip
+            if tree_size(tree) > MAX_EXPRESSION_NODES:
+                raise ExpressionError(f"{what} has more than {MAX_EXPRESSION_NODES} nodes; simplify the expression")
         self._f = compile_node(self.tree)
         self._d1 = compile_node(self.tree_d1)
         self._d2 = compile_node(self.tree_d2)
 
+    def _eval(self, f: Callable[[float], float], t: float, what: str) -> float:
+        try:
+            return f(t)
+        except ZeroDivisionError:
+            why = "division by zero"
+        except OverflowError:
+            why = "overflow"
+        except ValueError:
+            why = "a result outside the reals (e.g. sqrt or log of a negative number, or (-8)^(1/3))"
+        raise ExpressionError(f"{echo(self.text)}{what} cannot be evaluated at t = {t:g}: {why}")
+
     def __call__(self, t: float) -> float:
-        return self._f(t)
+        return self._eval(self._f, t, "")
 
     def d1(self, t: float) -> float:
-        return self._d1(t)
+        return self._eval(self._d1, t, "'s derivative")
 
     def d2(self, t: float) -> float:
-        return self._d2(t)
+        return self._eval(self._d2, t, "'s second derivative")

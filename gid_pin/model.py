@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import os
 import tempfile
-import xml.etree.ElementTree as ET
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,7 +27,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import DimensionError, JointNotFound, URDFError
+from . import arguments
+from .errors import DimensionError, JointNotFound, URDFError, URDFWarning
+from .limits import echo
+from .urdf_check import check_urdf, mimic_joints
 
 #: gravity used when nothing else is given [m/s^2]
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
@@ -167,42 +170,9 @@ class RobotModel:
         return lo, hi
 
 
-def mimic_joints(root: ET.Element) -> dict[str, str]:
-    """Mimic joints of a URDF: name -> the joint it mimics."""
-    out = {}
-    for joint in root.iter("joint"):
-        mimic = joint.find("mimic")
-        if mimic is not None:
-            out[str(joint.get("name"))] = str(mimic.get("joint"))
-    return out
-
-
-def _check_xml(path: Path) -> ET.Element:
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise URDFError(str(path), f"not well-formed XML ({exc})") from None
-    if root.tag != "robot":
-        raise URDFError(str(path), f"expected a <robot> root element, got <{root.tag}>")
-    for link in root.iter("link"):
-        mass = link.find("inertial/mass")
-        if mass is None:
-            continue
-        value = mass.get("value")
-        try:
-            m = float(value) if value is not None else math.nan
-        except ValueError:
-            m = math.nan
-        if not math.isfinite(m) or m < 0:
-            raise URDFError(
-                str(path),
-                f"link {link.get('name')!r}: expected a finite mass value >= 0 [kg], got {value!r}",
-            )
-    return root
-
-
 def _parse_with_pinocchio(path: Path) -> pin.Model:
-    """pin.buildModelFromUrdf, with the C-level stderr it writes captured into the error."""
+    """pin.buildModelFromUrdf, with the C-level stderr it writes captured: into the error when it fails,
+    into a :class:`URDFWarning` when it succeeds but urdfdom said something (nothing is dropped silently)."""
     with tempfile.TemporaryFile(mode="w+b") as err:
         saved = os.dup(2)
         os.dup2(err.fileno(), 2)
@@ -218,7 +188,9 @@ def _parse_with_pinocchio(path: Path) -> pin.Model:
         details = err.read().decode(errors="replace").strip()
     if failure is not None:
         reason = details.splitlines()[0] if details else str(failure).splitlines()[0]
-        raise URDFError(str(path), f"Pinocchio cannot parse the URDF ({reason})")
+        raise URDFError(str(path), f"Pinocchio cannot parse the URDF ({echo(reason, 200)})")
+    if details:
+        warnings.warn(f"{path}: urdfdom: {echo(details.splitlines()[0], 200)}", URDFWarning, stacklevel=3)
     return model
 
 
@@ -281,6 +253,7 @@ def load_urdf(
     locked_joints: Mapping[str, float] | None = None,
     gravity: Sequence[float] | None = None,
     package_dirs: Sequence[str | os.PathLike] | None = None,
+    nonphysical_inertia: str = "error",
 ) -> RobotModel:
     """Load a fixed-base arm from a URDF file.
 
@@ -291,22 +264,27 @@ def load_urdf(
         gravity: gravity vector in the world frame [m/s^2]; default (0, 0, -9.81).
         package_dirs: directories in which ``package://`` meshes resolve (only the viewer loads
             meshes); default the URDF's parent directories and example-robot-data's share/.
+        nonphysical_inertia: ``error`` (default) or ``warn`` for a moving link whose inertia no
+            rigid body has (see :func:`gid_pin.urdf_check.check_urdf`).
 
     Raises:
-        URDFError: the file is missing, does not parse, has a link with a bad mass, a
-            floating base or multi-DoF joint, or a mass matrix that is not positive definite.
+        URDFError: the file is missing, does not parse, fails a check of
+            :func:`gid_pin.urdf_check.check_urdf` (non-finite numbers, non-physical inertias,
+            lower > upper, loops, ...), has a floating base or multi-DoF joint, or a mass matrix
+            that is not positive definite.
+        ParameterError: gravity is not 3 finite numbers.
         JointNotFound: a locked joint is not in the model.
     """
     path = Path(path)
     if not path.is_file():
         raise URDFError(str(path), "no such file")
-    root = _check_xml(path)
+    urdf = check_urdf(path, tuple(locked_joints or ()), nonphysical_inertia)
     model = _parse_with_pinocchio(path)
     _check_joints(model, str(path))
     # Pinocchio parses a mimic joint as an independent joint: M, C, G would describe another robot
     # (a mimic joint Pinocchio did not make a joint of the model, e.g. one it dropped, is no concern)
     names = set(model.names)
-    unlocked = [(j, m) for j, m in mimic_joints(root).items() if j in names and j not in (locked_joints or {})]
+    unlocked = [(j, m) for j, m in mimic_joints(urdf).items() if j in names and j not in (locked_joints or {})]
     if unlocked:
         j, m = unlocked[0]
         with_leader = f", usually with {m!r} too" if m in names else f"; the joint {m!r} it mimics is not in the model"
@@ -329,9 +307,7 @@ def load_urdf(
         model = pin.buildReducedModel(model, sorted(ids), q_lock)
         if model.nv == 0:
             raise URDFError(str(path), "every joint is locked: nothing is left to control")
-    g = np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float)
-    if g.shape != (3,) or not np.all(np.isfinite(g)):
-        raise DimensionError(f"gravity: expected 3 finite numbers [m/s^2], got {gravity!r}")
+    g = arguments.vector("gravity", DEFAULT_GRAVITY if gravity is None else gravity, 3, "[m/s^2]")
     model.gravity.linear = g
     if package_dirs is None:
         from .robots import package_dirs_for

@@ -61,7 +61,7 @@ def find_robot(name: str) -> RobotEntry:
     return RobotEntry(name, urdf, (share, Path(normpath(model_path))))
 
 
-def load_with_locks(urdf: str | Path, max_locks: int = 40):
+def load_with_locks(urdf: str | Path, max_locks: int = 40, nonphysical_inertia: str = "error"):
     """Load a URDF, locking (at coordinate 0) each joint the loader names as what keeps it from loading.
 
     That is a mimic joint (with the joint it mimics) or a joint that moves no mass.  Returns
@@ -74,7 +74,7 @@ def load_with_locks(urdf: str | Path, max_locks: int = 40):
     reasons: list[str] = []
     for _ in range(max_locks):
         try:
-            return load_urdf(urdf, locked), locked, reasons
+            return load_urdf(urdf, locked, nonphysical_inertia=nonphysical_inertia), locked, reasons
         except URDFError as exc:
             if exc.joint is None or exc.joint in locked:
                 raise

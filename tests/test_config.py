@@ -135,7 +135,7 @@ def test_locked_joint_error_comes_from_the_model(tmp_path):
 
 def test_yaml_syntax_error_gives_the_line(tmp_path):
     path = config_file(tmp_path, text="controller:\n  a1: [1, 2\n  a2: 3\n")
-    with pytest.raises(ConfigError, match=r"valid YAML \(parse error at line \d"):
+    with pytest.raises(ConfigError, match=r"valid YAML \(a parse error at line \d"):
         load_config(path)
 
 

@@ -139,9 +139,9 @@ def test_floating_base_is_refused(tmp_path):
         load_urdf(write(tmp_path, text))
 
 
-def test_unparseable_urdf_wraps_pinocchio_error(tmp_path):
+def test_a_joint_to_a_missing_link_is_refused_before_pinocchio(tmp_path):
     text = rp_text(**{'<parent link="world"/>': '<parent link="nowhere"/>'})
-    with pytest.raises(URDFError, match="Pinocchio cannot parse"):
+    with pytest.raises(URDFError, match="joint 'theta': its parent 'nowhere' is not a link"):
         load_urdf(write(tmp_path, text))
 
 
