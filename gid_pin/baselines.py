@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from .control_step import ControlStep
+from . import arguments
 from .errors import GIDError, ParameterError
 from .guards import servo_bandwidth
 from .model import RobotModel
@@ -73,8 +74,9 @@ class _Baseline:
         return self.reference(t0).qd.copy()
 
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
-        self.robot.check_vector(q0, self.robot.nq, "q0")
-        self.robot.check_vector(u0, self.robot.nv, "u0")
+        arguments.number("t0", t0, unit="[s]")
+        self.robot.check_vector(q0, self.robot.nq, "q0", finite=True)
+        self.robot.check_vector(u0, self.robot.nv, "u0", finite=True)
         self._started, self.last = True, None
         self._u_r = self.initial_reference_velocity(t0)
 
@@ -82,8 +84,8 @@ class _Baseline:
         """One control tick: the forces F [N or N m] at (t, q, u) (dt is the tick period [s], unused)."""
         if not self._started:
             raise ParameterError("call reset(t0, q0, u0) before step()")
-        if not dt > 0:
-            raise ParameterError(f"dt: expected a tick period > 0 [s], got {dt!r}")
+        arguments.number("dt", dt, positive=True, unit="[s] (the tick period)")
+        arguments.number("t", t, unit="[s]")
         q = self.robot.check_vector(q, self.robot.nq, "q")
         u = self.robot.check_vector(u, self.robot.nv, "u")
         out = self(t, q, u, None)

@@ -27,7 +27,7 @@ from .urdf_check import NONPHYSICAL_INERTIA
 from .model import RobotModel
 from .plants import ENGINES, Payload, PlantSpec
 from .sampled import LoopOptions
-from .simulate import INTEGRATORS, MODES, SimulationOptions
+from .simulate import SimulationOptions
 from .trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
 from .watchdog import Watchdog
 
@@ -267,38 +267,19 @@ class Config:
         s = self.section("simulation")
         key = "simulation."
         kw: dict[str, Any] = {}
-        for name in ("duration", "dt", "log_interval", "divergence_threshold", "rtol", "atol", "max_step"):
+        for name in ("duration", "dt", "log_interval", "divergence_threshold", "rtol", "atol", "max_step",
+                     "control_rate"):  # fmt: skip
             if name in s:
-                kw[name] = self._number(s[name], key + name, positive=True)
-        if "integrator" in s:
-            if s["integrator"] not in INTEGRATORS:
-                raise self.error(key + "integrator", f"one of {', '.join(INTEGRATORS)}", s["integrator"])
-            kw["integrator"] = s["integrator"]
-        if "mode" in s:
-            if s["mode"] not in MODES:
-                raise self.error(key + "mode", f"one of {', '.join(MODES)}", s["mode"])
-            kw["mode"] = s["mode"]
-        if "control_rate" in s:
-            kw["control_rate"] = self._number(s["control_rate"], key + "control_rate", positive=True, unit="[Hz]")
+                kw[name] = self._number(s[name], key + name)
+        for name in ("integrator", "mode"):
+            if name in s:
+                kw[name] = s[name]
         if "plant_dt" in s:
             self._number(s["plant_dt"], key + "plant_dt", positive=True, unit="[s]")
-        opt = SimulationOptions(**kw)
-        if opt.mode == "sampled":
-            period = 1.0 / opt.control_rate
-            if period > opt.duration:
-                raise self.error(key + "control_rate", f"a rate >= 1/duration ({1 / opt.duration:g} Hz)",
-                                 opt.control_rate)  # fmt: skip
-            ratio = opt.log_interval / period
-            if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-                raise self.error(key + "log_interval", f"a whole multiple of the control period {period:g} s",
-                                 opt.log_interval)  # fmt: skip
-            return opt
-        if opt.dt > opt.duration:
-            raise self.error(key + "dt", f"a step <= duration ({opt.duration:g} s)", opt.dt)
-        ratio = opt.log_interval / opt.dt
-        if opt.integrator == "rk4" and (ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6):
-            raise self.error(key + "log_interval", f"a whole multiple of dt = {opt.dt:g} s", opt.log_interval)
-        return opt
+        try:
+            return SimulationOptions(**kw)
+        except ParameterError as exc:
+            raise self.error(key + (exc.key or ""), exc.expected or str(exc), s.get(exc.key)) from None
 
     # --------------------------------------------------- plant, loop, controller type
     @property

@@ -132,8 +132,9 @@ class GIDController:
 
         The reference velocity state starts at u_r(t0) = q_r_dot(t0), as in :func:`gid_pin.simulate`.
         """
-        self.robot.check_vector(q0, self.robot.nq, "q0")
-        self.robot.check_vector(u0, self.robot.nv, "u0")
+        arguments.number("t0", t0, unit="[s]")
+        self.robot.check_vector(q0, self.robot.nq, "q0", finite=True)
+        self.robot.check_vector(u0, self.robot.nv, "u0", finite=True)
         self._u_r = self.initial_reference_velocity(t0)
         self.last = None
 
@@ -157,8 +158,8 @@ class GIDController:
         """
         if self._u_r is None:
             raise ParameterError("call reset(t0, q0, u0) before step()")
-        if not dt > 0:
-            raise ParameterError(f"dt: expected a tick period > 0 [s], got {dt!r}")
+        arguments.number("dt", dt, positive=True, unit="[s] (the tick period)")
+        arguments.number("t", t, unit="[s]")
         q = self.robot.check_vector(q, self.robot.nq, "q")
         u = self.robot.check_vector(u, self.robot.nv, "u")
         out = self(t, q, u, self._u_r)

@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import arguments
-from .errors import DimensionError, JointNotFound, URDFError, URDFWarning
+from .errors import DimensionError, JointNotFound, ParameterError, URDFError, URDFWarning
 from .limits import echo
 from .urdf_check import check_urdf, mimic_joints
 
@@ -129,10 +129,16 @@ class RobotModel:
         return pin.aba(self.model, self.data, q, u, F).copy()
 
     # -------------------------------------------------------------- utilities
-    def check_vector(self, x: Sequence[float], n: int, what: str) -> np.ndarray:
-        arr = np.asarray(x, dtype=float).reshape(-1)
+    def check_vector(self, x: Sequence[float], n: int, what: str, finite: bool = False) -> np.ndarray:
+        """x as a float array of size n (DimensionError otherwise); with ``finite``, ParameterError on inf or nan."""
+        try:
+            arr = np.asarray(x, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ParameterError.invalid(what, f"{n} numbers", x) from None
         if arr.size != n:
             raise DimensionError(f"{what}: expected {n} values for {self.source}, got {arr.size}")
+        if finite and not np.all(np.isfinite(arr)):
+            raise ParameterError.invalid(what, f"{n} finite numbers", "inf or nan")
         return arr
 
     def joint_index(self, name: str, where: str = "") -> int:

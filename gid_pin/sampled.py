@@ -90,7 +90,8 @@ def simulate_sampled(
     limits = None if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
     if limits is not None and limits.shape != (robot.nv,):
         raise ParameterError(f"loop.saturation: expected {robot.nv} limits ({', '.join(robot.joint_names)})")
-    q0, u0 = np.asarray(q0, dtype=float), np.asarray(u0, dtype=float)
+    q0 = robot.check_vector(q0, robot.nq, "q0", finite=True)
+    u0 = robot.check_vector(u0, robot.nv, "u0", finite=True)
     log = _Log(robot)
     start = time.perf_counter()
     times = np.empty(n_ticks)

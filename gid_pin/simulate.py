@@ -16,8 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from . import arguments
 from .controller import ControlStep, GIDController
 from .errors import GIDError, ParameterError
+from .limits import MAX_DURATION, MAX_LOG_ROWS, MAX_STEPS, MIN_DT
 from .model import RobotModel
 
 INTEGRATORS = ("rk4", "adaptive")
@@ -42,6 +44,45 @@ class SimulationOptions:
     max_step: float = 1e-2
     mode: str = "continuous"
     control_rate: float = 1000.0
+
+    def __post_init__(self) -> None:
+        """Every field checked, and the run's size bounded (:mod:`gid_pin.limits`): ParameterError names the field."""
+        num = arguments.number
+        set_ = object.__setattr__
+        set_(self, "duration", num("duration", self.duration, positive=True, at_most=MAX_DURATION, unit="[s]"))
+        for name in ("dt", "log_interval", "max_step"):
+            set_(self, name, num(name, getattr(self, name), at_least=MIN_DT, unit="[s]"))
+        for name in ("divergence_threshold", "rtol", "atol", "control_rate"):
+            set_(self, name, num(name, getattr(self, name), positive=True))
+        arguments.choice("integrator", self.integrator, INTEGRATORS)
+        arguments.choice("mode", self.mode, MODES)
+        rows = self.duration / self.log_interval
+        if rows > MAX_LOG_ROWS:
+            raise ParameterError.invalid("log_interval", f"at most {MAX_LOG_ROWS} logged rows (limits.MAX_LOG_ROWS): "
+                                         f"log_interval >= {self.duration / MAX_LOG_ROWS:g} s", self.log_interval)  # fmt: skip
+        if self.mode == "sampled":
+            period = 1.0 / self.control_rate
+            if period > self.duration:
+                raise ParameterError.invalid("control_rate", f"a rate >= 1/duration ({1 / self.duration:g} Hz)",
+                                             self.control_rate)  # fmt: skip
+            if self.duration * self.control_rate > MAX_STEPS:
+                raise ParameterError.invalid("control_rate", f"at most {MAX_STEPS} ticks (limits.MAX_STEPS) in "
+                                             f"duration {self.duration:g} s", self.control_rate)  # fmt: skip
+            ratio = self.log_interval / period
+            if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+                raise ParameterError.invalid("log_interval", f"a whole multiple of the control period {period:g} s",
+                                             self.log_interval)  # fmt: skip
+            return
+        if self.dt > self.duration:
+            raise ParameterError.invalid("dt", f"a step <= duration ({self.duration:g} s)", self.dt)
+        steps = self.duration / (self.dt if self.integrator == "rk4" else self.max_step)
+        if steps > MAX_STEPS:
+            which = "dt" if self.integrator == "rk4" else "max_step"
+            raise ParameterError.invalid(which, f"at most {MAX_STEPS} steps (limits.MAX_STEPS): {which} >= "
+                                         f"{self.duration / MAX_STEPS:g} s", getattr(self, which))  # fmt: skip
+        ratio = self.log_interval / self.dt
+        if self.integrator == "rk4" and (ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6):
+            raise ParameterError.invalid("log_interval", f"a whole multiple of dt = {self.dt:g} s", self.log_interval)
 
 
 @dataclass
@@ -146,10 +187,8 @@ def simulate(
     plant = plant or robot
     if plant.joint_names != robot.joint_names:
         raise GIDError(f"plant joints {plant.joint_names} differ from the controller's {robot.joint_names}")
-    if options.integrator not in INTEGRATORS:
-        raise ParameterError(f"integrator: expected one of {', '.join(INTEGRATORS)}, got {options.integrator!r}")
-    q0 = np.asarray(q0, dtype=float)
-    u0 = np.asarray(u0, dtype=float)
+    q0 = robot.check_vector(q0, robot.nq, "q0", finite=True)
+    u0 = robot.check_vector(u0, robot.nv, "u0", finite=True)
     with threadpool_limits(limits=1, user_api="blas"):
         if options.integrator == "rk4":
             return _simulate_rk4(controller, plant, q0, u0, options, progress)

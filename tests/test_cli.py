@@ -64,7 +64,7 @@ def test_divergence_exits_1_and_still_writes(tmp_path, capsys):
 @pytest.mark.parametrize(
     "edit, urdf_text, needle",
     [
-        (lambda d: d["controller"].__setitem__("a1", -7), None, "controller.a1: expected a number > 0, got -7"),
+        (lambda d: d["controller"].__setitem__("a1", -7), None, "controller.a1: expected a finite number > 0, got -7"),
         (
             lambda d: (
                 d["robot"].__setitem__("locked_joints", {"elbow": 0})
@@ -118,7 +118,7 @@ def test_set_overrides_a_config_key(tmp_path):
 
 @pytest.mark.parametrize(
     "item, needle",
-    [("controller.a1=-1", "controller.a1: expected a number > 0"), ("a1=7", "section.key=value"),
+    [("controller.a1=-1", "controller.a1: expected a finite number > 0"), ("a1=7", "section.key=value"),
      ("controller.bogus=1", "controller.bogus")],
 )  # fmt: skip
 def test_bad_set_is_a_config_error(tmp_path, capsys, item, needle):
@@ -224,7 +224,7 @@ def test_view_of_something_that_is_not_a_run(tmp_path, capsys):
     "items, needle",
     [
         (["simulation.mode=hybrid"], "simulation.mode: expected one of continuous, sampled"),
-        (["simulation.mode=sampled", "simulation.control_rate=0"], "simulation.control_rate: expected a number > 0"),
+        (["simulation.mode=sampled", "simulation.control_rate=0"], "simulation.control_rate: expected a finite number > 0"),
         (["simulation.mode=sampled", "simulation.control_rate=333"], "simulation.log_interval: expected a whole"),
         (["simulation.mode=sampled", "simulation.plant_dt=-1"], "simulation.plant_dt: expected a number > 0"),
         (["simulation.mode=sampled", "plant.engine=bullet"], "plant.engine: expected one of pinocchio, mujoco"),
