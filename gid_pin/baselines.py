@@ -19,8 +19,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .control_step import ControlStep
 from . import arguments
+from .control_step import ControlStep
 from .errors import GIDError, ParameterError
 from .guards import servo_bandwidth
 from .model import RobotModel

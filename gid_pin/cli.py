@@ -10,23 +10,48 @@
 --robot NAME (a model of example-robot-data) can stand for --urdf PATH everywhere.
 
 Exit codes: 0 the run ended with status ok, 1 the simulation diverged (files are still
-written, with status "diverged"), 2 bad input (one line on stderr, nothing written).
+written, with status "diverged"), 2 bad input (one line on stderr, nothing written), 3 an
+output cannot be written (one line; the previous run is untouched), 130 Ctrl-C and 143
+SIGTERM (one line; nothing half written).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
+import socket
 import sys
+import threading
 import time
+import warnings
 from pathlib import Path
+
+import numpy as np
 
 from . import __version__
 from .config import load_config, load_model
 from .errors import ConfigError, GIDError
+from .limits import MAX_FRAMES, echo
 from .model import load_urdf
+from .plots import PLOT_FILES
 from .results import atomic_write, write_json, write_run
+from .rundir import RunDir, WriteError, write_error
+
+#: the files a run writes into its directory
+RUN_FILES = ("trajectory.csv", "summary.json", *PLOT_FILES)
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that every cleanup runs (exit 143)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line and a hint, exit 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 class _Progress:
@@ -60,15 +85,31 @@ def _robot_args(p: argparse.ArgumentParser, urdf_help: str = "URDF of the arm") 
 def _common(p: argparse.ArgumentParser) -> None:
     _robot_args(p)
     p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
-    p.add_argument("--out", help="output directory (default runs/<config name>)")
+    p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<robot> when "
+                   "the URDF's name differs)")  # fmt: skip
     p.add_argument(
         "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", help="override a config key (repeatable)"
     )
 
 
+EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
+  (none)       simulate the closed loop -> trajectory.csv, summary.json, figures
+  design       the design procedure of section 11 -> design.json
+  sweep        empirical domain of attraction -> sweep.json, sweep.png
+  robustness   controllers x cases of the sampled loop -> robustness.json/.md/.png
+  robots       the example-robot-data models usable with --robot NAME
+  view         play a finished run directory (live, or --html FILE)
+  help         this text, or a command's
+
+exit codes: 0 ok, 1 diverged (files written), 2 bad input, 3 cannot write, 130 Ctrl-C, 143 SIGTERM"""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="gid-sim", description="Simulate the asymptotic GID tracking controller on a URDF arm."
+    p = _Parser(
+        prog="gid-sim",
+        description="Simulate the asymptotic GID tracking controller on a URDF arm.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     _robot_args(p, "URDF of the arm (the controller's model, and the plant unless robot.plant_urdf is set)")
     p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
@@ -80,6 +121,10 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="SECTION.KEY=VALUE",
         help="override a config key, e.g. --set controller.nullspace_gain=literal (repeatable)",
     )
+    p.add_argument("--force", action="store_true", help="replace a run directory that holds a run of another "
+                   "URDF or config")  # fmt: skip
+    p.add_argument("--allow-mesh-outside", action="store_true", help="load meshes outside the URDF's and the "
+                   "package directories (--html, --view)")  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     _playback_args(p)
@@ -101,29 +146,68 @@ def _t_span(text: str | None) -> tuple[float, float] | None:
     try:
         a, b = (float(x) for x in text.split(","))
     except ValueError:
-        raise GIDError(f"--t-span: expected START,END in seconds, e.g. 0,10, got {text!r}") from None
+        raise GIDError(f"--t-span: expected START,END in seconds, e.g. 0,10, got {echo(text)}") from None
+    if not (math.isfinite(a) and math.isfinite(b) and 0 <= a < b):
+        raise GIDError(f"--t-span: expected finite times 0 <= START < END [s], got {echo(text)}")
     return a, b
 
 
-def _check_playback_args(args, out: Path | None = None) -> None:
-    """Fail on bad --html/--fps/--t-span before any work is done."""
-    _t_span(args.t_span)
-    if not args.fps > 0:
-        raise GIDError(f"--fps: expected a frame rate > 0, got {args.fps}")
-    parent = Path(args.html).resolve().parent if args.html else None
-    if parent is not None and not parent.is_dir() and (out is None or parent != out.resolve()):
-        raise GIDError(f"--html {args.html}: expected a file in an existing directory (or in the --out directory)")
-    if args.port is not None and not 0 < args.port < 65536:
-        raise GIDError(f"--port: expected a TCP port 1..65535, got {args.port}")
+def _check_playback_args(args, out: Path | None = None, duration: float | None = None) -> None:
+    """Fail on bad --html/--fps/--t-span/--port before any work is done (``duration``: the run's, when known)."""
+    span = _t_span(args.t_span)
+    if not (math.isfinite(args.fps) and args.fps > 0):
+        raise GIDError(f"--fps: expected a finite frame rate > 0 [1/s], got {args.fps}")
+    if span is not None and duration is not None and span[1] > duration + 1e-9:
+        raise GIDError(f"--t-span: expected END <= the run's duration {duration:g} s, got {echo(args.t_span)}")
+    length = (span[1] - span[0]) if span is not None else duration
+    playing = bool(args.html) or getattr(args, "view", False) or getattr(args, "serve", False)
+    if playing and length is not None and length * args.fps + 1 > MAX_FRAMES:
+        raise GIDError(f"--fps: at most {MAX_FRAMES} frames (limits.MAX_FRAMES): {length:g} s at {args.fps:g} fps "
+                       f"is {int(length * args.fps) + 1}; lower --fps or shorten --t-span")  # fmt: skip
+    if args.html:
+        html = Path(args.html)
+        if html.is_dir() or args.html.endswith(os.sep):
+            raise GIDError(f"--html {args.html}: expected a file name, got a directory")
+        parent = html.resolve().parent
+        in_run = out is not None and parent == out.resolve()
+        if not parent.is_dir() and not in_run:
+            raise GIDError(f"--html {args.html}: expected a file in an existing directory (or in the --out directory)")
+        if in_run and html.name in RUN_FILES:
+            raise GIDError(f"--html {args.html}: expected a file that is not one of the run's own outputs "
+                           f"({', '.join(RUN_FILES)})")  # fmt: skip
+        if not in_run and not os.access(parent, os.W_OK):
+            raise WriteError(f"cannot write {args.html}: {parent} is not writable")
+    if args.port is not None:
+        if not 0 < args.port < 65536:
+            raise GIDError(f"--port: expected a TCP port 1..65535, got {args.port}")
+        if getattr(args, "view", False) or getattr(args, "serve", False):
+            with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+                try:
+                    sock.bind(("127.0.0.1", args.port))
+                except OSError as exc:
+                    raise GIDError(f"--port {args.port}: expected a free port on 127.0.0.1 ({exc.strerror})") from None
 
 
-def _playback(args, robot, t, q, q_r, out_lines: list[str]) -> None:
-    """--html and --view for a run (q, q_r joint coordinates per logged row t)."""
+def _check_meshes(args, robot) -> None:
+    """With --html or --view, every mesh is found (and confined) before the simulation."""
+    if args.html or getattr(args, "view", False) or getattr(args, "serve", False):
+        from .scene import check_meshes
+
+        robot.allow_mesh_outside = bool(getattr(args, "allow_mesh_outside", False))
+        check_meshes(robot, robot.allow_mesh_outside)
+
+
+def _playback(args, robot, t, q, q_r, out_lines: list[str], html_path: Path | None = None) -> None:
+    """--html and --view for a run (q, q_r joint coordinates per logged row t); html_path: where to write --html."""
     span = _t_span(args.t_span)
     if args.html:
         from .scene import export_html
 
-        frames = export_html(robot, t, q, q_r, args.html, args.fps, span, title=f"gid_pin: {Path(robot.source).name}")
+        target = html_path or Path(args.html)
+        try:
+            frames = export_html(robot, t, q, q_r, target, args.fps, span, title=f"gid_pin: {Path(robot.source).name}")
+        except OSError as exc:
+            raise write_error(args.html, exc) from None
         out_lines.append(f"wrote             {args.html} ({len(frames.rows)} frames at {args.fps:g} fps)")
     if getattr(args, "view", False) or getattr(args, "serve", False):
         _serve(args, robot, t, q, q_r, span, out_lines)
@@ -166,11 +250,28 @@ def _load(urdf, cfg):
     return load_model(urdf, cfg)
 
 
+def default_out(cfg, urdf: str, suffix: str = "") -> Path:
+    """runs/<config name><suffix>, or runs/<config name>-<URDF name><suffix> when the URDF's name differs.
+
+    So ``--urdf urdf/rp.urdf --config configs/rp.yaml`` writes runs/rp, and two robots run with
+    configs/default.yaml write runs/default-ur10 and runs/default-z1, not over each other.
+    """
+    stem = Path(urdf).stem
+    name = cfg.name if stem == cfg.name else f"{cfg.name}-{stem}"
+    return Path("runs") / f"{name}{suffix}"
+
+
+def _owner(args) -> dict[str, str]:
+    """What a run directory's summary.json records as its URDF and config (compared by RunDir.check)."""
+    return {"urdf": str(Path(args.urdf).resolve()), "config": str(Path(args.config).resolve())}
+
+
 def run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config, args.set)
-    out = Path(args.out) if args.out else Path("runs") / cfg.name
-    _check_playback_args(args, out)
     args.urdf = _urdf(args)
+    out = Path(args.out) if args.out else default_out(cfg, args.urdf)
+    opt = cfg.options()
+    _check_playback_args(args, out, opt.duration)
     robot = _load(args.urdf, cfg)
     plant = None
     if cfg.plant_urdf is not None:
@@ -181,24 +282,35 @@ def run(args: argparse.Namespace) -> int:
                 f"got {plant.joint_names}"
             )
     spec = cfg.build(robot, plant)
-    res = spec.simulate(progress=_Progress())
-    summ = write_run(res, out, {"urdf": str(Path(args.urdf).resolve()), "config": str(Path(args.config).resolve()),
-                                "overrides": list(args.set)})  # fmt: skip
-    args.exit_code = 0 if res.status == "ok" else 1  # known before anything is printed (see main: a broken pipe)
-    lines: list[str] = []
-    if not args.no_plots:
-        from .defaults import joint_kinds
-        from .plots import write_plots
+    _check_meshes(args, robot)
+    html_in_run = bool(args.html) and Path(args.html).resolve().parent == out.resolve()
+    with RunDir(out, _owner(args), args.force) as rundir:  # checked and created before the first step
+        compile_s = _warm_up(spec)
+        res = spec.simulate(progress=_Progress())
+        try:
+            summ = write_run(res, rundir.path, {**_owner(args), "overrides": list(args.set),
+                                                "compile_time_s": compile_s})  # fmt: skip
+            lines: list[str] = []
+            if not args.no_plots:
+                from .defaults import joint_kinds
+                from .plots import write_plots
 
-        paths = write_plots(res, out, joint_kinds(robot))
-        lines.append(f"wrote             {', '.join(str(p) for p in paths)}")
+                write_plots(res, rundir.path, joint_kinds(robot))
+                lines.append(f"wrote             {', '.join(str(out / p) for p in PLOT_FILES)}")
+        except OSError as exc:
+            raise write_error(out, exc) from None
+        if html_in_run:
+            _playback(_without_view(args), robot, res.t, res.q, res.q_r, lines, rundir.file(Path(args.html).name))
+        rundir.commit()
+    args.exit_code = 0 if res.status == "ok" else 1  # known before anything is printed (see main: a broken pipe)
     if not args.quiet or res.status != "ok":
         print(f"status            {summ['status']}" + (f" ({res.message})" if res.message else ""))
         print(
             f"final time        {summ['final_time']:.6g} s after {summ['steps']} steps "
-            f"({summ['wall_time_s']:.1f} s wall)"
-        )
-        print(f"|e_q(T)|          {summ['final_error_norm']:.3e}")
+            f"({summ['wall_time_s']:.1f} s wall" + (f", plus {compile_s:.1f} s compiling the law once)"
+                                                    if compile_s >= 0.05 else ")")
+        )  # fmt: skip
+        print(f"|e_q(T)|          {summ['final_error_norm']:.3e}" + (" (at the failure)" if res.status != "ok" else ""))
         print(f"|u(T) - qd_r(T)|  {summ['final_velocity_error_norm']:.3e}")
         print(f"rms |e_q|         {summ['rms_error']:.3e}")
         forces = ", ".join(f"{j} {v:.4g}" for j, v in summ["max_abs_force"].items())
@@ -209,10 +321,14 @@ def run(args: argparse.Namespace) -> int:
             print(f"sampled loop      {lp['ticks']} ticks at {rate:g} Hz, {engine} plant; "
                   f"step() {lp['step_time_mean_s'] * 1e6:.1f} us mean, chatter {lp['chatter']:.3g}")  # fmt: skip
         print(f"wrote             {out / 'trajectory.csv'}, {out / 'summary.json'}")
-    _playback(args, robot, res.t, res.q, res.q_r, lines)
+    if args.html and not html_in_run:
+        _playback(_without_view(args), robot, res.t, res.q, res.q_r, lines)
     if not args.quiet:
         for line in lines:
             print(line)
+        lines.clear()
+    if args.view:
+        _playback(_only_view(args), robot, res.t, res.q, res.q_r, lines)
     if res.status != "ok":
         print(
             f"gid-sim: the simulation diverged: {res.message}; files hold the run up to t = {res.final_time:.6g} s",
@@ -222,8 +338,41 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _without_view(args):
+    return argparse.Namespace(**{**vars(args), "view": False, "serve": False})
+
+
+def _only_view(args):
+    return argparse.Namespace(**{**vars(args), "html": None})
+
+
+def _write(rundir: RunDir, out: Path, write) -> None:
+    """Write a command's files into the staging directory, then swap it in (an OSError is exit 3)."""
+    try:
+        write()
+    except OSError as exc:
+        raise write_error(out, exc) from None
+    rundir.commit()
+
+
+def _warm_up(spec) -> float:
+    """Compile the law's kernel once (numba, cached on disk after the first time) and return the seconds it took,
+    so the run's wall time is the run's."""
+    from .controller import GIDController
+
+    c = spec.controller
+    if not isinstance(c, GIDController):
+        return 0.0
+    start = time.perf_counter()
+    try:
+        c(0.0, spec.q0, spec.u0, c.initial_reference_velocity(0.0))
+    except GIDError:
+        pass  # the run itself reports it
+    return time.perf_counter() - start
+
+
 def design_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="gid-sim design", description="The paper's design procedure (section 11): gamma, Q, domain of attraction."
     )
     _common(p)
@@ -231,7 +380,7 @@ def design_parser() -> argparse.ArgumentParser:
 
 
 def sweep_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="gid-sim sweep", description="Empirical domain of attraction: closed loops from e_u(t0) on shells."
     )
     _common(p)
@@ -264,12 +413,12 @@ def run_design(args: argparse.Namespace) -> int:
     args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     spec = cfg.build(robot)
-    report = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot),
-                           control_rate=spec.options.control_rate)  # fmt: skip
-    out = Path(args.out) if args.out else Path("runs") / cfg.name
-    out.mkdir(parents=True, exist_ok=True)
-    data = {"urdf": str(args.urdf), "config": str(args.config), "joints": robot.joint_names, **report.to_dict()}
-    write_json(out / "design.json", data)
+    out = Path(args.out) if args.out else default_out(cfg, args.urdf)
+    with RunDir(out) as rundir:
+        report = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot),
+                               control_rate=spec.options.control_rate)  # fmt: skip
+        data = {"urdf": str(args.urdf), "config": str(args.config), "joints": robot.joint_names, **report.to_dict()}
+        _write(rundir, out, lambda: write_json(rundir.file("design.json"), data))
     print(format_report(report, robot.joint_names))
     print(f"wrote   {out / 'design.json'}")
     return 0
@@ -287,8 +436,18 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     robot = _load(args.urdf, cfg)
     spec = cfg.build(robot)
     horizon = args.horizon if args.horizon is not None else spec.options.duration
-    if not horizon > 0:
-        raise GIDError(f"--horizon: expected a time > 0 [s], got {horizon}")
+    if not (math.isfinite(horizon) and horizon > 0):
+        raise GIDError(f"--horizon: expected a finite time > 0 [s], got {horizon}")
+    if args.jobs is not None and args.jobs < 1:
+        raise GIDError(f"--jobs: expected an integer >= 1, got {args.jobs}")
+    for name in ("tol", "position_offset", "mass_perturbation"):
+        v = getattr(args, name)
+        if not (math.isfinite(v) and v >= 0) or (name == "tol" and v == 0):
+            flag = "--" + name.replace("_", "-")
+            raise GIDError(f"{flag}: expected a finite number {'> 0' if name == 'tol' else '>= 0'}, got {v}")
+    if args.mass_perturbation >= 1:
+        raise GIDError(f"--mass-perturbation: expected a number < 1 (masses scaled by 1 + U(-m, m)), got "
+                       f"{args.mass_perturbation}")  # fmt: skip
     # the analytic estimate uses the same admissible set as `gid-sim design` (the config's duration)
     design = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot))
     analytic = design.e_u_gamma_norm
@@ -298,13 +457,17 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     )  # fmt: skip
     progress = _Progress()
     executor = SerialExecutor(progress) if args.serial else LocalPoolExecutor(args.jobs, progress)
-    result = run_sweep(specs, executor, analytic)
-    out = Path(args.out) if args.out else Path("runs") / cfg.name
-    out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "sweep.json", {"urdf": str(args.urdf), "config": str(args.config), "horizon": horizon,
-                                     "tol": args.tol, "seed": args.seed, "samples": args.samples,
-                                     **result.to_dict()})  # fmt: skip
-    plot(result, out / "sweep.png")
+    out = Path(args.out) if args.out else default_out(cfg, args.urdf)
+    with RunDir(out) as rundir:
+        result = run_sweep(specs, executor, analytic)
+
+        def write() -> None:
+            write_json(rundir.file("sweep.json"), {"urdf": str(args.urdf), "config": str(args.config),
+                       "horizon": horizon, "tol": args.tol, "seed": args.seed, "samples": args.samples,
+                       **result.to_dict()})  # fmt: skip
+            plot(result, rundir.file("sweep.png"))
+
+        _write(rundir, out, write)
     print("radius   converged  not_converged  diverged")
     for k, r in enumerate(result.radii):
         f = {c: result.fractions[c][k] for c in result.fractions}
@@ -320,7 +483,7 @@ def robustness_parser() -> argparse.ArgumentParser:
     from .baselines import CONTROLLER_TYPES
     from .robustness import CASE_NAMES
 
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="gid-sim robustness",
         description="Controllers x cases of the sampled loop (rates, noise, model error, payload, saturation, delay).",
     )
@@ -366,15 +529,19 @@ def run_robustness(args: argparse.Namespace) -> int:
                        args.duration, engine, controllers, case_names, args.set)  # fmt: skip
     progress = _Progress()
     executor = SerialExecutor(progress) if args.serial else LocalPoolExecutor(args.jobs, progress)
-    outcomes = executor.map(run_cell, specs)
-    result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes)
-    out = Path(args.out) if args.out else Path("runs") / f"{cfg.name}_robustness"
-    out.mkdir(parents=True, exist_ok=True)
-    table = markdown(result)
-    write_json(out / "robustness.json", {"urdf": str(args.urdf), "config": str(args.config),
-                                          "overrides": list(args.set), **result.to_dict()})  # fmt: skip
-    atomic_write(out / "robustness.md", table)
-    plot(result, out / "robustness.png")
+    out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_robustness")
+    with RunDir(out) as rundir:
+        outcomes = executor.map(run_cell, specs)
+        result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes)
+        table = markdown(result)
+
+        def write() -> None:
+            write_json(rundir.file("robustness.json"), {"urdf": str(args.urdf), "config": str(args.config),
+                                                        "overrides": list(args.set), **result.to_dict()})  # fmt: skip
+            atomic_write(rundir.file("robustness.md"), table)
+            plot(result, rundir.file("robustness.png"))
+
+        _write(rundir, out, write)
     print(table, end="")
     for o in outcomes:
         if not o.bounded:
@@ -384,41 +551,52 @@ def run_robustness(args: argparse.Namespace) -> int:
 
 
 def view_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="gid-sim view", description="Play a finished run directory: live in meshcat, or into an HTML file."
     )
     p.add_argument("run_dir", help="a directory written by gid-sim (trajectory.csv, summary.json)")
     _playback_args(p)
+    p.add_argument("--allow-mesh-outside", action="store_true", help="load meshes outside the URDF's and the "
+                   "package directories")  # fmt: skip
     return p
 
 
 def run_view(args: argparse.Namespace) -> int:
+    """Play a run directory; its summary.json and trajectory.csv are untrusted input (results.read_run)."""
     from .results import read_run
 
-    _check_playback_args(args)
+    args.serve = not args.html
     run_dir = Path(args.run_dir)
     summ, header, data = read_run(run_dir)
+    overrides = summ.get("overrides", [])
+    if not (isinstance(overrides, list) and all(isinstance(o, str) for o in overrides)):
+        raise GIDError(f"{run_dir / 'summary.json'}: expected 'overrides' to be a list of section.key=value texts")
     try:
-        cfg = load_config(summ["config"], summ.get("overrides", []))
+        cfg = load_config(summ["config"], overrides)
     except ConfigError as exc:
-        raise GIDError(f"{run_dir / 'summary.json'}: config: {exc}") from None
+        raise GIDError(f"{run_dir / 'summary.json'}: its config: {exc}") from None
     robot = _load(summ["urdf"], cfg)
     cols = {name: i for i, name in enumerate(header)}
     try:
         q = data[:, [cols[f"q[{j}]"] for j in robot.joint_names]]
         q_r = data[:, [cols[f"q_r[{j}]"] for j in robot.joint_names]]
+        t = data[:, cols["t"]]
     except KeyError as exc:
-        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected a column {exc.args[0]} for {summ['urdf']}") from None
-    args.serve = not args.html
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected a column {echo(exc.args[0])} for "
+                       f"{Path(summ['urdf']).name}") from None  # fmt: skip
+    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0) and np.all(np.isfinite(q)) and np.all(np.isfinite(q_r))):
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected finite q, q_r and increasing times t")
+    _check_playback_args(args, run_dir, float(t[-1]))
+    _check_meshes(args, robot)
     lines: list[str] = []
-    _playback(args, robot, data[:, cols["t"]], q, q_r, lines)
+    _playback(args, robot, t, q, q_r, lines)
     for line in lines:
         print(line)
     return 0
 
 
 def robots_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="gid-sim robots", description="The fixed-base models of example-robot-data, and whether each loads."
     )
     p.add_argument("--names", action="store_true", help="print only the names, one a line")
@@ -453,8 +631,31 @@ COMMANDS = {
 }
 
 
+def _help(argv: list[str]) -> int:
+    """gid-sim help [COMMAND]."""
+    if not argv:
+        build_parser().print_help()
+        return 0
+    if argv[0] not in COMMANDS:
+        print(f"gid-sim: error: help: expected a command ({', '.join(COMMANDS)}), got {echo(argv[0])}",
+              file=sys.stderr)  # fmt: skip
+        return 2
+    COMMANDS[argv[0]][0]().print_help()
+    return 0
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"gid-sim: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] == "help":
+        return _help(argv[1:])
     if len(argv) >= 2 and argv[0] == "--view" and Path(argv[1]).is_dir():  # gid-sim --view RUN_DIR
         argv = ["view", *argv[1:]]
     if argv and argv[0] in COMMANDS:
@@ -462,14 +663,41 @@ def main(argv: list[str] | None = None) -> int:
         args = make_parser().parse_args(argv[1:])
     else:
         args, action = build_parser().parse_args(argv), run
+    main_thread = threading.current_thread() is threading.main_thread()
+    saved = {}
+    if main_thread:
+        saved[signal.SIGTERM] = signal.signal(signal.SIGTERM, _on_sigterm)
+        saved[signal.SIGXFSZ] = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a file-size limit is EFBIG, not death
+    shown = warnings.showwarning
+    warnings.showwarning = _show_warning
     try:
-        return action(args)
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            warnings.simplefilter("ignore", DeprecationWarning)
+            return action(args)
+    except WriteError as exc:
+        print(f"gid-sim: error: {exc}", file=sys.stderr)
+        return WriteError.exit_code
     except GIDError as exc:
         print(f"gid-sim: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the output was piped into e.g. `head`, which stopped reading
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - Python flushes stdout at exit
         return getattr(args, "exit_code", 1)
+    except KeyboardInterrupt:
+        print("gid-sim: interrupted (Ctrl-C); nothing was half written", file=sys.stderr)
+        return 130
+    except Terminated:
+        print("gid-sim: terminated (SIGTERM); nothing was half written", file=sys.stderr)
+        return 143
+    except OSError as exc:  # a file the checks could not foresee (a race, a device error)
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"gid-sim: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return WriteError.exit_code
+    finally:
+        warnings.showwarning = shown
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -23,12 +23,12 @@ from .defaults import default_initial, default_reference
 from .errors import ConfigError, ExpressionError, ParameterError
 from .expression import Expression, depends_on_t, parse
 from .limits import MAX_CONFIG_BYTES, MAX_YAML_NODES
-from .urdf_check import NONPHYSICAL_INERTIA
 from .model import RobotModel
 from .plants import ENGINES, Payload, PlantSpec
 from .sampled import LoopOptions
 from .simulate import SimulationOptions
 from .trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
+from .urdf_check import NONPHYSICAL_INERTIA
 from .watchdog import Watchdog
 
 REFERENCE_KEYS: dict[str, tuple[str, ...]] = {

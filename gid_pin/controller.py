@@ -6,7 +6,6 @@ the defaults are the issue's default readings (see the README, "Readings of the 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np

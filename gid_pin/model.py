@@ -49,6 +49,8 @@ class RobotModel:
     model: pin.Model
     source: str = "<model>"
     package_dirs: tuple[str, ...] = ()  #: where ``package://`` meshes of the URDF resolve (visualisation)
+    #: load meshes outside the URDF's and the package directories (--allow-mesh-outside)
+    allow_mesh_outside: bool = False
     data: pin.Data = field(init=False, repr=False)
 
     def __post_init__(self) -> None:

@@ -67,8 +67,12 @@ def summary(res: SimulationResult) -> dict[str, Any]:
 def atomic_write(path: Path, text: str) -> None:
     """Write text to a temporary name beside path, then rename: the file is whole or absent."""
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except BaseException:  # a full disk, a file-size limit, Ctrl-C: no temporary file is left behind
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None) -> dict[str, Any]:

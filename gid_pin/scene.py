@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import base64
 import os
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
 from .errors import GIDError, URDFError
+from .limits import echo
 from .model import RobotModel
 
 #: the reference ghost: RGBA
@@ -41,43 +41,75 @@ class RecordingWindow:
         self.commands.append(umsgpack.packb(command.lower()))
 
 
-def _resolve_mesh(filename: str, urdf: Path, package_dirs: tuple[str, ...]) -> Path | None:
+OUTSIDE_HINT = "pass --allow-mesh-outside to load it"
+
+
+def _inside(path: Path, roots: list[Path]) -> bool:
+    real = path.resolve()
+    return any(real.is_relative_to(r.resolve()) for r in roots)
+
+
+def resolve_mesh(filename: str, urdf: Path, package_dirs: tuple[str, ...],
+                 allow_outside: bool = False) -> tuple[Path | None, str]:  # fmt: skip
+    """The file of a URDF mesh, and why not when it is None ("missing" or "outside").
+
+    ``package://NAME/rest`` resolves in the package directories; a relative or ``file://`` path
+    against the URDF's directory.  Unless ``allow_outside``, the file (symlinks followed) must lie
+    inside the URDF's directory or a package directory: ``package://../../etc/x`` is refused.
+    """
+    roots = [urdf.resolve().parent, *(Path(d) for d in package_dirs)]
     if filename.startswith("package://"):
         rel = filename[len("package://") :]
-        for d in package_dirs:
-            # package://NAME/rest resolves as DIR/NAME/rest, or as DIR/rest when DIR is the package itself
-            for cand in (Path(d) / rel, Path(d) / rel.split("/", 1)[-1]):
-                if cand.is_file():
-                    return cand
-        return None
-    path = Path(filename[len("file://") :] if filename.startswith("file://") else filename)
-    path = path if path.is_absolute() else urdf.parent / path
-    return path if path.is_file() else None
+        cands = [c for d in package_dirs for c in (Path(d) / rel, Path(d) / rel.split("/", 1)[-1])]
+    else:
+        path = Path(filename[len("file://") :] if filename.startswith("file://") else filename)
+        cands = [path if path.is_absolute() else urdf.parent / path]
+    found = [c for c in cands if c.is_file()]
+    if not found:
+        return None, "missing"
+    inside = [c for c in found if allow_outside or _inside(c, roots)]
+    return (inside[0], "") if inside else (None, "outside")
 
 
-def check_meshes(robot: RobotModel) -> None:
-    """Every visual mesh of the URDF must be found; the error names the first one that is not."""
+def check_meshes(robot: RobotModel, allow_outside: bool = False) -> None:
+    """Every visual mesh of the URDF is found inside the URDF's or the package directories.
+
+    The error names the link and the mesh, never the file's content.
+    """
+    from .urdf_check import check_urdf
+
     urdf = Path(robot.source)
-    root = ET.parse(urdf).getroot()
-    for link in root.iter("link"):
-        for mesh in link.findall("visual/geometry/mesh"):
-            name = mesh.get("filename", "")
-            if _resolve_mesh(name, urdf, robot.package_dirs) is None:
+    for link in check_urdf(urdf).links:
+        for visual in link.visuals:
+            mesh = visual.geometry.mesh if visual.geometry is not None else None
+            if mesh is None:
+                continue
+            name = mesh.filename or ""
+            path, why = resolve_mesh(name, urdf, robot.package_dirs, allow_outside)
+            if path is None and why == "outside":
+                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {echo(name, 120)} resolves outside the "
+                                f"URDF's directory and the package directories; {OUTSIDE_HINT}")  # fmt: skip
+            if path is None:
                 where = ", ".join(robot.package_dirs) or "none"
-                raise URDFError(
-                    str(urdf),
-                    f"link {link.get('name')!r}: mesh {name!r} cannot be found (package directories tried: {where})",
-                )
+                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {echo(name, 120)} cannot be found (package "
+                                f"directories tried: {where})")  # fmt: skip
 
 
 def visual_model(robot: RobotModel) -> pin.GeometryModel:
     """The URDF's visual geometry attached to ``robot.model`` (a reduced model keeps its locked links)."""
-    check_meshes(robot)
+    check_meshes(robot, robot.allow_mesh_outside)
     try:
         dirs = list(robot.package_dirs)
-        return pin.buildGeomFromUrdf(robot.model, robot.source, pin.GeometryType.VISUAL, package_dirs=dirs)
+        geom = pin.buildGeomFromUrdf(robot.model, robot.source, pin.GeometryType.VISUAL, package_dirs=dirs)
     except (ValueError, RuntimeError) as exc:
-        raise URDFError(robot.source, f"Pinocchio cannot load the visual geometry ({exc})") from None
+        raise URDFError(robot.source, f"Pinocchio cannot load the visual geometry ({echo(str(exc), 200)})") from None
+    if not robot.allow_mesh_outside:  # Pinocchio resolves on its own (ROS_PACKAGE_PATH too): check what it took
+        roots = [Path(robot.source).resolve().parent, *(Path(d) for d in robot.package_dirs)]
+        for obj in geom.geometryObjects:
+            if obj.meshPath and Path(obj.meshPath).is_file() and not _inside(Path(obj.meshPath), roots):
+                raise URDFError(robot.source, f"geometry {echo(obj.name)}: Pinocchio resolved its mesh outside "
+                                f"the URDF's directory and the package directories; {OUTSIDE_HINT}")  # fmt: skip
+    return geom
 
 
 @dataclass
@@ -225,8 +257,12 @@ def export_html(
     vis.set_animation(scene.animation(q, q_r, frames), play=True, repetitions=1000)
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(scene_html(window.commands, title))
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(scene_html(window.commands, title))
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return frames
 
 

@@ -58,8 +58,9 @@ class SimulationOptions:
         arguments.choice("mode", self.mode, MODES)
         rows = self.duration / self.log_interval
         if rows > MAX_LOG_ROWS:
+            least = self.duration / MAX_LOG_ROWS
             raise ParameterError.invalid("log_interval", f"at most {MAX_LOG_ROWS} logged rows (limits.MAX_LOG_ROWS): "
-                                         f"log_interval >= {self.duration / MAX_LOG_ROWS:g} s", self.log_interval)  # fmt: skip
+                                         f"log_interval >= {least:g} s", self.log_interval)  # fmt: skip
         if self.mode == "sampled":
             period = 1.0 / self.control_rate
             if period > self.duration:

@@ -224,7 +224,7 @@ def run_sweep(specs: Sequence[RunSpec], executor: Executor, analytic: float | No
 
 
 def plot(result: SweepResult, path) -> None:
-    """PNG of the convergence fraction against the radius, with the analytic |e_u_gamma|."""
+    """PNG of the three classes' fractions against the radius, with the analytic |e_u_gamma|."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -232,6 +232,7 @@ def plot(result: SweepResult, path) -> None:
 
     fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
     ax.plot(result.radii, result.fractions["converged"], "o-", label="converged")
+    ax.plot(result.radii, result.fractions["not_converged"], "s-.", label="not converged")
     ax.plot(result.radii, result.fractions["diverged"], "x--", label="diverged")
     if result.analytic_e_u_gamma is not None and math.isfinite(result.analytic_e_u_gamma):
         ax.axvline(result.analytic_e_u_gamma, color="k", ls=":", label="analytic |e_u_gamma| (85)")

@@ -45,11 +45,15 @@ def test_gid_sim_writes_trajectory_and_summary(tmp_path, capsys):
     assert summ["final_error_norm"] == pytest.approx(e_q, rel=1e-9)
 
 
-def test_default_out_dir_is_runs_config_name(tmp_path, monkeypatch):
+def test_default_out_dir_is_runs_config_name_and_robot_name(tmp_path, monkeypatch):
     cfg = short_config(tmp_path, duration=0.01)
     monkeypatch.chdir(tmp_path)
     assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--quiet"]) == 0
-    assert (tmp_path / "runs" / "short" / "summary.json").is_file()
+    assert (tmp_path / "runs" / "short-rp" / "summary.json").is_file()  # the URDF's name differs: both
+    same = cfg.with_name("rp.yaml")
+    cfg.rename(same)
+    assert main(["--urdf", str(RP_URDF), "--config", str(same), "--quiet"]) == 0
+    assert (tmp_path / "runs" / "rp" / "summary.json").is_file()  # rp.urdf with rp.yaml: runs/rp
 
 
 def test_divergence_exits_1_and_still_writes(tmp_path, capsys):
@@ -224,7 +228,8 @@ def test_view_of_something_that_is_not_a_run(tmp_path, capsys):
     "items, needle",
     [
         (["simulation.mode=hybrid"], "simulation.mode: expected one of continuous, sampled"),
-        (["simulation.mode=sampled", "simulation.control_rate=0"], "simulation.control_rate: expected a finite number > 0"),
+        (["simulation.mode=sampled", "simulation.control_rate=0"],
+         "simulation.control_rate: expected a finite number > 0"),
         (["simulation.mode=sampled", "simulation.control_rate=333"], "simulation.log_interval: expected a whole"),
         (["simulation.mode=sampled", "simulation.plant_dt=-1"], "simulation.plant_dt: expected a number > 0"),
         (["simulation.mode=sampled", "plant.engine=bullet"], "plant.engine: expected one of pinocchio, mujoco"),
