@@ -383,7 +383,7 @@ class Config:
         r = self.section("reference")
         n = robot.nv
         kind = r.get("type")
-        if kind not in REFERENCE_KEYS:
+        if not isinstance(kind, str) or kind not in REFERENCE_KEYS:
             raise self.error("reference.type", f"one of {', '.join(REFERENCE_KEYS)}", kind)
         for k in r:
             if k != "type" and k not in REFERENCE_KEYS[kind]:

@@ -114,6 +114,8 @@ def read_run(run_dir: str | os.PathLike) -> tuple[dict[str, Any], list[str], np.
         summ = json.loads((run_dir / "summary.json").read_text())
     except json.JSONDecodeError as exc:
         raise GIDError(f"{run_dir / 'summary.json'}: not valid JSON ({exc.msg})") from None
+    if not isinstance(summ, dict):
+        raise GIDError(f"{run_dir / 'summary.json'}: expected a JSON object with the keys urdf and config")
     for key in ("urdf", "config"):
         if not isinstance(summ.get(key), str):
             raise GIDError(f"{run_dir / 'summary.json'}: expected the key {key!r} (the run's {key} path)")

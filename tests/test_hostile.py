@@ -1,0 +1,638 @@
+"""The hostile-user matrix (issue "Hostile input"): bad URDFs, configs, options, signals, full disks, API misuse.
+
+Each CLI case runs ``gid-sim`` in a directory that already holds a previous run, and asserts:
+the exit code, exactly one line on stderr starting with ``gid-sim: error:``, no traceback,
+nothing new written anywhere under the test's directory, and the previous run byte for byte
+untouched.  The signal and file-size cases run gid-sim as a real process.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import re
+import resource
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROOT, RP_CONFIG, RP_URDF
+
+from gid_pin import limits
+from gid_pin.cli import main
+from gid_pin.errors import ExpressionError, GIDError, ParameterError
+
+RP_TEXT = RP_URDF.read_text()
+SECRET = "root:$6$s3cr3tHashThatMustNotLeak:19000:0:99999:7:::"
+
+
+# ------------------------------------------------------------------ the harness
+def snapshot(root: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): (p.read_bytes() if p.is_file() else b"<dir>") for p in sorted(root.rglob("*"))}
+
+
+@pytest.fixture()
+def arena(tmp_path, monkeypatch):
+    """tmp_path as the working directory, with inputs and a previous run in prev/ (and runs/rp/)."""
+    monkeypatch.chdir(tmp_path)
+    urdf = tmp_path / "rp.urdf"
+    urdf.write_text(RP_TEXT)
+    data = yaml.safe_load(RP_CONFIG.read_text())
+    data["simulation"]["duration"] = 0.05
+    cfg = tmp_path / "rp.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    for d in (tmp_path / "prev", tmp_path / "runs" / "rp"):
+        d.mkdir(parents=True)
+        (d / "summary.json").write_text(json.dumps({"urdf": str(urdf.resolve()), "config": str(cfg.resolve())}))
+        (d / "trajectory.csv").write_text("t\n0.0\n")
+    return tmp_path
+
+
+def write(arena: Path, name: str, text: str | bytes) -> Path:
+    p = arena / "inputs" / name
+    p.parent.mkdir(parents=True, exist_ok=True)
+    (p.write_bytes if isinstance(text, bytes) else p.write_text)(text)
+    return p
+
+
+def attack(arena: Path, capsys, argv: list[str], code: int = 2, match: str | None = None) -> str:
+    before = snapshot(arena)
+    try:
+        rc = main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse's usage errors exit from parse_args
+        rc = exc.code
+    out, err = capsys.readouterr()
+    lines = err.splitlines()
+    assert rc == code, (rc, err)
+    assert len(lines) == 1, err
+    assert lines[0].startswith("gid-sim: error:"), err
+    assert "Traceback" not in err + out
+    assert SECRET not in err + out and "s3cr3t" not in err + out
+    if match is not None:
+        assert re.search(match, lines[0]), lines[0]
+    assert snapshot(arena) == before, "something was written"
+    return lines[0]
+
+
+def rp_args(arena: Path, urdf: Path | None = None, cfg: Path | None = None, *extra) -> list:
+    return ["--urdf", urdf or arena / "rp.urdf", "--config", cfg or arena / "rp.yaml", "--out", arena / "prev", *extra]
+
+
+def config_with(arena: Path, **sections) -> Path:
+    data = yaml.safe_load((arena / "rp.yaml").read_text())
+    for dotted, value in sections.items():
+        sec, key = dotted.split("__")
+        data.setdefault(sec, {})[key] = value
+    return write(arena, "case.yaml", yaml.safe_dump(data))
+
+
+def config_text(arena: Path, text: str) -> Path:
+    return write(arena, "case.yaml", text)
+
+
+# ------------------------------------------------------------------ URDF
+ARM1_INERTIA = '<inertia ixx="1" ixy="0" ixz="0" iyy="30" iyz="0" izz="30"/>'
+THETA_LIMIT = '<limit lower="-6.283185307179586" upper="6.283185307179586" effort="1000" velocity="10"/>'
+URDF_CASES = {
+    "iyy_nan": ({ARM1_INERTIA: ARM1_INERTIA.replace('iyy="30"', 'iyy="nan"')}, r"link 'arm1'.*iyy= a finite"),
+    "izz_text": ({ARM1_INERTIA: ARM1_INERTIA.replace('izz="30"', 'izz="abc"')}, r"link 'arm1'.*izz= a finite"),
+    "mass_nan": ({'<mass value="10.5"/>': '<mass value="nan"/>'}, r"link 'arm1': <mass>"),
+    "mass_text": ({'<mass value="10.5"/>': '<mass value="heavy"/>'}, r"link 'arm1': <mass>"),
+    "mass_negative": ({'<mass value="10.5"/>': '<mass value="-1"/>'}, r"link 'arm1': expected a mass >= 0"),
+    "negative_moment": ({ARM1_INERTIA: ARM1_INERTIA.replace('ixx="1"', 'ixx="-0.5"')}, r"not positive semi-definite"),
+    "triangle": ({ARM1_INERTIA: ARM1_INERTIA.replace('ixx="1"', 'ixx="70"')}, r"triangle inequality"),
+    "lower_above_upper": ({THETA_LIMIT: THETA_LIMIT.replace('lower="-6.283185307179586"', 'lower="7"')},
+                          r"joint 'theta': expected <limit lower> <= upper"),
+    "effort_negative": ({THETA_LIMIT: THETA_LIMIT.replace('effort="1000"', 'effort="-5"')}, r"<limit effort> >= 0"),
+    "velocity_inf": ({THETA_LIMIT: THETA_LIMIT.replace('velocity="10"', 'velocity="inf"')}, r"velocity= a finite"),
+    "axis_zero": ({'<axis xyz="0 -1 0"/>': '<axis xyz="0 0 0"/>'}, r"joint 'theta': expected a non-zero <axis"),
+    "axis_nan": ({'<axis xyz="0 -1 0"/>': '<axis xyz="0 nan 0"/>'}, r"joint 'theta': <axis>"),
+    "origin_short": ({'<origin xyz="1 0 0" rpy="0 0 0"/>': '<origin xyz="1 0" rpy="0 0 0"/>'}, r"3 finite numbers"),
+    "duplicate_link": ({'<link name="arm2">': '<link name="arm1">'}, r"two links are named 'arm1'"),
+    "duplicate_joint": ({'<joint name="d" type="prismatic">': '<joint name="theta" type="prismatic">'},
+                        r"two joints are named 'theta'"),
+    "missing_child": ({'<child link="arm2"/>': '<child link="arm9"/>'}, r"joint 'd': its child 'arm9' is not a link"),
+    "loop": ({'<child link="arm2"/>': '<child link="arm1"/>'}, r"child of two joints"),
+    "two_roots": ({'<link name="world"/>': '<link name="world"/><link name="stray"/>'}, r"expected one root link"),
+    "bad_type": ({'type="prismatic"': 'type="telescopic"'}, r"joint 'd': expected a type of"),
+    "floating": ({'type="revolute"': 'type="floating"'}, r"floating base"),
+    "mimic": ({'<axis xyz="1 0 0"/>': '<axis xyz="1 0 0"/><mimic joint="theta"/>'}, r"mimics 'theta'"),
+    "not_xml": ({"<robot": "<<robot"}, r"not well-formed XML"),
+    "not_robot": ({'<robot name="rp_arm">': '<robout name="rp_arm">', "</robot>": "</robout>"}, r"<robot> root"),
+    "massless": ({'<mass value="7"/>': '<mass value="0"/>', 'ixx="0.5" ixy="0" ixz="0" iyy="15" iyz="0" izz="15"':
+                  'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"'}, r"joint 'd' moves no mass"),
+}
+
+
+@pytest.mark.parametrize("case", URDF_CASES)
+def test_a_broken_urdf_is_refused_naming_the_link_or_joint(arena, capsys, case):
+    edits, match = URDF_CASES[case]
+    text = RP_TEXT
+    for a, b in edits.items():
+        assert a in text, a
+        text = text.replace(a, b)
+    attack(arena, capsys, rp_args(arena, write(arena, "bad.urdf", text)), 2, match)
+
+
+def test_a_missing_urdf(arena, capsys):
+    attack(arena, capsys, rp_args(arena, arena / "nope.urdf"), 2, r"nope.urdf: no such file")
+
+
+def test_a_urdf_that_is_a_directory(arena, capsys):
+    (arena / "dir.urdf").mkdir()
+    attack(arena, capsys, rp_args(arena, arena / "dir.urdf"), 2, r"no such file")
+
+
+def test_an_oversized_urdf(arena, capsys):
+    big = write(arena, "big.urdf", "")
+    os.truncate(big, limits.MAX_URDF_BYTES + 1)  # sparse: the size is refused before a byte is parsed
+    attack(arena, capsys, rp_args(arena, big), 2, r"at most \d+ are accepted \(limits.MAX_URDF_BYTES\)")
+
+
+def test_a_urdf_of_too_many_links(arena, capsys):
+    links = "".join(f'<link name="l{i}"/><joint name="j{i}" type="fixed"><parent link="l{i - 1}"/>'
+                    f'<child link="l{i}"/></joint>' for i in range(1, limits.MAX_URDF_LINKS + 1))  # fmt: skip
+    text = f'<robot name="r"><link name="l0"/>{links}</robot>'
+    attack(arena, capsys, rp_args(arena, write(arena, "long.urdf", text)), 2, r"limits.MAX_URDF_LINKS")
+
+
+def test_an_entity_bomb_is_not_expanded(arena, capsys):
+    bomb = ('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">'
+            '<!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;"><!ENTITY d "&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;">]>')
+    text = bomb + RP_TEXT.split("?>", 1)[1].replace('<link name="world"/>', '<link name="world">&d;&d;&d;</link>')
+    attack(arena, capsys, rp_args(arena, write(arena, "bomb.urdf", text)), 2)
+
+
+MESH_VISUAL = '<visual><geometry><mesh filename="{}"/></geometry></visual></link>\n\n  <joint name="d"'
+
+
+@pytest.mark.parametrize("filename, match", [
+    ("package://../../../../../../../../etc/passwd", r"resolves outside the URDF's directory"),
+    ("/etc/passwd", r"resolves outside"),
+    ("meshes/missing.stl", r"mesh 'meshes/missing.stl' cannot be found"),
+])  # fmt: skip
+def test_a_mesh_outside_or_missing_is_refused_before_the_run(arena, capsys, filename, match):
+    text = RP_TEXT.replace('</link>\n\n  <joint name="d"', MESH_VISUAL.format(filename), 1)
+    urdf = write(arena, "mesh.urdf", text)
+    attack(arena, capsys, rp_args(arena, urdf, None, "--html", arena / "prev" / "play.html"), 2, match)
+
+
+def test_a_mesh_outside_loads_with_the_explicit_flag(arena, capsys):
+    outside = arena / "elsewhere" / "part.stl"
+    outside.parent.mkdir()
+    outside.write_text("solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1 0 0\nvertex 0 0.1 0\n"
+                       "endloop\nendfacet\nendsolid s\n")  # fmt: skip
+    text = RP_TEXT.replace('</link>\n\n  <joint name="d"', MESH_VISUAL.format(outside), 1)
+    urdf = write(arena, "a/b/c/d/mesh.urdf", text)  # deeper than the 4 ancestors package:// resolves in
+    html = arena / "out" / "play.html"
+    argv = ["--urdf", urdf, "--config", arena / "rp.yaml", "--out", arena / "out", "--html", html, "--quiet",
+            "--no-plots"]  # fmt: skip
+    assert main([str(a) for a in argv]) == 2  # refused without the flag
+    capsys.readouterr()
+    assert main([str(a) for a in [*argv, "--allow-mesh-outside"]]) == 0
+    assert html.is_file()
+
+
+# ------------------------------------------------------------------ config
+CONFIG_CASES = {
+    "duplicate_key": ("controller:\n  Q: 60\n  Q: 0.001\n", r"Q: expected each key once \(line 3 repeats"),
+    "alias_bomb": ("a: &a [1,1,1,1,1,1,1,1,1,1]\nb: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a,*a]\n"
+                   "c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b,*b]\nd: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c,*c]\n"
+                   "e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d,*d]\ncontroller: {Q: 60}\ninitial: {q: *e}\n",
+                   r"limits.MAX_YAML_NODES"),
+    "a_secret_file": (SECRET + "\n" + SECRET.replace("root", "daemon") + "\n", r"case.yaml: (a key that is not a name|expected)"),
+    "a_secret_key": (SECRET.replace(":", "-", 1) + ": 1\ncontroller: {Q: 60}\n", r"a key that is not a name"),
+    "a_list": ("- 1\n- 2\n", r"expected a YAML mapping with sections"),
+    "yaml_syntax": ("controller: [1, 2\n", r"valid YAML \(a parse error at line"),
+    "unknown_section": ("controller: {Q: 60}\nrobots: {}\n", r"robots: expected a known section"),
+    "unknown_key": ("controller: {Q: 60, Qx: 1}\n", r"controller.Qx: expected a known key"),
+    "no_controller": ("simulation: {duration: 1}\n", r"controller: expected this section"),
+    "deep_yaml": ("controller: {Q: 60}\ndesign: " + "[" * 5000 + "]" * 5000 + "\n", r"case.yaml"),
+}
+
+
+@pytest.mark.parametrize("case", CONFIG_CASES)
+def test_a_hostile_config_text(arena, capsys, case):
+    text, match = CONFIG_CASES[case]
+    attack(arena, capsys, rp_args(arena, None, config_text(arena, text)), 2, match)
+
+
+VALUE_CASES = {
+    "a1_div0": ({"controller__a1": "1/0"}, r"controller.a1: .*division by zero"),
+    "a1_overflow": ({"controller__a1": "10^400"}, r"controller.a1: .*overflow"),
+    "a1_sqrt_neg": ({"controller__a1": "sqrt(-1)"}, r"controller.a1: .*outside the reals"),
+    "a1_cube_root_neg": ({"controller__a1": "(-8)^(1/3)"}, r"controller.a1: .*outside the reals"),
+    "q_log0": ({"initial__q": ["log(0)", 0]}, r"initial.q\[0\]: .*outside the reals"),
+    "deep_expression": ({"initial__q": ["-" * 5000 + "1", 0]}, r"initial.q\[0\]: .*characters"),
+    "nested_expression": ({"initial__q": ["(" * 100 + "1" + ")" * 100, 0]}, r"nested deeper than"),
+    "power_tower": ({"reference__type": "expression", "reference__expressions": ["(t+1)^" * 300 + "t", "1"],
+                     "reference__l": None}, r"reference.expressions\[0\]"),
+    "long_expression": ({"reference__type": "expression", "reference__expressions": ["t+" * 1200 + "t", "1"],
+                         "reference__l": None}, r"characters"),
+    "type_list": ({"reference__type": ["a"]}, r"reference.type: expected one of"),
+    "guard_list": ({"controller__guard": ["a"]}, r"controller.guard: expected one of"),
+    "integrator_map": ({"simulation__integrator": {"a": 1}}, r"simulation.integrator: expected one of"),
+    "mode_number": ({"simulation__mode": 3}, r"simulation.mode: expected one of"),
+    "a1_negative": ({"controller__a1": -1}, r"controller.a1: expected a finite number > 0"),
+    "a2_nan": ({"controller__a2": ".nan"}, r"controller.a2"),
+    "Q_negative": ({"controller__Q": -1}, r"controller.Q: expected a number > 0"),
+    "Q_not_pd": ({"controller__Q": [[1, 2], [2, 1]]}, r"controller.Q: expected a positive definite"),
+    "Q_asymmetric": ({"controller__Q": [[1, 2], [0, 1]]}, r"controller.Q: expected a symmetric"),
+    "Q_wrong_size": ({"controller__Q": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}, r"controller.Q: expected a 2x2"),
+    "p_half": ({"controller__p": 0.5}, r"controller.p: expected a finite number >= 1"),
+    "beta_negative": ({"controller__beta": -1}, r"controller.beta: expected a finite number >= 0"),
+    "delta_zero": ({"controller__delta": 0}, r"controller.delta"),
+    "duration_huge": ({"simulation__duration": 1e12}, r"simulation.duration: .*<= 1e\+06"),
+    "duration_inf": ({"simulation__duration": float("inf")}, r"simulation.duration"),
+    "duration_negative": ({"simulation__duration": -1}, r"simulation.duration"),
+    "dt_tiny": ({"simulation__dt": 1e-300}, r"simulation.dt: expected a finite number >= 1e-07"),
+    "dt_zero": ({"simulation__dt": 0}, r"simulation.dt"),
+    "steps_limit": ({"simulation__duration": 1e6, "simulation__dt": 1e-3, "simulation__log_interval": 1.0},
+                    r"limits.MAX_STEPS"),
+    "rows_limit": ({"simulation__duration": 1e5, "simulation__dt": 1e-4, "simulation__log_interval": 1e-4},
+                   r"limits.MAX_LOG_ROWS"),
+    "rate_limit": ({"simulation__mode": "sampled", "simulation__duration": 1e6, "simulation__control_rate": 1e6,
+                    "simulation__log_interval": 1.0}, r"limits.MAX_STEPS"),
+    "locked_unknown": ({"robot__locked_joints": {"elbow": 0}}, r"robot.locked_joints: expected joints of"),
+    "gravity_text": ({"robot__gravity": [0, 0, "x"]}, r"robot.gravity\[2\]"),
+    "nonphysical_bad": ({"robot__nonphysical_inertia": "maybe"}, r"robot.nonphysical_inertia: expected one of"),
+    "engine_list": ({"plant__engine": ["mujoco"]}, r"plant.engine: expected one of"),
+}
+
+
+@pytest.mark.parametrize("case", VALUE_CASES)
+def test_a_hostile_config_value(arena, capsys, case):
+    sections, match = VALUE_CASES[case]
+    sections = {k: v for k, v in sections.items() if v is not None}
+    cfg = config_with(arena, **sections)
+    if "reference__type" in sections and sections["reference__type"] == "expression":
+        data = yaml.safe_load(cfg.read_text())
+        data["reference"].pop("l", None)
+        cfg.write_text(yaml.safe_dump(data))
+    attack(arena, capsys, rp_args(arena, None, cfg), 2, match)
+
+
+@pytest.mark.parametrize("what", ["missing", "directory", "binary", "too_large"])
+def test_a_config_file_that_is_not_one(arena, capsys, what):
+    p = arena / "inputs" / "c.yaml"
+    p.parent.mkdir()
+    if what == "directory":
+        p.mkdir()
+    elif what == "binary":
+        p.write_bytes(b"\xff\xfe\x00controller")
+    elif what == "too_large":
+        p.write_text("controller: {Q: 60}\n" + "#" * limits.MAX_CONFIG_BYTES)
+    attack(arena, capsys, rp_args(arena, None, p), 2, r"c.yaml")
+
+
+# ------------------------------------------------------------------ options of the CLI
+def busy_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen()
+    return s
+
+
+OPTION_CASES = {
+    "t_span_reversed": (["--html", "{prev}/p.html", "--t-span", "10,0"], r"--t-span: expected finite times"),
+    "t_span_text": (["--html", "{prev}/p.html", "--t-span", "a,b"], r"--t-span: expected START,END"),
+    "t_span_past_end": (["--html", "{prev}/p.html", "--t-span", "0,100"], r"--t-span: expected END <="),
+    "fps_inf": (["--html", "{prev}/p.html", "--fps", "inf"], r"--fps: expected a finite frame rate"),
+    "fps_zero": (["--html", "{prev}/p.html", "--fps", "0"], r"--fps"),
+    "fps_frames_limit": (["--html", "{prev}/p.html", "--fps", "1e7"], r"limits.MAX_FRAMES"),
+    "html_dir": (["--html", "{arena}"], r"--html .*: expected a file name, got a directory"),
+    "html_own_output": (["--html", "{prev}/trajectory.csv"], r"not one of the run's own outputs"),
+    "html_no_dir": (["--html", "{arena}/nowhere/p.html"], r"expected a file in an existing directory"),
+    "port_zero": (["--view", "--port", "0"], r"--port: expected a TCP port"),
+    "port_high": (["--view", "--port", "70000"], r"--port: expected a TCP port"),
+    "out_file": (["--out", "{arena}/rp.yaml"], r"--out .*: expected a directory, got an existing file"),
+    "unknown_option": (["--turbo"], r"unrecognized arguments: --turbo \(see gid-sim --help\)"),
+    "fps_text": (["--fps", "fast"], r"argument --fps: invalid float value"),
+}
+
+
+@pytest.mark.parametrize("case", OPTION_CASES)
+def test_a_hostile_option(arena, capsys, case):
+    extra, match = OPTION_CASES[case]
+    extra = [e.format(arena=arena, prev=arena / "prev") for e in extra]
+    argv = rp_args(arena)
+    if "--out" in extra:
+        argv = argv[:-2]
+    attack(arena, capsys, [*argv, *extra], 2, match)
+
+
+def test_a_busy_port_is_refused_before_the_run(arena, capsys):
+    with busy_port() as s:
+        port = s.getsockname()[1]
+        attack(arena, capsys, [*rp_args(arena), "--view", "--port", port], 2, rf"--port {port}: expected a free port")
+
+
+def test_out_under_proc_is_a_write_error_before_the_run(arena, capsys):
+    attack(arena, capsys, [*rp_args(arena)[:-2], "--out", "/proc/gid_pin_x"], 3, r"cannot write /proc/gid_pin_x")
+
+
+def test_a_run_directory_of_another_robot_is_not_overwritten_without_force(arena, capsys):
+    other = write(arena, "other.urdf", RP_TEXT)
+    attack(arena, capsys, rp_args(arena, other), 2, r"holds a run of another urdf \(rp.urdf\); pass --force")
+    assert main([str(a) for a in [*rp_args(arena, other), "--force", "--quiet", "--no-plots"]]) == 0
+    assert json.loads((arena / "prev" / "summary.json").read_text())["urdf"] == str(other.resolve())
+
+
+def test_default_run_directories_of_two_robots_do_not_collide(arena, capsys):
+    cfg = write(arena, "default.yaml", (arena / "rp.yaml").read_text())
+    for name in ("rp", "other"):
+        urdf = arena / "rp.urdf" if name == "rp" else write(arena, "other.urdf", RP_TEXT)
+        assert main(["--urdf", str(urdf), "--config", str(cfg), "--quiet", "--no-plots"]) == 0
+    assert (arena / "runs" / "default-rp" / "summary.json").is_file()
+    assert (arena / "runs" / "default-other" / "summary.json").is_file()
+
+
+SUBCOMMAND_CASES = {
+    "sweep_horizon_inf": (["sweep", "--horizon", "inf"], r"--horizon: expected a finite time"),
+    "sweep_jobs_negative": (["sweep", "--jobs", "-1"], r"--jobs: expected an integer >= 1"),
+    "sweep_radii_text": (["sweep", "--radii", "a,b"], r"--radii: expected comma-separated numbers"),
+    "sweep_samples_zero": (["sweep", "--samples", "0"], r"--samples: expected an integer >= 1"),
+    "sweep_tol_nan": (["sweep", "--tol", "nan"], r"--tol: expected a finite number > 0"),
+    "sweep_mass_one": (["sweep", "--mass-perturbation", "1.5"], r"--mass-perturbation: expected a number < 1"),
+    "robustness_duration_inf": (["robustness", "--duration", "inf"], r"--duration: expected a time > 0"),
+    "robustness_controllers": (["robustness", "--controllers", "magic"], r"--controllers: expected"),
+    "robustness_cases": (["robustness", "--cases", "earthquake"], r"--cases: expected"),
+    "robustness_jobs": (["robustness", "--jobs", "0"], r"--jobs: expected an integer >= 1"),
+    "design_bad_config": (["design", "--set", "controller.a1=-1"], r"controller.a1"),
+}
+
+
+@pytest.mark.parametrize("case", SUBCOMMAND_CASES)
+def test_a_hostile_subcommand_option(arena, capsys, case):
+    extra, match = SUBCOMMAND_CASES[case]
+    attack(arena, capsys, [extra[0], *rp_args(arena), *extra[1:]], 2, match)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["help", "nosuch"], r"help: expected a command"),
+    (["--robot", "nosuch", "--config", "rp.yaml"], r"nosuch"),
+    (["--urdf", "rp.urdf"], r"the following arguments are required: --config"),
+    (["sweep", "--urdf", "rp.urdf", "--config", "rp.yaml", "--samples", "x"], r"invalid int value"),
+])  # fmt: skip
+def test_a_hostile_command_line(arena, capsys, argv, match):
+    before = snapshot(arena)
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse's usage errors exit from parse_args
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and re.search(match, err), err
+    assert snapshot(arena) == before
+
+
+def test_help_lists_the_subcommands(capsys):
+    assert main(["help"]) == 0
+    text = capsys.readouterr().out
+    for name in ("design", "sweep", "robustness", "robots", "view", "help"):
+        assert re.search(rf"^  {name}\b", text, re.M), name
+    assert main(["help", "sweep"]) == 0
+    assert "--radii" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------ view on a tampered run
+def tampered_run(arena: Path, summary: object = None, csv: str | None = None) -> Path:
+    d = arena / "tampered"
+    d.mkdir()
+    assert main(["--urdf", str(arena / "rp.urdf"), "--config", str(arena / "rp.yaml"), "--out", str(d), "--quiet",
+                 "--no-plots"]) == 0  # fmt: skip
+    if summary is not None:
+        (d / "summary.json").write_text(summary if isinstance(summary, str) else json.dumps(summary))
+    if csv is not None:
+        (d / "trajectory.csv").write_text(csv)
+    return d
+
+
+def secret_file(arena: Path) -> Path:
+    return write(arena, "shadow", SECRET + "\n")
+
+
+VIEW_CASES = {
+    "config_is_a_secret": (lambda a: {"urdf": str(a / "rp.urdf"), "config": str(secret_file(a))}, None,
+                           r"its config"),
+    "urdf_is_a_secret": (lambda a: {"urdf": str(secret_file(a)), "config": str(a / "rp.yaml")}, None,
+                         r"not well-formed XML"),
+    "summary_not_json": (lambda a: "{not json", None, r"summary.json: not valid JSON"),
+    "summary_a_list": (lambda a: [1, 2], None, r"summary.json: expected"),
+    "summary_no_config": (lambda a: {"urdf": str(a / "rp.urdf")}, None, r"expected the key 'config'"),
+    "overrides_not_list": (lambda a: {"urdf": str(a / "rp.urdf"), "config": str(a / "rp.yaml"), "overrides": 3},
+                           None, r"overrides"),
+    "csv_text": (None, "t,q[theta]\nabc,def\n", r"trajectory.csv: expected a CSV of numbers"),
+    "csv_nan": (None, "nan", r"trajectory.csv: expected finite q"),
+    "csv_columns": (None, "t,x\n0,1\n", r"trajectory.csv: expected a column"),
+    "csv_secret": (None, SECRET + "\n1\n", r"trajectory.csv"),
+}
+
+
+@pytest.mark.parametrize("case", VIEW_CASES)
+def test_view_treats_its_run_as_untrusted(arena, capsys, case):
+    make_summary, csv, match = VIEW_CASES[case]
+    summary = make_summary(arena) if make_summary else None
+    if csv == "nan":
+        d = tampered_run(arena)
+        lines = (d / "trajectory.csv").read_text().splitlines()
+        row = lines[2].split(",")
+        row[1] = "nan"
+        lines[2] = ",".join(row)
+        (d / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    else:
+        d = tampered_run(arena, summary, csv)
+    capsys.readouterr()
+    attack(arena, capsys, ["view", d, "--html", arena / "view.html"], 2, match)
+
+
+def test_view_refuses_to_write_over_the_runs_own_files(arena, capsys):
+    d = tampered_run(arena)
+    capsys.readouterr()
+    attack(arena, capsys, ["view", d, "--html", d / "summary.json"], 2, r"not one of the run's own outputs")
+
+
+# ------------------------------------------------------------------ signals, full disks: real processes
+def gid_sim(args: list, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "gid_pin.cli", *map(str, args)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)  # fmt: skip
+
+
+def long_config(arena: Path) -> Path:
+    data = yaml.safe_load((arena / "rp.yaml").read_text())
+    data["simulation"]["duration"] = 200.0
+    return write(arena, "long.yaml", yaml.safe_dump(data))
+
+
+def staging(arena: Path) -> list[Path]:
+    return [p for p in arena.rglob("*") if p.name.endswith((".staging", ".old", ".tmp"))]
+
+
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+def test_a_signal_mid_run_leaves_the_previous_run_whole(arena, sig, code, word):
+    before = snapshot(arena / "prev")
+    cfg = long_config(arena)
+    data = yaml.safe_load(cfg.read_text())
+    (arena / "prev" / "summary.json").write_text(json.dumps({"urdf": str((arena / "rp.urdf").resolve()),
+                                                             "config": str(cfg.resolve())}))  # fmt: skip
+    before = snapshot(arena / "prev")
+    assert data["simulation"]["duration"] == 200.0
+    proc = gid_sim(rp_args(arena, None, cfg), cwd=arena)
+    deadline = time.monotonic() + 120
+    while not staging(arena) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)  # the staging directory exists from before the first step
+    assert staging(arena), proc.communicate()
+    time.sleep(0.5)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert err.splitlines() == [f"gid-sim: {word} ({'Ctrl-C' if code == 130 else 'SIGTERM'}); nothing was half "
+                                "written"]  # fmt: skip
+    assert snapshot(arena / "prev") == before
+    assert staging(arena) == []
+
+
+def test_a_file_size_limit_is_exit_3_and_leaves_the_previous_run(arena):
+    before = snapshot(arena / "prev")
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
+
+    proc = gid_sim(rp_args(arena), cwd=arena, preexec_fn=limit)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 3, err
+    assert len(err.splitlines()) == 1 and err.startswith("gid-sim: error: cannot write"), err
+    assert "File too large" in err
+    assert snapshot(arena / "prev") == before
+    assert staging(arena) == []
+
+
+@pytest.fixture()
+def tiny_disk(tmp_path):
+    """A 64 KB tmpfs where the machine lets us mount one, else None."""
+    mnt = tmp_path / "disk"
+    mnt.mkdir()
+    ok = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mnt)], capture_output=True)
+    if ok.returncode != 0:
+        yield None
+        return
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], capture_output=True)
+
+
+def test_a_full_disk_is_exit_3_and_leaves_the_previous_run(arena, capsys, tiny_disk, monkeypatch):
+    if tiny_disk is not None:  # a real ENOSPC
+        out = tiny_disk / "run"
+        out.mkdir()
+        (out / "summary.json").write_text(json.dumps({"urdf": str((arena / "rp.urdf").resolve()),
+                                                      "config": str((arena / "rp.yaml").resolve())}))  # fmt: skip
+        (out / "trajectory.csv").write_text("t\n0.0\n")
+        before = snapshot(out)
+        rc = main([str(a) for a in [*rp_args(arena)[:-2], "--out", out, "--quiet"]])
+        err = capsys.readouterr().err
+        assert rc == 3, err
+        assert len(err.splitlines()) == 1 and "No space left on device" in err, err
+        assert snapshot(out) == before
+        assert staging(tiny_disk) == []
+        return
+    import gid_pin.results as results  # no mount here: the same OSError, injected
+
+    def full(path, text):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+
+    monkeypatch.setattr(results, "atomic_write", full)
+    attack(arena, capsys, rp_args(arena), 3, r"No space left on device")
+
+
+# ------------------------------------------------------------------ the library's own arguments
+def gid_params(**kw):
+    from gid_pin import GIDParameters
+
+    return GIDParameters(**{"Q": np.eye(2), **kw})
+
+
+API_CASES = {
+    "a1_negative": lambda rp: gid_params(a1=-1),
+    "a2_nan": lambda rp: gid_params(a2=float("nan")),
+    "Q_negative": lambda rp: gid_params(Q=-np.eye(2)),
+    "Q_nan": lambda rp: gid_params(Q=np.full((2, 2), np.nan)),
+    "Q_not_square": lambda rp: gid_params(Q=np.ones((2, 3))),
+    "p_half": lambda rp: gid_params(p=0.5),
+    "beta_negative": lambda rp: gid_params(beta=-1),
+    "delta_minus_one": lambda rp: gid_params(delta=-1.0),
+    "guard_unknown": lambda rp: gid_params(guard="shield"),
+    "reading_list": lambda rp: gid_params(scaling=["p_power"]),
+    "duration_inf": lambda rp: _options(duration=float("inf")),
+    "duration_nan": lambda rp: _options(duration=float("nan")),
+    "duration_negative": lambda rp: _options(duration=-1.0),
+    "dt_zero": lambda rp: _options(dt=0.0),
+    "dt_tiny": lambda rp: _options(dt=1e-300),
+    "integrator_unknown": lambda rp: _options(integrator="euler"),
+    "step_dt_inf": lambda rp: _stepped(rp).step(0.0, np.zeros(2), np.zeros(2), float("inf")),
+    "step_t_nan": lambda rp: _stepped(rp).step(float("nan"), np.zeros(2), np.zeros(2), 1e-3),
+    "reset_nan": lambda rp: _controller(rp).reset(0.0, np.array([np.nan, 0.0]), np.zeros(2)),
+    "reset_inf_u": lambda rp: _controller(rp).reset(0.0, np.zeros(2), np.array([np.inf, 0.0])),
+    "gravity_text": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, gravity=[0, 0, "x"]),
+    "gravity_short": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, gravity=[0, -9.81]),
+    "simulate_nan_q0": lambda rp: __import__("gid_pin").simulate(_controller(rp), np.array([np.nan, 1.0]),
+                                                                  np.zeros(2), _options(duration=0.01)),
+    "nonphysical_option": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, nonphysical_inertia="ignore"),
+}
+
+
+def _options(**kw):
+    from gid_pin import SimulationOptions
+
+    return SimulationOptions(**kw)
+
+
+def _controller(rp):
+    from gid_pin import GIDController, PaperRPReference
+
+    return GIDController(rp, PaperRPReference(1.0), gid_params())
+
+
+def _stepped(rp):
+    c = _controller(rp)
+    c.reset(0.0, np.zeros(2), np.zeros(2))
+    return c
+
+
+@pytest.mark.parametrize("case", API_CASES)
+def test_the_library_refuses_nonsense_with_a_parameter_error(rp_robot, case):
+    with pytest.raises(ParameterError) as exc:
+        API_CASES[case](rp_robot)
+    assert isinstance(exc.value, GIDError) and "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("text", ["1/0", "10^400", "sqrt(-1)", "(-8)^(1/3)", "log(0)", "exp(1000)*0+1/(t-t)"])
+def test_an_expression_refuses_what_has_no_real_value(text):
+    from gid_pin.expression import Expression
+
+    with pytest.raises(ExpressionError, match=r"cannot be evaluated at t = 0"):
+        Expression(text)(0.0)
+
+
+def test_a_power_tower_is_refused_at_once_not_after_its_memory_grows():
+    from gid_pin.expression import Expression
+
+    start = time.perf_counter()
+    with pytest.raises(ExpressionError):
+        Expression("(t+1)^" * 300 + "t")
+    assert time.perf_counter() - start < 30  # a generous bound: unguarded, this never returned
+
+
+def test_the_documented_limits_are_in_the_readme():
+    readme = (ROOT / "README.md").read_text()
+    for name in limits.__all__:
+        if name.startswith(("MAX_", "MIN_")):
+            assert name in readme, name
