@@ -35,19 +35,21 @@ MAX_DURATION = 1e6
 MIN_DT = 1e-7
 
 _PLAIN = re.compile(r"[A-Za-z0-9_.+\-*/^() \[\],]*")
+_PATH = re.compile(r"[A-Za-z0-9_.+\-/:~@ ]*")
 
 
-def echo(value: object, limit: int = 60) -> str:
+def echo(value: object, limit: int = 60, path: bool = False) -> str:
     """How an error quotes a value: its repr when short and plain, else only its type and size.
 
     Numbers, booleans and short strings of identifier, number and expression characters are
     quoted; anything else (long text, a line of a file that is not a config) is described,
-    never reproduced.
+    never reproduced.  With ``path``, a file name of the URDF (``package://pkg/mesh.dae``) may
+    also hold ``:`` and ``~`` and be up to ``limit`` characters.
     """
     if value is None or isinstance(value, (bool, int, float)):
         return repr(value)
     if isinstance(value, str):
-        if len(value) <= limit and _PLAIN.fullmatch(value):
+        if len(value) <= limit and (_PATH if path else _PLAIN).fullmatch(value):
             return repr(value)
         return f"a text of {len(value)} characters"
     if isinstance(value, (list, tuple)):

@@ -86,12 +86,13 @@ def check_meshes(robot: RobotModel, allow_outside: bool = False) -> None:
                 continue
             name = mesh.filename or ""
             path, why = resolve_mesh(name, urdf, robot.package_dirs, allow_outside)
+            shown = echo(name, 300, path=True)
             if path is None and why == "outside":
-                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {echo(name, 120)} resolves outside the "
+                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {shown} resolves outside the "
                                 f"URDF's directory and the package directories; {OUTSIDE_HINT}")  # fmt: skip
             if path is None:
                 where = ", ".join(robot.package_dirs) or "none"
-                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {echo(name, 120)} cannot be found (package "
+                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {shown} cannot be found (package "
                                 f"directories tried: {where})")  # fmt: skip
 
 

@@ -207,7 +207,8 @@ CONFIG_CASES = {
                    "c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b,*b]\nd: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c,*c]\n"
                    "e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d,*d]\ncontroller: {Q: 60}\ninitial: {q: *e}\n",
                    r"limits.MAX_YAML_NODES"),
-    "a_secret_file": (SECRET + "\n" + SECRET.replace("root", "daemon") + "\n", r"case.yaml: (a key that is not a name|expected)"),
+    "a_secret_file": (SECRET + "\n" + SECRET.replace("root", "daemon") + "\n",
+                      r"case.yaml: (a key that is not a name|expected)"),
     "a_secret_key": (SECRET.replace(":", "-", 1) + ": 1\ncontroller: {Q: 60}\n", r"a key that is not a name"),
     "a_list": ("- 1\n- 2\n", r"expected a YAML mapping with sections"),
     "yaml_syntax": ("controller: [1, 2\n", r"valid YAML \(a parse error at line"),
