@@ -55,9 +55,9 @@ def benchmark_models(chain_sizes=CHAIN_SIZES, talos: bool = True) -> dict[str, g
         "ur5": gp.load_urdf(gp.find_robot("ur5").urdf),
         "panda": gp.load_urdf(gp.find_robot("panda").urdf, {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}),
     }
-    tmp = Path(tempfile.mkdtemp(prefix="gid_chain_"))
-    for n in chain_sizes:
-        out[f"chain{n}"] = gp.load_urdf(serial_chain_urdf(n, tmp / f"chain{n}.urdf"))
+    with tempfile.TemporaryDirectory(prefix="gid_chain_") as tmp:  # the models live in memory: no file is left
+        for n in chain_sizes:
+            out[f"chain{n}"] = gp.load_urdf(serial_chain_urdf(n, Path(tmp) / f"chain{n}.urdf"))
     if talos:
         try:
             out["talos_full (fixed base)"] = talos_fixed_base()

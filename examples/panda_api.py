@@ -12,7 +12,9 @@ goal"), with Q = 8 I as in configs/panda.yaml.  Measured (python examples/panda_
 --duration 14): |e_q| falls from 0.53 to 2.3e-4 rad at 14 s (between 6e-5 and 2.4e-4 from
 8.7 s on).  The law as printed (``--guard none``, with the Q = 200 I this example used before
 the guards) falls to 3.9e-6 rad at 9.36 s, then the sampled loop runs away and step()'s
-watchdog refuses 277 N m on joint 5 (limit 12) at 9.545 s.
+watchdog refuses 277 N m on joint 5 (limit 12) at 9.545 s on this machine; on another CPU
+it reached 2.78e-6 rad at 9.24 s without running away by 14 s (near e_q = 0 the law as
+printed amplifies rounding, so those times are machine-dependent).
 """
 
 from __future__ import annotations

@@ -8,6 +8,7 @@ reference"); :data:`SCHEMA` lists every key so a test can check the README cover
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +21,7 @@ from .baselines import CONTROLLER_TYPES, ComputedTorqueController, PDGravityCont
 from .control_step import Controller
 from .controller import READINGS, GIDController, GIDParameters
 from .defaults import default_initial, default_reference
-from .errors import ConfigError, ExpressionError, ParameterError
+from .errors import ConfigError, ConfigWarning, ExpressionError, ParameterError
 from .expression import Expression, depends_on_t, parse
 from .limits import MAX_CONFIG_BYTES, MAX_YAML_NODES
 from .model import RobotModel
@@ -481,6 +482,13 @@ class Config:
         x0 = self._vector(init["q"], "initial.q", n, robot, unit="[rad or m]") if "q" in init else x_def
         u0 = self._vector(init["u"], "initial.u", n, robot, unit="[rad/s or m/s]") if "u" in init else u_def
         q0 = robot.configuration(x0)
+        if "q" in init:
+            lo, hi = robot.position_bounds()
+            for name, x, a, b in zip(robot.joint_names, x0, lo, hi, strict=True):
+                if not a - 1e-12 <= x <= b + 1e-12:
+                    warnings.warn(f"{self.file}: initial.q: joint {name!r} starts at {x:.6g}, outside its URDF "
+                                  f"limits [{a:.6g}, {b:.6g}] (the law does not enforce limits)", ConfigWarning,
+                                  stacklevel=2)  # fmt: skip
         watchdog = self.watchdog()
         kind = self.controller_type
         try:

@@ -87,3 +87,7 @@ class ExpressionError(GIDError):
 
 class URDFWarning(UserWarning):
     """Something urdfdom reported about a URDF that parsed (printed by gid-sim as one warning line)."""
+
+
+class ConfigWarning(UserWarning):
+    """A config that runs but is probably not what was meant (e.g. initial.q outside the URDF's limits)."""

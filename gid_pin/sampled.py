@@ -142,7 +142,9 @@ def simulate_sampled(
         else:
             k = n_ticks
         t_end = min(k * dt, options.duration)
-        if status == "ok" and (not log.rows["t"] or log.rows["t"][-1] != t_end):
+        # the last row is the final state, or the state at the failure (so a run that fails before its first
+        # logged interval reports the error and forces where it failed, not those of t = 0)
+        if not log.rows["t"] or log.rows["t"][-1] != t_end:
             try:
                 log.add(t_end, q, u, controller(t_end, q, u, controller.reference_velocity)._replace(F=F_prev))
             except Exception:  # noqa: BLE001 - a state the law cannot evaluate is not logged again

@@ -637,3 +637,56 @@ def test_the_documented_limits_are_in_the_readme():
     for name in limits.__all__:
         if name.startswith(("MAX_", "MIN_")):
             assert name in readme, name
+
+
+# ------------------------------------------------------------------ what a run reports
+def test_initial_q_outside_the_limits_is_one_warning(arena, capsys):
+    cfg = config_with(arena, initial__q=[0, 5])
+    assert main([str(a) for a in [*rp_args(arena, None, cfg), "--quiet", "--no-plots", "--force"]]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("gid-sim: warning:"), err
+    assert "joint 'd' starts at 5, outside its URDF limits [0, 3.5]" in err[0]
+
+
+def test_a_run_that_fails_before_its_first_logged_row_reports_the_failure(arena, capsys):
+    # the law as printed, sampled, started exactly on the reference: the watchdog stops it within a few ticks
+    cfg = config_with(arena, controller__guard="none", controller__Q=60, initial__q=[0, 1],
+                      initial__u=[1.6449340668482264, 0], simulation__mode="sampled")  # fmt: skip
+    assert main([str(a) for a in [*rp_args(arena, None, cfg), "--no-plots", "--force"]]) == 1
+    summ = json.loads((arena / "prev" / "summary.json").read_text())
+    assert summ["status"] == "diverged" and "watchdog" in summ["message"]
+    assert 0 < summ["final_time"] < 0.01  # before the first log interval (0.01 s)
+    assert summ["final_error_norm"] > 0  # |e_q| where it failed, not the 0 of t = 0
+    assert "(at the failure)" in capsys.readouterr().out
+
+
+def test_the_printed_wall_time_is_the_runs_and_the_compile_is_apart(arena, capsys):
+    assert main([str(a) for a in [*rp_args(arena), "--no-plots", "--force"]]) == 0
+    summ = json.loads((arena / "prev" / "summary.json").read_text())
+    assert summ["compile_time_s"] >= 0 and summ["wall_time_s"] > 0
+    assert re.search(r"s wall(, plus [\d.]+ s compiling the law once)?\)", capsys.readouterr().out)
+
+
+def test_the_sweep_figure_draws_all_three_classes(tmp_path, monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gid_pin import sweep
+
+    axes = []
+    real = plt.subplots
+
+    def spy(*a, **kw):
+        fig, ax = real(*a, **kw)
+        axes.append(ax)
+        return fig, ax
+
+    monkeypatch.setattr(plt, "subplots", spy)
+    fractions = {"converged": [1.0, 0.5], "not_converged": [0.0, 0.25], "diverged": [0.0, 0.25]}
+    result = type("Result", (), {"radii": [0.5, 1.0], "fractions": fractions, "analytic_e_u_gamma": 0.3})()
+    sweep.plot(result, tmp_path / "s.png")
+    assert (tmp_path / "s.png").is_file()
+    labels = {line.get_label() for line in axes[0].get_lines()}
+    assert {"converged", "not converged", "diverged"} <= labels
