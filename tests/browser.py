@@ -15,6 +15,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -50,6 +51,18 @@ def require_chromium():
     return path
 
 
+def _group_alive(pgid: int) -> bool:
+    """Whether a process of the group is still running (zombies, which write nothing, do not count)."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            return True
+    return False
+
+
 class Page:
     """One headless Chromium with one page, opened on ``url`` (use as a context manager)."""
 
@@ -58,7 +71,9 @@ class Page:
         cmd = [require_chromium(), *FLAGS, f"--user-data-dir={self._profile.name}",
                f"--window-size={size[0]},{size[1]}", "--remote-debugging-address=127.0.0.1",
                "--remote-debugging-port=0", "about:blank"]  # fmt: skip
-        self._proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        # its own process group: the renderer, GPU and crashpad children are stopped with it (close)
+        self._proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                                      start_new_session=True)  # fmt: skip
         self._loop = asyncio.new_event_loop()
         self._id = 0
         try:
@@ -178,8 +193,18 @@ class Page:
             except subprocess.TimeoutExpired:
                 self._proc.kill()
                 self._proc.wait()
+        # Chromium's children can outlive it for a moment and still write into the profile: stop the whole
+        # group, and remove the profile only once none of it is left (else rmtree races them: ENOTEMPTY)
+        deadline = time.monotonic() + 30
+        while _group_alive(self._proc.pid) and time.monotonic() < deadline:
+            try:
+                os.killpg(self._proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                break
+            time.sleep(0.05)
         self._proc.stderr.close()
         self._loop.close()
+        shutil.rmtree(self._profile.name, ignore_errors=True)
         self._profile.cleanup()
 
     def __enter__(self) -> Page:

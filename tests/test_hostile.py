@@ -690,3 +690,16 @@ def test_the_sweep_figure_draws_all_three_classes(tmp_path, monkeypatch):
     assert (tmp_path / "s.png").is_file()
     labels = {line.get_label() for line in axes[0].get_lines()}
     assert {"converged", "not converged", "diverged"} <= labels
+
+
+def test_a_read_only_place_is_exit_3_before_the_run(arena, capsys, tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k,ro", "tmpfs", str(ro)], capture_output=True).returncode:
+        ro.chmod(0o555)  # no mount here: a directory without write permission
+        if os.access(ro, os.W_OK):  # root ignores permissions: nothing to test with
+            pytest.skip("no read-only mount and root ignores permissions")
+    try:
+        attack(arena, capsys, [*rp_args(arena)[:-2], "--out", ro / "run"], 3, r"cannot write .*ro/run: .* not writable")
+    finally:
+        subprocess.run(["umount", "-l", str(ro)], capture_output=True)
