@@ -24,10 +24,13 @@ import math
 import warnings
 from collections.abc import Collection
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from lxml import etree
-from yourdfpy import URDF, Robot
+
+if TYPE_CHECKING:
+    from yourdfpy import Robot
 
 from . import arguments
 from .errors import URDFError, URDFWarning
@@ -217,6 +220,8 @@ def check_urdf(path: str | Path, locked_joints: Collection[str] = (), nonphysica
     names = [link.get("name") for link in links]
     if None in names:
         raise URDFError(source, "a <link> has no name")
+    from yourdfpy import URDF  # imports trimesh (about a second): only when a URDF is loaded
+
     try:
         robot = URDF._parse_robot(root)
     except (ValueError, TypeError, KeyError, AttributeError) as exc:
