@@ -391,9 +391,31 @@ def sweep_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--position-offset", type=float, default=0.0, help="random initial q offset of this norm")
     p.add_argument("--mass-perturbation", type=float, default=0.0, help="plant masses scaled by 1 + U(-m, m)")
-    p.add_argument("--jobs", type=int, help="worker processes (default: one per core)")
-    p.add_argument("--serial", action="store_true", help="run in this process, no pool")
+    _executor_args(p)
     return p
+
+
+def _executor_args(p: argparse.ArgumentParser) -> None:
+    from .executors import EXECUTORS
+
+    p.add_argument("--executor", choices=EXECUTORS, default="local",
+                   help="where the runs go: local (a process pool, default), serial (this process), or dask "
+                   "(a LocalCluster on 127.0.0.1, or --scheduler)")  # fmt: skip
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a Dask scheduler (with --executor dask)")
+    p.add_argument("--jobs", type=int, help="worker processes of the local pool or LocalCluster (default: one per "
+                   "core)")  # fmt: skip
+    p.add_argument("--serial", action="store_true", help="the same as --executor serial")
+
+
+def _executor(args, progress):
+    from .executors import make_executor
+
+    if args.jobs is not None and args.jobs < 1:
+        raise GIDError(f"--jobs: expected an integer >= 1, got {args.jobs}")
+    kind = "serial" if args.serial else args.executor
+    if args.serial and args.executor not in ("local", "serial"):
+        raise GIDError(f"--serial: contradicts --executor {args.executor}")
+    return make_executor(kind, args.jobs, args.scheduler, progress)
 
 
 def _positive_list(text: str, what: str) -> list[float]:
@@ -426,11 +448,13 @@ def run_design(args: argparse.Namespace) -> int:
 
 def run_sweep_command(args: argparse.Namespace) -> int:
     from .design import design_report
-    from .sweep import LocalPoolExecutor, SerialExecutor, make_specs, plot, run_sweep
+    from .inputs import InputFiles
+    from .sweep import make_specs, plot, run_sweep
 
     radii = _positive_list(args.radii, "--radii")
     if args.samples < 1:
         raise GIDError(f"--samples: expected an integer >= 1, got {args.samples}")
+    executor = _executor(args, _Progress())
     cfg = load_config(args.config, args.set)
     args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
@@ -438,8 +462,6 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     horizon = args.horizon if args.horizon is not None else spec.options.duration
     if not (math.isfinite(horizon) and horizon > 0):
         raise GIDError(f"--horizon: expected a finite time > 0 [s], got {horizon}")
-    if args.jobs is not None and args.jobs < 1:
-        raise GIDError(f"--jobs: expected an integer >= 1, got {args.jobs}")
     for name in ("tol", "position_offset", "mass_perturbation"):
         v = getattr(args, name)
         if not (math.isfinite(v) and v >= 0) or (name == "tol" and v == 0):
@@ -454,9 +476,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     specs = make_specs(
         str(Path(args.urdf).resolve()), str(Path(args.config).resolve()), robot.nv, radii, args.samples, horizon,
         args.tol, args.seed, args.set, args.position_offset, args.mass_perturbation,
+        InputFiles.read(args.urdf, args.config, cfg.plant_urdf),
     )  # fmt: skip
-    progress = _Progress()
-    executor = SerialExecutor(progress) if args.serial else LocalPoolExecutor(args.jobs, progress)
     out = Path(args.out) if args.out else default_out(cfg, args.urdf)
     with RunDir(out) as rundir:
         result = run_sweep(specs, executor, analytic)
@@ -468,10 +489,14 @@ def run_sweep_command(args: argparse.Namespace) -> int:
             plot(result, rundir.file("sweep.png"))
 
         _write(rundir, out, write)
-    print("radius   converged  not_converged  diverged")
+    failed = [o for o in result.outcomes if o.classification == "failed"]
+    print("radius   converged  not_converged  diverged" + ("  failed" if failed else ""))
     for k, r in enumerate(result.radii):
         f = {c: result.fractions[c][k] for c in result.fractions}
-        print(f"{r:<8g} {f['converged']:9.2f}  {f['not_converged']:13.2f}  {f['diverged']:8.2f}")
+        print(f"{r:<8g} {f['converged']:9.2f}  {f['not_converged']:13.2f}  {f['diverged']:8.2f}"
+              + (f"  {f['failed']:6.2f}" if failed else ""))  # fmt: skip
+    for o in failed:
+        print(f"failed: run {o.index} at radius {o.radius:g}: {o.message}")
     largest = result.largest_all_converged_radius
     print(f"largest radius with every sample converged: {largest if largest is not None else 'none'}")
     print(f"analytic |e_u_gamma| of (85): {analytic:.4g}")
@@ -492,8 +517,7 @@ def robustness_parser() -> argparse.ArgumentParser:
     p.add_argument("--engine", choices=("pinocchio", "mujoco"), help="the plant (default: the config's plant.engine)")
     p.add_argument("--controllers", default=",".join(CONTROLLER_TYPES), help="comma-separated controller.type values")
     p.add_argument("--cases", default=",".join(CASE_NAMES), help="comma-separated case names")
-    p.add_argument("--jobs", type=int, help="worker processes (default: one per core)")
-    p.add_argument("--serial", action="store_true", help="run in this process, no pool")
+    _executor_args(p)
     return p
 
 
@@ -507,14 +531,14 @@ def _names(text: str, allowed: tuple[str, ...], what: str) -> list[str]:
 
 def run_robustness(args: argparse.Namespace) -> int:
     from .baselines import CONTROLLER_TYPES
+    from .executors import guarded
+    from .inputs import InputFiles
     from .plants import last_link
     from .robustness import CASE_NAMES, RobustnessResult, make_specs, markdown, plot, run_cell
-    from .sweep import LocalPoolExecutor, SerialExecutor
 
     if not (args.duration > 0 and args.duration < float("inf")):
         raise GIDError(f"--duration: expected a time > 0 [s], got {args.duration}")
-    if args.jobs is not None and args.jobs < 1:
-        raise GIDError(f"--jobs: expected an integer >= 1, got {args.jobs}")
+    executor = _executor(args, _Progress())
     controllers = _names(args.controllers, CONTROLLER_TYPES, "--controllers")
     case_names = _names(args.cases, CASE_NAMES, "--cases")
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
@@ -526,12 +550,11 @@ def run_robustness(args: argparse.Namespace) -> int:
     spec = cfg.build(robot)
     spec.make_plant()
     specs = make_specs(str(Path(args.urdf).resolve()), str(Path(args.config).resolve()), last_link(robot),
-                       args.duration, engine, controllers, case_names, args.set)  # fmt: skip
-    progress = _Progress()
-    executor = SerialExecutor(progress) if args.serial else LocalPoolExecutor(args.jobs, progress)
+                       args.duration, engine, controllers, case_names, args.set,
+                       InputFiles.read(args.urdf, args.config, cfg.plant_urdf))  # fmt: skip
     out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_robustness")
     with RunDir(out) as rundir:
-        outcomes = executor.map(run_cell, specs)
+        outcomes = executor.map(guarded(run_cell), specs)
         result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes)
         table = markdown(result)
 

@@ -3,7 +3,9 @@
 Every run is the config's own, in ``simulation.mode: sampled``, with ``--set`` overrides
 for the case and the controller (``controller.type``), so any one cell of the matrix can
 be rerun with ``gid-sim`` and the same ``--set`` keys.  The runs are independent and go
-through the sweep's :class:`gid_pin.sweep.Executor`.
+through an :class:`gid_pin.executors.Executor` (this process, the local cores, or Dask); a
+cell carries its URDF and config bytes, and a cell that raises is an unbounded outcome with
+its message.
 
 The cases (:data:`CASES`): nominal at 1 kHz, 500 Hz and 2 kHz; sensor noise
 sigma_q = 1e-4 rad, sigma_u = 1e-3 rad/s; plant masses x1.2 and x0.8; a 1 kg payload at the
@@ -23,6 +25,7 @@ import numpy as np
 from .baselines import CONTROLLER_TYPES
 from .config import load_config, load_model
 from .errors import GIDError
+from .inputs import InputFiles
 
 #: the times at which |e_q| is reported [s]
 REPORT_TIMES = (1.0, 5.0, 10.0, 20.0, 30.0)
@@ -75,6 +78,25 @@ class RobustnessSpec:
     controller: str
     case: str
     duration: float
+    files: InputFiles | None = field(default=None, repr=False)  #: the URDF and config bytes (else read urdf, config)
+
+    def failed(self, message: str) -> RobustnessOutcome:
+        """The outcome of this cell when it raised instead of finishing: not bounded, nothing measured."""
+        return _nothing_ran(self, f"failed: {message}", [])
+
+    def inputs(self) -> tuple[str, str, list[str]]:
+        """Paths of the URDF and config on this machine, and the overrides (the spec's, then the copies')."""
+        if self.files is None:
+            return self.urdf, self.config, list(self.overrides)
+        urdf, config, extra = self.files.materialise()
+        return urdf, config, [*self.overrides, *extra]
+
+
+def _nothing_ran(spec: RobustnessSpec, message: str, effort: list[float]) -> RobustnessOutcome:
+    nan = [float("nan")] * len(effort)
+    return RobustnessOutcome(spec.index, spec.controller, spec.case, False, 0.0, message, 0.0,
+                             {f"{t:g}": None for t in REPORT_TIMES}, None, None, nan, nan, effort,
+                             float("nan"), float("nan"), float("nan"))  # fmt: skip
 
 
 @dataclass
@@ -101,9 +123,10 @@ class RobustnessOutcome:
 
 def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
     """Simulate one cell (the worker function; top level so it pickles)."""
-    overrides = [*spec.overrides, f"controller.type={spec.controller}", f"simulation.duration={spec.duration}"]
-    cfg = load_config(spec.config, overrides)
-    robot = load_model(spec.urdf, cfg)
+    urdf, config, overrides = spec.inputs()
+    overrides = [*overrides, f"controller.type={spec.controller}", f"simulation.duration={spec.duration}"]
+    cfg = load_config(config, overrides)
+    robot = load_model(urdf, cfg)
     run = cfg.build(robot, load_model(str(cfg.plant_urdf), cfg) if cfg.plant_urdf is not None else None)
     try:
         res = run.simulate()
@@ -112,10 +135,7 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
         message = str(exc)
     effort = robot.effort_limits().tolist()
     if res is None:  # the plant could not be built: nothing ran
-        nan = [float("nan")] * robot.nv
-        return RobustnessOutcome(spec.index, spec.controller, spec.case, False, 0.0, message, 0.0,
-                                 {f"{t:g}": None for t in REPORT_TIMES}, None, None, nan, nan, effort,
-                                 float("nan"), float("nan"), float("nan"))  # fmt: skip
+        return _nothing_ran(spec, message, effort)
     e = res.e_q_norm
     bounded = res.status == "ok"
     e_at = {f"{t:g}": (res.error_norm_at(t) if t <= res.final_time + 1e-9 else None) for t in REPORT_TIMES}
@@ -136,8 +156,11 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
 
 def make_specs(urdf: str, config: str, payload_link: str, duration: float, engine: str | None = None,
                controllers: Sequence[str] = CONTROLLER_TYPES, case_names: Sequence[str] | None = None,
-               overrides: Sequence[str] = ()) -> list[RobustnessSpec]:  # fmt: skip
-    """The cells: every controller in every case, in the sampled mode (engine: plant.engine, if given)."""
+               overrides: Sequence[str] = (), files: InputFiles | None = None) -> list[RobustnessSpec]:  # fmt: skip
+    """The cells: every controller in every case, in the sampled mode (engine: plant.engine, if given).
+
+    files: the bytes the cells load (:class:`gid_pin.inputs.InputFiles`), default: read urdf and config.
+    """
     base = [*overrides, "simulation.mode=sampled"]
     if engine is not None:
         base.append(f"plant.engine={engine}")
@@ -146,7 +169,7 @@ def make_specs(urdf: str, config: str, payload_link: str, duration: float, engin
     for ctrl in controllers:
         for case in chosen:
             specs.append(RobustnessSpec(len(specs), urdf, config, tuple(base + list(case.overrides)), ctrl,
-                                        case.name, float(duration)))  # fmt: skip
+                                        case.name, float(duration), files))  # fmt: skip
     return specs
 
 

@@ -5,28 +5,32 @@ u(t0) = u_r(t0) + e_u(t0); optionally the initial position is offset and the pla
 masses are scaled.  Each run is classified as ``converged`` (|e_q(T)| < tol at the horizon
 T), ``not_converged`` or ``diverged``.
 
-Runs are independent.  They go through a small :class:`Executor` interface (submit a
-batch of :class:`RunSpec`, get the :class:`RunOutcome` list back in order); the default
-runs them on the local cores in a process pool, :class:`SerialExecutor` runs them in
-this process.  Another engine only has to implement ``map``.
+Runs are independent.  They go through an :class:`gid_pin.executors.Executor` (a batch of
+:class:`RunSpec` in, the :class:`RunOutcome` list back in order): this process, the local
+cores, or a Dask cluster.  A spec carries its URDF and config as bytes
+(:class:`gid_pin.inputs.InputFiles`), so a worker on another machine needs none of the
+submitter's files; a run that raises is classified ``failed``, with its message.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
 from .config import load_config
+from .executors import Executor, LocalPoolExecutor, SerialExecutor, guarded
+from .inputs import InputFiles
 from .model import RobotModel, load_urdf
 from .simulate import SimulationOptions, simulate
 
 CLASSES = ("converged", "not_converged", "diverged")
+#: the class of a run that raised instead of finishing (counted apart from the three)
+FAILED = "failed"
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,18 @@ class RunSpec:
     mass_scale: float  #: plant link masses and inertias times this
     horizon: float  #: simulated time [s]
     tol: float  #: |e_q(horizon)| below this counts as converged
+    files: InputFiles | None = field(default=None, repr=False)  #: the URDF and config bytes (else read urdf, config)
+
+    def failed(self, message: str) -> RunOutcome:
+        """The outcome of this run when it raised instead of finishing."""
+        return RunOutcome(self.index, self.radius, FAILED, math.nan, math.nan, message)
+
+    def inputs(self) -> tuple[str, str, list[str]]:
+        """Paths of the URDF and config on this machine, and the overrides (the spec's, then the copies')."""
+        if self.files is None:
+            return self.urdf, self.config, list(self.overrides)
+        urdf, config, extra = self.files.materialise()
+        return urdf, config, [*self.overrides, *extra]
 
 
 @dataclass(frozen=True)
@@ -55,51 +71,9 @@ class RunOutcome:
     message: str = ""
 
 
-class Executor(Protocol):
-    """Runs a batch of specs; results come back in the order of the specs."""
-
-    def map(self, fn: Callable[[RunSpec], RunOutcome], specs: Sequence[RunSpec]) -> list[RunOutcome]: ...
-
-
-@dataclass
-class SerialExecutor:
-    """Runs every spec in this process, one after the other."""
-
-    progress: Callable[[float], None] | None = None
-
-    def map(self, fn, specs):
-        out = []
-        for k, s in enumerate(specs):
-            out.append(fn(s))
-            if self.progress:
-                self.progress((k + 1) / len(specs))
-        return out
-
-
-@dataclass
-class LocalPoolExecutor:
-    """Runs specs in a pool of ``jobs`` local processes (default: one per core)."""
-
-    jobs: int | None = None
-    progress: Callable[[float], None] | None = None
-
-    def map(self, fn, specs):
-        import os
-
-        jobs = self.jobs or os.cpu_count() or 1
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(fn, s) for s in specs]
-            out = []
-            for k, f in enumerate(futures):
-                out.append(f.result())
-                if self.progress:
-                    self.progress((k + 1) / len(specs))
-        return out
-
-
 @functools.lru_cache(maxsize=8)
-def _robot(urdf: str, locked: tuple, gravity: tuple | None) -> RobotModel:
-    return load_urdf(urdf, dict(locked), gravity)
+def _robot(urdf: str, locked: tuple, gravity: tuple | None, nonphysical_inertia: str) -> RobotModel:
+    return load_urdf(urdf, dict(locked), gravity, nonphysical_inertia=nonphysical_inertia)
 
 
 def scaled_plant(robot: RobotModel, scale: float) -> RobotModel:
@@ -111,9 +85,10 @@ def scaled_plant(robot: RobotModel, scale: float) -> RobotModel:
 
 def run_spec(spec: RunSpec) -> RunOutcome:
     """Simulate one spec and classify it (the worker function; top level so it pickles)."""
-    cfg = load_config(spec.config, list(spec.overrides))
+    urdf, config, overrides = spec.inputs()
+    cfg = load_config(config, overrides)
     gravity = tuple(cfg.gravity) if cfg.gravity is not None else None
-    robot = _robot(spec.urdf, tuple(sorted(cfg.locked_joints.items())), gravity)
+    robot = _robot(urdf, tuple(sorted(cfg.locked_joints.items())), gravity, cfg.nonphysical_inertia)
     run = cfg.build(robot)
     ctrl = run.controller
     u_r0 = ctrl.initial_reference_velocity(0.0)
@@ -153,11 +128,13 @@ def make_specs(
     overrides: Sequence[str] = (),
     position_offset: float = 0.0,
     mass_perturbation: float = 0.0,
+    files: InputFiles | None = None,
 ) -> list[RunSpec]:
     """``samples`` specs per radius, deterministic in ``seed``.
 
     position_offset: each run's initial q is offset by a random vector of this norm [rad or m];
-    mass_perturbation: each run's plant masses are scaled by 1 + U(-m, m).
+    mass_perturbation: each run's plant masses are scaled by 1 + U(-m, m);
+    files: the bytes the runs load (:class:`gid_pin.inputs.InputFiles`), default: read urdf and config.
     """
     rng = np.random.default_rng(seed)
     specs = []
@@ -178,6 +155,7 @@ def make_specs(
                     mass_scale=float(scales[k]) if mass_perturbation > 0 else 1.0,
                     horizon=float(horizon),
                     tol=float(tol),
+                    files=files,
                 )
             )
     return specs
@@ -205,12 +183,12 @@ class SweepResult:
 
 def summarize(outcomes: Sequence[RunOutcome], analytic: float | None = None) -> SweepResult:
     radii = sorted({o.radius for o in outcomes})
-    fractions: dict[str, list[float]] = {c: [] for c in CLASSES}
+    fractions: dict[str, list[float]] = {c: [] for c in (*CLASSES, FAILED)}
     largest = None
     broken = False
     for r in radii:
         at = [o for o in outcomes if o.radius == r]
-        for c in CLASSES:
+        for c in (*CLASSES, FAILED):
             fractions[c].append(sum(o.classification == c for o in at) / len(at))
         if not broken and fractions["converged"][-1] == 1.0:
             largest = r
@@ -220,7 +198,8 @@ def summarize(outcomes: Sequence[RunOutcome], analytic: float | None = None) -> 
 
 
 def run_sweep(specs: Sequence[RunSpec], executor: Executor, analytic: float | None = None) -> SweepResult:
-    return summarize(executor.map(run_spec, list(specs)), analytic)
+    """Every spec through ``executor``; a run that raises is a ``failed`` outcome, and the sweep goes on."""
+    return summarize(executor.map(guarded(run_spec), list(specs)), analytic)
 
 
 def plot(result: SweepResult, path) -> None:
@@ -234,6 +213,8 @@ def plot(result: SweepResult, path) -> None:
     ax.plot(result.radii, result.fractions["converged"], "o-", label="converged")
     ax.plot(result.radii, result.fractions["not_converged"], "s-.", label="not converged")
     ax.plot(result.radii, result.fractions["diverged"], "x--", label="diverged")
+    if any(result.fractions.get(FAILED, [])):
+        ax.plot(result.radii, result.fractions[FAILED], "k^:", label="failed (raised)")
     if result.analytic_e_u_gamma is not None and math.isfinite(result.analytic_e_u_gamma):
         ax.axvline(result.analytic_e_u_gamma, color="k", ls=":", label="analytic |e_u_gamma| (85)")
     ax.set_xlabel("|e_u(t0)|")
@@ -245,3 +226,8 @@ def plot(result: SweepResult, path) -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+#: the executors live in gid_pin.executors; these names stay importable from here
+__all__ = ["CLASSES", "FAILED", "Executor", "LocalPoolExecutor", "RunOutcome", "RunSpec", "SerialExecutor",
+           "SweepResult", "make_specs", "plot", "run_spec", "run_sweep", "summarize", "unit_directions"]  # fmt: skip
