@@ -72,7 +72,7 @@ def attack(arena: Path, capsys, argv: list[str], code: int = 2, match: str | Non
     lines = err.splitlines()
     assert rc == code, (rc, err)
     assert len(lines) == 1, err
-    assert lines[0].startswith("gid-sim: error:"), err
+    assert re.match(r"gid-sim( [a-z]+)?: error: ", lines[0]), err  # argparse names the subcommand
     assert "Traceback" not in err + out
     assert SECRET not in err + out and "s3cr3t" not in err + out
     if match is not None:
@@ -367,6 +367,9 @@ SUBCOMMAND_CASES = {
     "robustness_cases": (["robustness", "--cases", "earthquake"], r"--cases: expected"),
     "robustness_jobs": (["robustness", "--jobs", "0"], r"--jobs: expected an integer >= 1"),
     "design_bad_config": (["design", "--set", "controller.a1=-1"], r"controller.a1"),
+    "sweep_scheduler_alone": (["sweep", "--scheduler", "tcp://127.0.0.1:1"], r"--scheduler: only with --executor dask"),
+    "sweep_executor_unknown": (["sweep", "--executor", "spark"], r"argument --executor: invalid choice"),
+    "robustness_serial_and_dask": (["robustness", "--serial", "--executor", "dask"], r"--serial: contradicts"),
 }
 
 
