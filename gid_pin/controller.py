@@ -6,6 +6,7 @@ the defaults are the issue's default readings (see the README, "Readings of the 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -157,18 +158,24 @@ class GIDController:
         """
         if self._u_r is None:
             raise ParameterError("call reset(t0, q0, u0) before step()")
-        arguments.number("dt", dt, positive=True, unit="[s] (the tick period)")
-        arguments.number("t", t, unit="[s]")
+        try:  # the common case in two comparisons; the full check (and its error) only when they fail
+            ok = 0.0 < dt < math.inf and -math.inf < t < math.inf
+        except TypeError:
+            ok = False
+        if not ok:
+            arguments.number("dt", dt, positive=True, unit="[s] (the tick period)")
+            arguments.number("t", t, unit="[s]")
         q = self.robot.check_vector(q, self.robot.nq, "q")
         u = self.robot.check_vector(u, self.robot.nv, "u")
         out = self(t, q, u, self._u_r)
-        if not (np.isfinite(out.F).all() and np.isfinite(out.u_r_dot).all()):
+        if not math.isfinite(float(out.F @ out.F) + float(out.u_r_dot @ out.u_r_dot)):  # NaN and inf in one sum
             raise GIDError(
                 f"the law gave non-finite forces at t = {t:.6g} s (|e_q| = {np.linalg.norm(out.e_q):.3g}); "
                 "the loop has diverged"
             )
         if self.watchdog is not None:
-            self.watchdog.check(t, out.F, out.e_q, self._effort, self.robot.joint_names)
+            self.watchdog.check(t, out.F, out.e_q, self._effort, lambda: self.robot.joint_names,
+                               self.watchdog.bound(self._effort))
         self._u_r = self._u_r + dt * out.u_r_dot
         self.last = out
         return out.F

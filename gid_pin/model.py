@@ -71,7 +71,11 @@ class RobotModel:
 
     @property
     def joint_names(self) -> list[str]:
-        return list(self.model.names)[1:]
+        """Names of the model's joints in model order (a copy; read once from the model, which is fixed)."""
+        names = self.__dict__.get("_joint_names")
+        if names is None:
+            names = self.__dict__["_joint_names"] = tuple(self.model.names)[1:]
+        return list(names)
 
     # ---------------------------------------------------- configuration space
     def configuration(self, x: Sequence[float]) -> np.ndarray:

@@ -37,12 +37,23 @@ class Watchdog:
             if not (isinstance(v, (int, float)) and not math.isnan(v) and v > 0):
                 raise ParameterError(f"watchdog {name}: expected a number > 0 (or inf), got {v!r}")
 
-    def check(self, t: float, F: np.ndarray, e_q: np.ndarray, effort: np.ndarray, joints: list[str]) -> None:
-        """Raise :class:`WatchdogError` when F or e_q is out of bounds."""
-        e = float(np.linalg.norm(e_q))
-        bound = self.force_factor * effort
-        over = np.abs(F) > bound
-        if over.any() or not np.isfinite(F).all():
+    def bound(self, effort: np.ndarray) -> np.ndarray:
+        """force_factor * effort, kept for the last ``effort`` array (a controller passes the same one each tick)."""
+        cached = self.__dict__.get("_bound")
+        if cached is None or cached[0] is not effort:
+            cached = (effort, self.force_factor * effort)
+            object.__setattr__(self, "_bound", cached)
+        return cached[1]
+
+    def check(self, t: float, F: np.ndarray, e_q: np.ndarray, effort: np.ndarray, joints,
+              bound: np.ndarray | None = None) -> None:  # fmt: skip
+        """Raise :class:`WatchdogError` when F or e_q is out of bounds (``joints``: names, or a callable giving them,
+        read only when something is out of bounds; ``bound``: force_factor * effort, when the caller keeps it)."""
+        e = math.sqrt(float(e_q @ e_q))
+        if bound is None:
+            bound = self.force_factor * effort
+        if not (np.abs(F) <= bound).all():  # a NaN fails the comparison too
+            joints = joints() if callable(joints) else joints
             j = int(np.argmax(np.where(np.isfinite(F), np.abs(F) / bound, np.inf)))
             raise WatchdogError(
                 f"watchdog at t = {t:.6g} s: |F| = {abs(F[j]):.3g} at joint {joints[j]!r} exceeds "
@@ -50,6 +61,7 @@ class Watchdog:
                 t, e, joints[j],
             )  # fmt: skip
         if not e <= self.error_bound:
+            joints = joints() if callable(joints) else joints
             j = int(np.argmax(np.abs(e_q)))
             raise WatchdogError(
                 f"watchdog at t = {t:.6g} s: |e_q| = {e:.3g} exceeds its bound {self.error_bound:g} "
