@@ -101,7 +101,8 @@ def table(rows: list[dict], duration: float) -> str:
         if r["result"] == "model":
             lines.append(f"| {r['robot']} | - | - | model | - | - | - | {r['why']} |")
             continue
-        locked = f"{len(r['locked'])} ({', '.join(r['lock_reasons'])})" if r["locked"] else "-"
+        reasons = ", ".join(r["lock_reasons"])
+        locked = f"{len(r['locked'])} ({reasons})" if r["locked"] else (f"- ({reasons})" if reasons else "-")
         ratio = f"{r['worst_ratio']:.3g} ({r['worst_joint']})" if np.isfinite(r["worst_ratio"]) else "no limits"
         if np.isfinite(r["worst_ratio"]) and not r["limits_known"]:
             ratio += ", some joints have none"
