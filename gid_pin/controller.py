@@ -125,6 +125,7 @@ class GIDController:
         self.last: ControlStep | None = None  #: what the last :meth:`step` computed
         self.watchdog = watchdog  #: checks the forces of :meth:`step` (None: no check)
         self._effort = robot.effort_limits()
+        self._inf = np.full(n, np.inf)  #: the force bound without a watchdog
 
     # ------------------------------------------------ stateful use, in someone else's loop
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
@@ -165,18 +166,25 @@ class GIDController:
         if not ok:
             arguments.number("dt", dt, positive=True, unit="[s] (the tick period)")
             arguments.number("t", t, unit="[s]")
-        q = self.robot.check_vector(q, self.robot.nq, "q")
-        u = self.robot.check_vector(u, self.robot.nv, "u")
+        robot = self.robot
+        if not (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (robot.model.nq,)):
+            q = robot.check_vector(q, robot.nq, "q")
+        if not (type(u) is np.ndarray and u.dtype == np.float64 and u.shape == (robot.model.nv,)):
+            u = robot.check_vector(u, robot.nv, "u")
         out = self(t, q, u, self._u_r)
-        if not math.isfinite(float(out.F @ out.F) + float(out.u_r_dot @ out.u_r_dot)):  # NaN and inf in one sum
+        wd = self.watchdog
+        bound, error_bound = (wd.bound(self._effort), wd.error_bound) if wd is not None else (self._inf, math.inf)
+        u_r_next = np.empty(robot.model.nv)
+        code = fastlaw.tick(out.F, out.u_r_dot, out.e_q, bound, error_bound, self._u_r, dt, u_r_next)
+        if code == 1:
             raise GIDError(
                 f"the law gave non-finite forces at t = {t:.6g} s (|e_q| = {np.linalg.norm(out.e_q):.3g}); "
                 "the loop has diverged"
             )
-        if self.watchdog is not None:
-            self.watchdog.check(t, out.F, out.e_q, self._effort, lambda: self.robot.joint_names,
-                               self.watchdog.bound(self._effort))
-        self._u_r = self._u_r + dt * out.u_r_dot
+        if code:  # the watchdog's own check raises, with its message
+            wd.check(t, out.F, out.e_q, self._effort, robot.joint_names, bound)
+            u_r_next = self._u_r + dt * out.u_r_dot  # (only if it found the values within bounds after all)
+        self._u_r = u_r_next
         self.last = out
         return out.F
 

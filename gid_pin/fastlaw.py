@@ -72,6 +72,29 @@ def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray):
 
 
 @njit(cache=True)
+def tick(F, u_r_dot, e_q, bound, error_bound, u_r, dt, u_r_next):
+    """The checks and the u_r update of one ``step()``, in one compiled call.
+
+    Returns 0 when F and u_r_dot are finite, |F_i| <= bound_i and |e_q| <= error_bound, having
+    written u_r + dt u_r_dot into ``u_r_next``; 1 when something is not finite; 2 when F is out
+    of bound; 3 when |e_q| is (the caller builds the message).
+    """
+    n = F.shape[0]
+    e2 = 0.0
+    for i in range(n):
+        if not (np.isfinite(F[i]) and np.isfinite(u_r_dot[i])):
+            return 1
+        if not abs(F[i]) <= bound[i]:
+            return 2
+        e2 += e_q[i] * e_q[i]
+    if not np.sqrt(e2) <= error_bound:
+        return 3
+    for i in range(n):
+        u_r_next[i] = u_r[i] + dt * u_r_dot[i]
+    return 0
+
+
+@njit(cache=True)
 def _dot(a, b):
     acc = 0.0
     for i in range(a.shape[0]):

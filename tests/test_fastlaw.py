@@ -10,6 +10,7 @@ import pytest
 from conftest import ROOT
 
 import gid_pin as gp
+from gid_pin import fastlaw
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from models import benchmark_models  # noqa: E402
@@ -84,3 +85,15 @@ def test_kronecker_reading_takes_the_reference_path(rp_robot):
 def test_unknown_implementation_is_refused(rp_robot):
     with pytest.raises(gp.GIDError, match="implementation"):
         gp.GIDController(rp_robot, gp.PaperRPReference(1.0), gp.GIDParameters(Q=60 * np.eye(2)), implementation="c++")
+
+
+def test_tick_checks_and_advances_u_r_like_the_python_it_replaces():
+    F, urd, e = np.array([1.0, -2.0]), np.array([0.5, 0.25]), np.array([0.3, 0.4])
+    bound, ur, nxt = np.array([10.0, 10.0]), np.array([1.0, 2.0]), np.empty(2)
+    assert fastlaw.tick(F, urd, e, bound, 1.0, ur, 1e-3, nxt) == 0
+    np.testing.assert_array_equal(nxt, ur + 1e-3 * urd)
+    assert fastlaw.tick(np.array([np.nan, 0.0]), urd, e, bound, 1.0, ur, 1e-3, nxt) == 1
+    assert fastlaw.tick(F, np.array([0.0, np.inf]), e, bound, 1.0, ur, 1e-3, nxt) == 1
+    assert fastlaw.tick(np.array([11.0, 0.0]), urd, e, bound, 1.0, ur, 1e-3, nxt) == 2
+    assert fastlaw.tick(F, urd, e, bound, 0.49, ur, 1e-3, nxt) == 3  # |e_q| = 0.5
+    assert fastlaw.tick(F, urd, e, np.full(2, np.inf), np.inf, ur, 1e-3, nxt) == 0
