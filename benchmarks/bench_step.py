@@ -6,11 +6,13 @@
 For each model (RP arm, UR5, Panda with fingers locked, serial chains of n revolute links,
 talos_full with a fixed base), medians of repeated calls, BLAS pinned to one thread:
 
-- ``pin``: the Pinocchio calls the law needs, each alone, summed (crba, nonLinearEffects,
-  computeGeneralizedGravity, computeRNEADerivatives); the fast path makes only the last two
-  and takes M from the derivatives;
-- ``GID``: one full control step (closed-form gain, :mod:`gid_pin.fastlaw`); ``ref``: the same
-  on the reference path; ``Kron``: with the Kronecker-sum gain of (70) (up to n = 30);
+- ``calls made``: the two Pinocchio calls the fast path makes, each timed alone from Python and
+  summed (nonLinearEffects, computeRNEADerivatives, which also gives M); the four calls of the
+  paper's objects (with crba and computeGeneralizedGravity) are printed below the table;
+- ``GID law``: one evaluation of the law (closed-form gain, :mod:`gid_pin.fastlaw`);
+  ``step()``: the public ``step()`` around it (argument checks, the watchdog, the u_r update);
+  ``ref``: the law on the reference path; ``Kron``: with the Kronecker-sum gain of (70) (up to
+  n = 30);
 - ``CT``: one computed-torque step M (q_r_ddot - Kd e_dot - Kp e) + C + G, one RNEA call
   (the reference sampled and the error formed, as the GID step does);
 - ``RK4``: one closed-loop RK4 step (four law evaluations, four ABA), and the real-time
@@ -91,7 +93,15 @@ def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: fl
     }
     row.update({k: per_call(f, budget / 8) for k, f in calls.items()})
     row["pin"] = sum(row[k] for k in calls)
+    row["made"] = row["nle"] + row["rnea_derivatives"]  # what the fast path calls (M comes with the derivatives)
     row["gid"] = per_call(lambda: fast(t, q, u, u_r), budget / 4)
+    fast.reset(0.0, q, u)
+
+    def public_step():  # the public step(), its checks and u_r update included (u_r put back: same work each call)
+        fast._u_r = u_r
+        fast.step(t, q, u, 1e-3)
+
+    row["step"] = per_call(public_step, budget / 4)
     row["gid_reference"] = per_call(lambda: slow(t, q, u, u_r), budget / 8)
     if n <= kron_max_n:
         kron = gp.GIDController(robot, ref, gp.GIDParameters(Q=60 * np.eye(n), a1=6.0, a2=8.0, sylvester="kronecker"))
@@ -160,14 +170,16 @@ def main(argv: list[str] | None = None) -> int:
         grows = gain_rows(args.budget / 4, gain_sizes)
 
     print(
-        "\n| model | n | Pinocchio calls [us] | GID step [us] | GID / Pinocchio | reference path [us] "
-        "| Kronecker step [us] | Kronecker / GID | computed torque [us] | GID / CT | RK4 step [us] | RTF |"
+        "\n| model | n | calls made [us] | GID law [us] | law / calls | step() [us] | step() / law "
+        "| step() / calls | reference path [us] | Kronecker step [us] | Kronecker / GID | computed torque [us] "
+        "| GID / CT | RK4 step [us] | RTF |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         kron = r.get("kron")
         kron_ratio = "-" if kron is None else f"{kron / r['gid']:.1f}"
-        print(f"| {r['model']} | {r['n']} | {us(r['pin'])} | {us(r['gid'])} | {r['gid'] / r['pin']:.2f} | "
+        print(f"| {r['model']} | {r['n']} | {us(r['made'])} | {us(r['gid'])} | {r['gid'] / r['made']:.2f} | "
+              f"{us(r['step'])} | {r['step'] / r['gid']:.2f} | {r['step'] / r['made']:.2f} | "
               f"{us(r['gid_reference'])} | {us(kron)} | {kron_ratio} | "
               f"{us(r['ct'])} | {r['gid'] / r['ct']:.1f} | {us(r['rk4'])} | {r['rtf']:.0f} |")  # fmt: skip
     print("\nPinocchio calls, each alone [us]: " + "; ".join(
