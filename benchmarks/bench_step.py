@@ -9,7 +9,7 @@ talos_full with a fixed base), medians of repeated calls, BLAS pinned to one thr
 - ``calls made``: the two Pinocchio calls the fast path makes, each timed alone from Python and
   summed (nonLinearEffects, computeRNEADerivatives, which also gives M); the four calls of the
   paper's objects (with crba and computeGeneralizedGravity) are printed below the table;
-- ``GID law``: one evaluation of the law (closed-form gain, :mod:`gid_pin.fastlaw`);
+- ``GID law``: one evaluation of the law (closed-form gain, :mod:`gid_pin.control.fastlaw`);
   ``step()``: the public ``step()`` around it (argument checks, the watchdog, the u_r update);
   ``ref``: the law on the reference path; ``Kron``: with the Kronecker-sum gain of (70) (up to
   n = 30);
@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from models import benchmark_models  # noqa: E402
 
 import gid_pin as gp  # noqa: E402
-from gid_pin import fastlaw, law  # noqa: E402
+from gid_pin.control import fastlaw, law  # noqa: E402
 
 
 def per_call(fn, budget: float) -> float:

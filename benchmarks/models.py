@@ -11,7 +11,7 @@ from os.path import join
 from pathlib import Path
 
 import gid_pin as gp
-from gid_pin.robots import load_with_locks
+from gid_pin.dynamics.robots import load_with_locks
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAIN_SIZES = (2, 5, 10, 20, 30, 50)

@@ -30,7 +30,7 @@ import numpy as np
 import yaml
 
 import gid_pin as gp
-from gid_pin.robots import find_robot, load_with_locks, robot_names
+from gid_pin.dynamics.robots import find_robot, load_with_locks, robot_names
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-3

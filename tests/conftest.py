@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gid_pin.controller import GIDController, GIDParameters
-from gid_pin.model import load_urdf
-from gid_pin.trajectories import PaperRPReference
+from gid_pin.control.controller import GIDController, GIDParameters
+from gid_pin.dynamics.model import load_urdf
+from gid_pin.reference.trajectories import PaperRPReference
 
 ROOT = Path(__file__).resolve().parents[1]
 RP_URDF = ROOT / "urdf" / "rp.urdf"

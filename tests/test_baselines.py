@@ -9,8 +9,8 @@ import pytest
 from conftest import RP_URDF
 
 import gid_pin as gp
-from gid_pin.baselines import ComputedTorqueController, PDGravityController, bandwidth, default_gains
-from gid_pin.trajectories import Sinusoid
+from gid_pin.control.baselines import ComputedTorqueController, PDGravityController, bandwidth, default_gains
+from gid_pin.reference.trajectories import Sinusoid
 
 
 @pytest.mark.parametrize("a1, a2, expected", [(7.0, 4.0, (7 - math.sqrt(33)) / 2), (6.0, 8.0, 2.0), (2.0, 4.0, 2.0)])

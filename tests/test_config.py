@@ -9,8 +9,8 @@ import pytest
 import yaml
 from conftest import RP_CONFIG
 
-from gid_pin.config import SCHEMA, load_config
 from gid_pin.errors import ConfigError
+from gid_pin.sim.config import SCHEMA, load_config
 
 BASE = yaml.safe_load(RP_CONFIG.read_text())
 
@@ -125,8 +125,8 @@ def test_bad_config_names_file_key_and_expectation(tmp_path, rp_robot, case, edi
 
 
 def test_locked_joint_error_comes_from_the_model(tmp_path):
+    from gid_pin.dynamics.model import load_urdf
     from gid_pin.errors import JointNotFound
-    from gid_pin.model import load_urdf
 
     cfg = load_config(config_file(tmp_path, set_(["robot", "locked_joints"], {"elbow": 0})))
     with pytest.raises(JointNotFound, match="robot.locked_joints: joint 'elbow'"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from conftest import Q0, U0
 
-from gid_pin import law
+from gid_pin.control import law
 
 
 def test_realisation_is_A_times_the_dsgi_and_below_one(rp_controller):

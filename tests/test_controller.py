@@ -8,9 +8,9 @@ import pytest
 from conftest import Q0, U0
 
 import gid_pin as gp
-from gid_pin import law
+from gid_pin.control import law
 from gid_pin.errors import ParameterError
-from gid_pin.simulate import SimulationOptions, simulate
+from gid_pin.sim.simulate import SimulationOptions, simulate
 
 
 def servo_residual(ctrl, t, q, u, u_r):
@@ -113,9 +113,9 @@ def test_gain_satisfies_the_lyapunov_equation_69(rp_controller, rp_robot):
 
 
 def test_bad_parameters_raise_the_librarys_error(rp_robot):
-    from gid_pin.controller import GIDController, GIDParameters
+    from gid_pin.control.controller import GIDController, GIDParameters
     from gid_pin.errors import GIDError
-    from gid_pin.trajectories import PaperRPReference
+    from gid_pin.reference.trajectories import PaperRPReference
 
     with pytest.raises(GIDError, match="nullspace_gain: expected one of projected, literal"):
         GIDParameters(Q=np.eye(2), nullspace_gain="both")

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from conftest import Q0, RP_CONFIG, RP_URDF, U0
 
-from gid_pin.design import (
+from gid_pin.dynamics.rp_arm import RPArm
+from gid_pin.studies.design import (
     Box,
     design_report,
     domain_of_attraction_estimate,
@@ -17,7 +18,6 @@ from gid_pin.design import (
     servo_constraint_roots,
     sup_coriolis_jacobian_norm,
 )
-from gid_pin.rp_arm import RPArm
 
 V = math.pi**2 / 6  # the paper's bound on |u_r1| and |u_r2|
 PAPER_Q_BOX = Box(np.array([-math.pi, 0.0]), np.array([math.pi, 3.5]))  # |q2| <= 3.5 m
@@ -74,7 +74,7 @@ def test_design_report_on_the_papers_example(rp_controller, rp_robot):
 
 def test_sampled_data_index_and_the_discrete_damping_it_stands_for():
     """dt lambda_max(Q)/2 = k dt of a held damping; with one tick of delay it is stable below 1, real below 1/4."""
-    from gid_pin.design import SAMPLED_INDEX_MAX, sampled_data_index
+    from gid_pin.studies.design import SAMPLED_INDEX_MAX, sampled_data_index
 
     Q = np.diag([100.0, 2000.0])
     assert sampled_data_index(Q, 1000.0) == pytest.approx(1.0)

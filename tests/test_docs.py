@@ -6,8 +6,8 @@ import re
 
 from conftest import ROOT
 
-from gid_pin.config import REFERENCE_KEYS, SCHEMA
-from gid_pin.controller import READINGS
+from gid_pin.control.controller import READINGS
+from gid_pin.sim.config import REFERENCE_KEYS, SCHEMA
 
 README = (ROOT / "README.md").read_text()
 

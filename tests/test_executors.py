@@ -15,11 +15,11 @@ import yaml
 from conftest import RP_CONFIG, RP_URDF
 
 from gid_pin.errors import GIDError
-from gid_pin.executors import DaskExecutor, LocalPoolExecutor, SerialExecutor, guarded, make_executor
-from gid_pin.inputs import InputFiles
-from gid_pin.robustness import make_specs as robustness_specs
-from gid_pin.robustness import run_cell
-from gid_pin.sweep import make_specs, run_spec, run_sweep
+from gid_pin.studies.executors import DaskExecutor, LocalPoolExecutor, SerialExecutor, guarded, make_executor
+from gid_pin.studies.inputs import InputFiles
+from gid_pin.studies.robustness import make_specs as robustness_specs
+from gid_pin.studies.robustness import run_cell
+from gid_pin.studies.sweep import make_specs, run_spec, run_sweep
 
 pytest.importorskip("distributed")
 
@@ -44,7 +44,7 @@ def test_serial_local_and_dask_give_identical_sweeps(tmp_path):
 def test_serial_and_dask_give_identical_robustness_cells(tmp_path):
     cfg = tmp_path / "ur5.yaml"
     cfg.write_text((Path(__file__).resolve().parents[1] / "configs" / "ur5.yaml").read_text())
-    from gid_pin.robots import find_robot
+    from gid_pin.dynamics.robots import find_robot
 
     urdf = str(find_robot("ur5").urdf)
     specs = robustness_specs(urdf, str(cfg), "wrist_3_link", 0.2, "pinocchio", ("gid", "computed_torque"),
@@ -98,7 +98,7 @@ def test_a_killed_worker_is_retried_and_the_results_are_complete_and_identical(t
     finally:
         client.close()
         cluster.close()
-    from gid_pin.sweep import summarize
+    from gid_pin.studies.sweep import summarize
 
     assert summarize(outcomes).outcomes == expected
     assert isinstance(distributed.__version__, str)

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from gid_pin.errors import ExpressionError
-from gid_pin.expression import Expression
+from gid_pin.reference.expression import Expression
 
 CASES = [
     "pi*sin(pi/6*t)",

@@ -1,4 +1,4 @@
-"""The fast path (gid_pin.fastlaw) gives the reference path's control output on every benchmark model."""
+"""The fast path (gid_pin.control.fastlaw) gives the reference path's control output on every benchmark model."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from conftest import ROOT
 
 import gid_pin as gp
-from gid_pin import fastlaw
+from gid_pin.control import fastlaw
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from models import benchmark_models  # noqa: E402

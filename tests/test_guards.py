@@ -1,4 +1,4 @@
-"""Guards (gid_pin.guards): the law bounded and continuous at its own target, e_q = 0."""
+"""Guards (gid_pin.control.guards): the law bounded and continuous at its own target, e_q = 0."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import pytest
 from conftest import RP_URDF
 
 import gid_pin as gp
-from gid_pin import guards, law
-from gid_pin.config import load_config
-from gid_pin.trajectories import Sinusoid
+from gid_pin.control import guards, law
+from gid_pin.reference.trajectories import Sinusoid
+from gid_pin.sim.config import load_config
 
 GUARDED = ("floor", "error_damping", "feedforward", "handoff")
 

@@ -548,7 +548,7 @@ def test_a_full_disk_is_exit_3_and_leaves_the_previous_run(arena, capsys, tiny_d
         assert snapshot(out) == before
         assert staging(tiny_disk) == []
         return
-    import gid_pin.results as results  # no mount here: the same OSError, injected
+    import gid_pin.sim.results as results  # no mount here: the same OSError, injected
 
     def full(path, text):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
@@ -620,14 +620,14 @@ def test_the_library_refuses_nonsense_with_a_parameter_error(rp_robot, case):
 
 @pytest.mark.parametrize("text", ["1/0", "10^400", "sqrt(-1)", "(-8)^(1/3)", "log(0)", "exp(1000)*0+1/(t-t)"])
 def test_an_expression_refuses_what_has_no_real_value(text):
-    from gid_pin.expression import Expression
+    from gid_pin.reference.expression import Expression
 
     with pytest.raises(ExpressionError, match=r"cannot be evaluated at t = 0"):
         Expression(text)(0.0)
 
 
 def test_a_power_tower_is_refused_at_once_not_after_its_memory_grows():
-    from gid_pin.expression import Expression
+    from gid_pin.reference.expression import Expression
 
     start = time.perf_counter()
     with pytest.raises(ExpressionError):
@@ -676,7 +676,7 @@ def test_the_sweep_figure_draws_all_three_classes(tmp_path, monkeypatch):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from gid_pin import sweep
+    from gid_pin.studies import sweep
 
     axes = []
     real = plt.subplots

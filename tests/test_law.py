@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from gid_pin import law
+from gid_pin.control import law
 from gid_pin.errors import SingularGainError
 
 finite = st.floats(-10, 10, allow_nan=False, allow_infinity=False)

@@ -8,9 +8,9 @@ import pytest
 from conftest import RP_URDF
 from example_robot_data import robots_loader
 
+from gid_pin.dynamics.model import load_urdf
+from gid_pin.dynamics.rp_arm import RPArm
 from gid_pin.errors import JointNotFound, URDFError
-from gid_pin.model import load_urdf
-from gid_pin.rp_arm import RPArm
 
 
 def random_rp_states(n=50, seed=0):

@@ -9,7 +9,8 @@ import pytest
 from conftest import RP_URDF
 
 import gid_pin as gp
-from gid_pin.plants import (
+from gid_pin.dynamics.robots import find_robot
+from gid_pin.sim.plants import (
     MuJoCoPlant,
     Payload,
     PinocchioPlant,
@@ -19,7 +20,6 @@ from gid_pin.plants import (
     make_plant,
     perturbed_model,
 )
-from gid_pin.robots import find_robot
 
 pytest.importorskip("mujoco")
 

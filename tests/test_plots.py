@@ -7,8 +7,8 @@ import pytest
 from PIL import Image
 
 import gid_pin as gp
-from gid_pin.defaults import joint_kinds
-from gid_pin.plots import PLOT_FILES, write_plots
+from gid_pin.sim.defaults import joint_kinds
+from gid_pin.viz.plots import PLOT_FILES, write_plots
 
 
 @pytest.fixture(scope="module")

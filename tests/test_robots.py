@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 import gid_pin as gp
-from gid_pin.robots import UnknownRobot, find_robot, package_dirs_for, robot_names
+from gid_pin.dynamics.robots import UnknownRobot, find_robot, package_dirs_for, robot_names
 
 
 def test_names_are_the_fixed_base_urdf_models():
@@ -47,7 +47,7 @@ def test_a_joint_that_moves_no_mass_is_named():
 
 
 def test_load_with_locks_locks_exactly_what_blocks_loading():
-    from gid_pin.robots import load_with_locks
+    from gid_pin.dynamics.robots import load_with_locks
 
     robot, locked, reasons = load_with_locks(find_robot("panda").urdf)
     assert locked == {"panda_finger_joint2": 0.0, "panda_finger_joint1": 0.0} and reasons == ["mimic"]

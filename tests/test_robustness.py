@@ -8,7 +8,7 @@ import pytest
 from conftest import RP_CONFIG, RP_URDF
 
 from gid_pin.cli import main
-from gid_pin.robustness import CASE_NAMES, RobustnessResult, cases, failure_cause, markdown
+from gid_pin.studies.robustness import CASE_NAMES, RobustnessResult, cases, failure_cause, markdown
 
 
 def test_the_cases_are_the_issue_s_matrix():

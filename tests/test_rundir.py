@@ -6,8 +6,8 @@ import json
 
 import pytest
 
+from gid_pin.cli.rundir import RunDir, WriteError
 from gid_pin.errors import GIDError
-from gid_pin.rundir import RunDir, WriteError
 
 
 def files(d):

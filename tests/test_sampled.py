@@ -7,8 +7,8 @@ import pytest
 from conftest import RP_CONFIG, RP_URDF
 
 import gid_pin as gp
-from gid_pin.config import load_config
-from gid_pin.sampled import LoopOptions, simulate_sampled
+from gid_pin.sim.config import load_config
+from gid_pin.sim.sampled import LoopOptions, simulate_sampled
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +73,7 @@ def test_mass_error_and_payload_change_the_plant_not_the_controller(robot):
 def test_plant_joints_must_match(robot):
     other = gp.load_urdf(gp.find_robot("ur5").urdf)
     run = load_config(RP_CONFIG, ["simulation.duration=0.1", *SAMPLED]).build(robot)
-    from gid_pin.plants import PinocchioPlant
+    from gid_pin.sim.plants import PinocchioPlant
 
     with pytest.raises(gp.GIDError, match="plant joints"):
         simulate_sampled(run.controller, PinocchioPlant(other), run.q0, run.u0, run.options)

@@ -11,7 +11,7 @@ from conftest import RP_CONFIG, RP_URDF
 
 import gid_pin as gp
 from gid_pin.cli import main
-from gid_pin.scene import RecordingWindow, check_meshes, playback_frames, visual_model
+from gid_pin.viz.scene import RecordingWindow, check_meshes, playback_frames, visual_model
 
 #: the RP arm's colours in urdf/rp.urdf (sRGB 0..255): the blue arm and the orange slider
 BLUE, ORANGE = (38, 89, 217), (242, 128, 26)

@@ -9,7 +9,7 @@ import pytest
 from conftest import RP_CONFIG, RP_URDF
 
 from gid_pin.cli import main
-from gid_pin.sweep import LocalPoolExecutor, SerialExecutor, make_specs, run_spec, run_sweep, summarize
+from gid_pin.studies.sweep import LocalPoolExecutor, SerialExecutor, make_specs, run_spec, run_sweep, summarize
 
 
 def specs(**kw):
@@ -46,7 +46,7 @@ def test_classification_of_real_runs():
 
 
 def test_summary_largest_all_converged_radius():
-    from gid_pin.sweep import RunOutcome
+    from gid_pin.studies.sweep import RunOutcome
 
     def o(r, c):
         return RunOutcome(0, r, c, 0.0, 1.0)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from gid_pin.trajectories import ExpressionReference, PaperRPReference, Quintic, Sinusoid
+from gid_pin.reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Sinusoid
 
 REFERENCES = {
     "paper_rp": PaperRPReference(1.0),

@@ -8,8 +8,8 @@ import pytest
 from conftest import RP_URDF
 
 import gid_pin as gp
+from gid_pin.dynamics.urdf_check import check_urdf, mimic_joints
 from gid_pin.errors import URDFError, URDFWarning
-from gid_pin.urdf_check import check_urdf, mimic_joints
 
 
 def test_the_rp_arm_passes_and_is_yourdfpys_robot():

@@ -12,7 +12,7 @@ import time
 import pytest
 from conftest import RP_CONFIG, RP_URDF
 
-from gid_pin.viewer import LoopbackServer
+from gid_pin.viz.viewer import LoopbackServer
 
 
 def listening_addresses(port: int) -> set[str]:

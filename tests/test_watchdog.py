@@ -9,9 +9,9 @@ import pytest
 from conftest import RP_URDF
 
 import gid_pin as gp
-from gid_pin.baselines import ComputedTorqueController
-from gid_pin.trajectories import Sinusoid
-from gid_pin.watchdog import Watchdog, WatchdogError
+from gid_pin.control.baselines import ComputedTorqueController
+from gid_pin.control.watchdog import Watchdog, WatchdogError
+from gid_pin.reference.trajectories import Sinusoid
 
 
 def test_check_names_the_joint_time_and_error():

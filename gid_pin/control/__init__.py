@@ -1,0 +1,1 @@
+"""The paper's objects, the GID controller, its guards and watchdog, the baselines."""

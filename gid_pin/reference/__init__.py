@@ -1,0 +1,1 @@
+"""What the arm tracks: trajectories, and the expression language for them."""

@@ -1,0 +1,133 @@
+"""Run outputs: ``trajectory.csv`` and ``summary.json``, written whole or not at all."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .simulate import SimulationResult
+
+#: per-joint columns of trajectory.csv, in order
+JOINT_COLUMNS = ("q", "u", "u_r", "q_r", "qd_r", "F")
+
+
+def trajectory_header(joint_names: list[str]) -> list[str]:
+    """``t``, then q[j], u[j], u_r[j], q_r[j], qd_r[j], F[j] for each joint j, then ``phi``, ``e_u_norm``,
+    ``realisation``."""
+    cols = ["t"]
+    for j in joint_names:
+        cols += [f"{c}[{j}]" for c in JOINT_COLUMNS]
+    return cols + ["phi", "e_u_norm", "realisation"]
+
+
+def trajectory_rows(res: SimulationResult) -> np.ndarray:
+    n = len(res.joint_names)
+    blocks = [getattr(res, c) for c in JOINT_COLUMNS]
+    per_joint = np.stack(blocks, axis=2).reshape(len(res.t), n * len(JOINT_COLUMNS))
+    return np.column_stack([res.t, per_joint, res.phi, res.e_u_norm, res.realisation])
+
+
+def summary(res: SimulationResult) -> dict[str, Any]:
+    """The run's summary (the keys of summary.json).
+
+    final_error_norm = |e_q(T)|, final_velocity_error_norm = |u(T) - q_r_dot(T)| (tracking
+    velocity error), rms_error = sqrt(mean over logged rows of |e_q|^2), max_abs_force per joint.
+    """
+    e_q = res.e_q_norm
+    out = {
+        "status": res.status,
+        "message": res.message,
+        "final_time": res.final_time,
+        "final_error_norm": float(e_q[-1]),
+        "final_velocity_error_norm": float(np.linalg.norm(res.u[-1] - res.qd_r[-1])),
+        "final_e_u_norm": float(res.e_u_norm[-1]),
+        "rms_error": float(np.sqrt(np.mean(e_q**2))),
+        "max_abs_force": {j: float(np.max(np.abs(res.F[:, i]))) for i, j in enumerate(res.joint_names)},
+        "steps": int(res.steps),
+        "wall_time_s": float(res.wall_time_s),
+    }
+    st = res.loop_stats
+    if st is not None:  # a sampled run: what happened between the logged rows
+        out["loop"] = {
+            "ticks": int(st.ticks),
+            "chatter": float(st.chatter),
+            "step_time_mean_s": float(st.step_time_mean_s),
+            "step_time_p99_s": float(st.step_time_p99_s),
+            "peak_command": {j: float(st.peak_command[i]) for i, j in enumerate(res.joint_names)},
+        }
+    return out
+
+
+def atomic_write(path: Path, text: str) -> None:
+    """Write text to a temporary name beside path, then rename: the file is whole or absent."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except BaseException:  # a full disk, a file-size limit, Ctrl-C: no temporary file is left behind
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Write trajectory.csv and summary.json into out_dir; returns the summary.
+
+    Each file is written to a temporary name and renamed, so a file is either whole or absent.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(trajectory_header(res.joint_names))
+    for row in trajectory_rows(res):
+        w.writerow([repr(float(x)) for x in row])
+    atomic_write(out / "trajectory.csv", buf.getvalue())
+    summ = summary(res)
+    if extra:
+        summ.update(extra)
+    write_json(out / "summary.json", summ)
+    return summ
+
+
+def read_trajectory(path: str | os.PathLike) -> tuple[list[str], np.ndarray]:
+    """Header and data of a trajectory.csv."""
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def read_run(run_dir: str | os.PathLike) -> tuple[dict[str, Any], list[str], np.ndarray]:
+    """summary.json, and the header and data of trajectory.csv, of a directory written by ``gid-sim``."""
+    from ..errors import GIDError
+
+    run_dir = Path(run_dir)
+    for name in ("summary.json", "trajectory.csv"):
+        if not (run_dir / name).is_file():
+            raise GIDError(f"{run_dir}: expected a run directory written by gid-sim (no {name})")
+    try:
+        summ = json.loads((run_dir / "summary.json").read_text())
+    except json.JSONDecodeError as exc:
+        raise GIDError(f"{run_dir / 'summary.json'}: not valid JSON ({exc.msg})") from None
+    if not isinstance(summ, dict):
+        raise GIDError(f"{run_dir / 'summary.json'}: expected a JSON object with the keys urdf and config")
+    for key in ("urdf", "config"):
+        if not isinstance(summ.get(key), str):
+            raise GIDError(f"{run_dir / 'summary.json'}: expected the key {key!r} (the run's {key} path)")
+    try:
+        header, data = read_trajectory(run_dir / "trajectory.csv")
+    except (ValueError, IndexError):
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected a CSV of numbers under one header row") from None
+    if data.ndim != 2 or len(data) == 0:
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: no rows")
+    return summ, header, data
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    """Write data as indented JSON, atomically."""
+    atomic_write(Path(path), json.dumps(data, indent=2) + "\n")

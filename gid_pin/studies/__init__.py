@@ -1,0 +1,1 @@
+"""Many runs: the design procedure, sweeps, robustness matrices, and where runs go (local, Dask)."""

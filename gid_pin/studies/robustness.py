@@ -1,0 +1,271 @@
+"""The robustness matrix: controllers x cases of a sampled loop, side by side.
+
+Every run is the config's own, in ``simulation.mode: sampled``, with ``--set`` overrides
+for the case and the controller (``controller.type``), so any one cell of the matrix can
+be rerun with ``gid-sim`` and the same ``--set`` keys.  The runs are independent and go
+through an :class:`gid_pin.studies.executors.Executor` (this process, the local cores, or Dask); a
+cell carries its URDF and config bytes, and a cell that raises is an unbounded outcome with
+its message.
+
+The cases (:data:`CASES`): nominal at 1 kHz, 500 Hz and 2 kHz; sensor noise
+sigma_q = 1e-4 rad, sigma_u = 1e-3 rad/s; plant masses x1.2 and x0.8; a 1 kg payload at the
+last link; torque saturation at the URDF's effort limits; one tick of delay.  All but the
+rate cases run at 1 kHz.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..control.baselines import CONTROLLER_TYPES
+from ..errors import GIDError
+from ..sim.config import load_config, load_model
+from .inputs import InputFiles
+
+#: the times at which |e_q| is reported [s]
+REPORT_TIMES = (1.0, 5.0, 10.0, 20.0, 30.0)
+#: the window at the end of a run over which RMS and max of |e_q| are taken [s]
+TAIL = 10.0
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    description: str
+    overrides: tuple[str, ...]
+
+
+def cases(payload_link: str) -> list[Case]:
+    """The matrix's cases; the payload goes to ``payload_link``."""
+    r = "simulation.control_rate="
+    return [
+        Case("nominal_1kHz", "nominal, 1 kHz", (r + "1000",)),
+        Case("nominal_500Hz", "nominal, 500 Hz", (r + "500",)),
+        Case("nominal_2kHz", "nominal, 2 kHz", (r + "2000",)),
+        Case(
+            "noise",
+            "sensor noise sigma_q 1e-4, sigma_u 1e-3",
+            (r + "1000", "loop.noise_q=1e-4", "loop.noise_u=1e-3", "loop.seed=1"),
+        ),  # fmt: skip
+        Case("mass_x1.2", "plant masses x1.2", (r + "1000", "plant.mass_scale=1.2")),
+        Case("mass_x0.8", "plant masses x0.8", (r + "1000", "plant.mass_scale=0.8")),
+        Case(
+            "payload_1kg",
+            f"1 kg payload at {payload_link}",
+            (r + "1000", f"plant.payload={{link: {payload_link}, mass: 1.0}}"),
+        ),
+        Case("saturation", "torque saturated at the effort limits", (r + "1000", "loop.saturation=true")),
+        Case("delay_1", "one tick of delay", (r + "1000", "loop.delay=1")),
+    ]
+
+
+CASE_NAMES = tuple(c.name for c in cases("link"))
+
+
+@dataclass(frozen=True)
+class RobustnessSpec:
+    """One cell of the matrix; plain data, so it pickles to any worker."""
+
+    index: int
+    urdf: str
+    config: str
+    overrides: tuple[str, ...]  #: the user's --set, then the run's own
+    controller: str
+    case: str
+    duration: float
+    files: InputFiles | None = field(default=None, repr=False)  #: the URDF and config bytes (else read urdf, config)
+
+    def failed(self, message: str) -> RobustnessOutcome:
+        """The outcome of this cell when it raised instead of finishing: not bounded, nothing measured."""
+        return _nothing_ran(self, f"failed: {message}", [])
+
+    def inputs(self) -> tuple[str, str, list[str]]:
+        """Paths of the URDF and config on this machine, and the overrides (the spec's, then the copies')."""
+        if self.files is None:
+            return self.urdf, self.config, list(self.overrides)
+        urdf, config, extra = self.files.materialise()
+        return urdf, config, [*self.overrides, *extra]
+
+
+def _nothing_ran(spec: RobustnessSpec, message: str, effort: list[float]) -> RobustnessOutcome:
+    nan = [float("nan")] * len(effort)
+    return RobustnessOutcome(spec.index, spec.controller, spec.case, False, 0.0, message, 0.0,
+                             {f"{t:g}": None for t in REPORT_TIMES}, None, None, nan, nan, effort,
+                             float("nan"), float("nan"), float("nan"))  # fmt: skip
+
+
+@dataclass
+class RobustnessOutcome:
+    index: int
+    controller: str
+    case: str
+    bounded: bool
+    failure_time: float | None  #: when the run stopped [s], or None
+    message: str  #: the cause of a failure ("" when bounded)
+    final_time: float
+    e_q_at: dict[str, float | None]  #: |e_q| at REPORT_TIMES ("1", "5", ...), None past the end
+    tail_rms: float | None  #: RMS of |e_q| over the last TAIL seconds (None if the run failed)
+    tail_max: float | None
+    peak_force: list[float]  #: largest applied |F| per joint
+    peak_command: list[float]  #: largest commanded |F| per joint (before saturation)
+    effort_limit: list[float]  #: the URDF's effort limit per joint (inf: none)
+    chatter: float  #: tick-to-tick RMS of |F_k+1 - F_k|
+    step_time_mean_s: float
+    step_time_p99_s: float
+    t: list[float] = field(default_factory=list, repr=False)  #: the |e_q| curve, subsampled
+    e_q_norm: list[float] = field(default_factory=list, repr=False)
+
+
+def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
+    """Simulate one cell (the worker function; top level so it pickles)."""
+    urdf, config, overrides = spec.inputs()
+    overrides = [*overrides, f"controller.type={spec.controller}", f"simulation.duration={spec.duration}"]
+    cfg = load_config(config, overrides)
+    robot = load_model(urdf, cfg)
+    run = cfg.build(robot, load_model(str(cfg.plant_urdf), cfg) if cfg.plant_urdf is not None else None)
+    try:
+        res = run.simulate()
+    except GIDError as exc:
+        res = None
+        message = str(exc)
+    effort = robot.effort_limits().tolist()
+    if res is None:  # the plant could not be built: nothing ran
+        return _nothing_ran(spec, message, effort)
+    e = res.e_q_norm
+    bounded = res.status == "ok"
+    e_at = {f"{t:g}": (res.error_norm_at(t) if t <= res.final_time + 1e-9 else None) for t in REPORT_TIMES}
+    tail = res.t >= res.final_time - TAIL - 1e-9
+    st = res.loop_stats
+    every = max(1, len(res.t) // 600)
+    return RobustnessOutcome(
+        index=spec.index, controller=spec.controller, case=spec.case, bounded=bounded,
+        failure_time=None if bounded else res.final_time, message="" if bounded else res.message,
+        final_time=res.final_time, e_q_at=e_at,
+        tail_rms=float(np.sqrt(np.mean(e[tail] ** 2))) if bounded else None,
+        tail_max=float(np.max(e[tail])) if bounded else None,
+        peak_force=np.max(np.abs(res.F), axis=0).tolist(), peak_command=st.peak_command.tolist(),
+        effort_limit=effort, chatter=st.chatter, step_time_mean_s=st.step_time_mean_s,
+        step_time_p99_s=st.step_time_p99_s, t=res.t[::every].tolist(), e_q_norm=e[::every].tolist(),
+    )  # fmt: skip
+
+
+def make_specs(urdf: str, config: str, payload_link: str, duration: float, engine: str | None = None,
+               controllers: Sequence[str] = CONTROLLER_TYPES, case_names: Sequence[str] | None = None,
+               overrides: Sequence[str] = (), files: InputFiles | None = None) -> list[RobustnessSpec]:  # fmt: skip
+    """The cells: every controller in every case, in the sampled mode (engine: plant.engine, if given).
+
+    files: the bytes the cells load (:class:`gid_pin.studies.inputs.InputFiles`), default: read urdf and config.
+    """
+    base = [*overrides, "simulation.mode=sampled"]
+    if engine is not None:
+        base.append(f"plant.engine={engine}")
+    chosen = [c for c in cases(payload_link) if case_names is None or c.name in case_names]
+    specs = []
+    for ctrl in controllers:
+        for case in chosen:
+            specs.append(RobustnessSpec(len(specs), urdf, config, tuple(base + list(case.overrides)), ctrl,
+                                        case.name, float(duration), files))  # fmt: skip
+    return specs
+
+
+@dataclass
+class RobustnessResult:
+    robot: str
+    engine: str
+    duration: float
+    outcomes: list[RobustnessOutcome]
+
+    def bounded_counts(self) -> dict[str, tuple[int, int]]:
+        """Per controller: (bounded runs, runs)."""
+        out: dict[str, tuple[int, int]] = {}
+        for o in self.outcomes:
+            b, n = out.get(o.controller, (0, 0))
+            out[o.controller] = (b + int(o.bounded), n + 1)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RobustnessResult:
+        """The result back from its robustness.json."""
+        return cls(data["robot"], data["engine"], data["duration"], [RobustnessOutcome(**o) for o in data["outcomes"]])
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"robot": self.robot, "engine": self.engine, "duration": self.duration,
+                "report_times": list(REPORT_TIMES), "tail": TAIL,
+                "bounded": {k: {"bounded": b, "runs": n} for k, (b, n) in self.bounded_counts().items()},
+                "outcomes": [asdict(o) for o in self.outcomes]}  # fmt: skip
+
+
+def failure_cause(message: str) -> str:
+    """A few words on why a run stopped, from its message."""
+    if "watchdog" in message:
+        return "watchdog: F bound" if "|F|" in message else "watchdog: e_q bound"
+    for key in ("runaway u_r", "runaway u", "non-finite"):
+        if key in message:
+            return key
+    return message[:60]
+
+
+def _g(x: float | None) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    return f"{x:.2e}"
+
+
+def markdown(result: RobustnessResult) -> str:
+    """The matrix as a Markdown table: one row per run."""
+    lines = [
+        f"Robustness of {result.robot}: {result.duration:g} s per run, {result.engine} plant.",
+        "",
+        "| controller | case | result | ‖e_q‖ 1 s | 5 s | 10 s | 20 s | 30 s | last 10 s RMS | last 10 s max "
+        "| peak F / limit (worst joint) | chatter | step() µs mean / p99 |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for o in result.outcomes:
+        res = "bounded" if o.bounded else f"**failed at {o.failure_time:.3f} s** ({failure_cause(o.message)})"
+        ratios = [f / lim for f, lim in zip(o.peak_force, o.effort_limit, strict=True) if math.isfinite(lim)]
+        ratio = f"{max(ratios):.2f}" if ratios and all(math.isfinite(r) for r in ratios) else "-"
+        at = " | ".join(_g(o.e_q_at.get(f"{t:g}")) for t in REPORT_TIMES)
+        timing = f"{o.step_time_mean_s * 1e6:.0f} / {o.step_time_p99_s * 1e6:.0f}"
+        lines.append(f"| {o.controller} | {o.case} | {res} | {at} | {_g(o.tail_rms)} | {_g(o.tail_max)} | {ratio} "
+                     f"| {_g(o.chatter)} | {timing} |")  # fmt: skip
+    lines.append("")
+    counts = ", ".join(f"{k} {b}/{n}" for k, (b, n) in result.bounded_counts().items())
+    lines.append(f"Bounded runs: {counts}.")
+    return "\n".join(lines) + "\n"
+
+
+def plot(result: RobustnessResult, path) -> None:
+    """PNG: |e_q|(t) per case on a log scale, one panel per controller."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    controllers = list(dict.fromkeys(o.controller for o in result.outcomes))
+    fig, axes = plt.subplots(1, len(controllers), figsize=(5.2 * len(controllers), 4.2), sharey=True, squeeze=False)
+    names = list(dict.fromkeys(o.case for o in result.outcomes))
+    colours = {c: f"C{i % 10}" for i, c in enumerate(names)}
+    for ax, ctrl in zip(axes[0], controllers, strict=True):
+        for o in (o for o in result.outcomes if o.controller == ctrl):
+            e = np.maximum(np.asarray(o.e_q_norm, dtype=float), 1e-16)
+            ax.semilogy(o.t, e, color=colours[o.case], lw=1.0, label=o.case)
+            if not o.bounded and o.t:
+                ax.plot(o.t[-1], e[-1], "x", color=colours[o.case], ms=8)
+        ax.set_title(ctrl)
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].set_ylabel("|e_q| [rad, m]")
+    axes[0][-1].legend(loc="best", fontsize=7)
+    fig.suptitle(f"{result.robot}: sampled loop, {result.engine} plant (x: the run failed there)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+__all__ = ["CASE_NAMES", "Case", "REPORT_TIMES", "RobustnessOutcome", "RobustnessResult", "RobustnessSpec", "TAIL",
+           "cases", "failure_cause", "make_specs", "markdown", "plot", "run_cell"]  # fmt: skip

@@ -1,0 +1,120 @@
+"""The paper's figures of a run, as PNG files (matplotlib, no display needed).
+
+- ``coordinates.png``: q against q_r per joint (the paper's Fig. 2),
+- ``velocities.png``: u against q_r_dot, with u_r dashed (Fig. 3),
+- ``forces.png``: the control forces F (4) (Fig. 4),
+- ``errors.png``: phi (6) and |e_u| (23) on a log scale,
+- ``realisation.png``: the DSGI realisation factor A A_s^+ of (96).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..sim.simulate import SimulationResult  # noqa: E402
+
+PLOT_FILES = ("coordinates.png", "velocities.png", "forces.png", "errors.png", "realisation.png")
+UNITS = {
+    "revolute": {"q": "rad", "u": "rad/s", "F": "N m"},
+    "prismatic": {"q": "m", "u": "m/s", "F": "N"},
+}
+
+
+def _joint_grid(n: int, title: str):
+    cols = 1 if n <= 3 else 2
+    rows = int(np.ceil(n / cols))
+    width = 7.5 if cols == 1 else 12.0
+    fig, axes = plt.subplots(rows, cols, figsize=(width, 2.2 * rows + 0.8), sharex=True, squeeze=False)
+    fig.suptitle(title)
+    flat = axes.ravel()
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    for ax in flat[max(n - cols, 0) : n]:
+        ax.set_xlabel("t [s]")
+    return fig, flat[:n]
+
+
+def _finish(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_plots(res: SimulationResult, out_dir: str | Path, kinds: list[str] | None = None) -> list[Path]:
+    """Write the figures of :data:`PLOT_FILES` into out_dir; returns their paths.
+
+    kinds: ``revolute`` or ``prismatic`` per joint (for the units); default revolute.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    n = len(res.joint_names)
+    kinds = kinds or ["revolute"] * n
+    t = res.t
+    paths = []
+
+    fig, axes = _joint_grid(n, "Generalized coordinates q and reference q_r")
+    for i, ax in enumerate(axes):
+        ax.plot(t, res.q_r[:, i], "--", color="0.35", label="q_r")
+        ax.plot(t, res.q[:, i], color="C0", label="q")
+        ax.set_ylabel(f"{res.joint_names[i]} [{UNITS[kinds[i]]['q']}]")
+        ax.legend(loc="best", fontsize=8)
+    paths.append(_finish(fig, out / "coordinates.png"))
+
+    fig, axes = _joint_grid(n, "Generalized velocities u, reference q_r_dot and u_r")
+    for i, ax in enumerate(axes):
+        ax.plot(t, res.qd_r[:, i], "--", color="0.35", label="q_r_dot")
+        ax.plot(t, res.u_r[:, i], ":", color="C2", label="u_r")
+        ax.plot(t, res.u[:, i], color="C0", label="u")
+        ax.set_ylabel(f"{res.joint_names[i]} [{UNITS[kinds[i]]['u']}]")
+        ax.legend(loc="best", fontsize=8)
+    paths.append(_finish(fig, out / "velocities.png"))
+
+    fig, axes = _joint_grid(n, "Control forces F = M tau_s")
+    for i, ax in enumerate(axes):
+        ax.plot(t, res.F[:, i], color="C3", label=f"F {res.joint_names[i]}")
+        ax.set_ylabel(f"F [{UNITS[kinds[i]]['F']}]")
+        ax.legend(loc="best", fontsize=8)
+    paths.append(_finish(fig, out / "forces.png"))
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.5, 5.2), sharex=True)
+    fig.suptitle("Deviation and velocity error")
+
+    def positive(v):  # exact zeros (e_u reaches 0 in floating point) are gaps on a log scale
+        v = np.asarray(v, dtype=float)
+        return np.where(v > 0, v, np.nan)
+
+    a1.semilogy(t, positive(res.phi), color="C0", label="phi = |q - q_r|^2")
+    a1.set_ylabel("phi [rad^2, m^2]")
+    a1.legend(loc="best", fontsize=8)
+    a2.semilogy(t, positive(res.e_u_norm), color="C1", label="|e_u| = |u - u_r| (gaps: exactly 0)")
+    a2.set_ylabel("|e_u| [rad/s, m/s]")
+    a2.set_xlabel("t [s]")
+    a2.legend(loc="best", fontsize=8)
+    for ax in (a1, a2):
+        ax.grid(True, which="both", alpha=0.3)
+    paths.append(_finish(fig, out / "errors.png"))
+
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7.5, 5.2), sharex=True)
+    fig.suptitle("DSGI realisation factor A A_s^+ (96): 1 = servo-constraint (10) realised")
+    ax.plot(t, res.realisation, color="C4", label="A A_s^+")
+    ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_ylabel("A A_s^+ [-]")
+    ax.legend(loc="best", fontsize=8)
+    ax2.semilogy(t, positive(1.0 - res.realisation), color="C4", label="1 - A A_s^+ (gaps: <= 0 in floating point)")
+    ax2.set_ylabel("1 - A A_s^+ [-]")
+    ax2.set_xlabel("t [s]")
+    ax2.grid(True, which="both", alpha=0.3)
+    ax2.legend(loc="best", fontsize=8)
+    paths.append(_finish(fig, out / "realisation.png"))
+    return paths
+
+
+__all__ = ["PLOT_FILES", "write_plots"]

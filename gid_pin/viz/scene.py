@@ -1,0 +1,271 @@
+"""The arm and its reference as a meshcat scene: live, or recorded into one offline HTML file.
+
+The URDF's visual geometry is loaded by Pinocchio (``buildGeomFromUrdf``) and drawn by
+Pinocchio's ``MeshcatVisualizer``: the simulated arm in the URDF's colours, the
+reference q_r(t) as a translucent ghost.  A run becomes a meshcat ``Animation``; for the
+offline file the commands are recorded instead of sent (:class:`RecordingWindow`) and
+written into an HTML page with meshcat's viewer JavaScript inlined, so it plays from
+``file://`` with no server.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import meshcat
+import numpy as np
+import pinocchio as pin
+import umsgpack
+from meshcat.animation import Animation
+from pinocchio.visualize import MeshcatVisualizer
+
+from ..dynamics.model import RobotModel
+from ..errors import GIDError, URDFError
+from ..limits import echo
+
+#: the reference ghost: RGBA
+GHOST_COLOUR = (0.2, 0.8, 0.3, 0.35)
+ARM_ROOT, GHOST_ROOT = "arm", "reference"
+
+
+class RecordingWindow:
+    """A stand-in for meshcat's ViewerWindow that keeps the commands (msgpack-encoded) instead of sending them."""
+
+    def __init__(self) -> None:
+        self.commands: list[bytes] = []
+
+    def send(self, command) -> None:
+        self.commands.append(umsgpack.packb(command.lower()))
+
+
+OUTSIDE_HINT = "pass --allow-mesh-outside to load it"
+
+
+def _inside(path: Path, roots: list[Path]) -> bool:
+    real = path.resolve()
+    return any(real.is_relative_to(r.resolve()) for r in roots)
+
+
+def resolve_mesh(filename: str, urdf: Path, package_dirs: tuple[str, ...],
+                 allow_outside: bool = False) -> tuple[Path | None, str]:  # fmt: skip
+    """The file of a URDF mesh, and why not when it is None ("missing" or "outside").
+
+    ``package://NAME/rest`` resolves in the package directories; a relative or ``file://`` path
+    against the URDF's directory.  Unless ``allow_outside``, the file (symlinks followed) must lie
+    inside the URDF's directory or a package directory: ``package://../../etc/x`` is refused.
+    """
+    roots = [urdf.resolve().parent, *(Path(d) for d in package_dirs)]
+    if filename.startswith("package://"):
+        rel = filename[len("package://") :]
+        cands = [c for d in package_dirs for c in (Path(d) / rel, Path(d) / rel.split("/", 1)[-1])]
+    else:
+        path = Path(filename[len("file://") :] if filename.startswith("file://") else filename)
+        cands = [path if path.is_absolute() else urdf.parent / path]
+    found = [c for c in cands if c.is_file()]
+    if not found:
+        return None, "missing"
+    inside = [c for c in found if allow_outside or _inside(c, roots)]
+    return (inside[0], "") if inside else (None, "outside")
+
+
+def check_meshes(robot: RobotModel, allow_outside: bool = False) -> None:
+    """Every visual mesh of the URDF is found inside the URDF's or the package directories.
+
+    The error names the link and the mesh, never the file's content.
+    """
+    from ..dynamics.urdf_check import check_urdf
+
+    urdf = Path(robot.source)
+    for link in check_urdf(urdf).links:
+        for visual in link.visuals:
+            mesh = visual.geometry.mesh if visual.geometry is not None else None
+            if mesh is None:
+                continue
+            name = mesh.filename or ""
+            path, why = resolve_mesh(name, urdf, robot.package_dirs, allow_outside)
+            shown = echo(name, 300, path=True)
+            if path is None and why == "outside":
+                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {shown} resolves outside the "
+                                f"URDF's directory and the package directories; {OUTSIDE_HINT}")  # fmt: skip
+            if path is None:
+                where = ", ".join(robot.package_dirs) or "none"
+                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {shown} cannot be found (package "
+                                f"directories tried: {where})")  # fmt: skip
+
+
+def visual_model(robot: RobotModel) -> pin.GeometryModel:
+    """The URDF's visual geometry attached to ``robot.model`` (a reduced model keeps its locked links)."""
+    check_meshes(robot, robot.allow_mesh_outside)
+    try:
+        dirs = list(robot.package_dirs)
+        geom = pin.buildGeomFromUrdf(robot.model, robot.source, pin.GeometryType.VISUAL, package_dirs=dirs)
+    except (ValueError, RuntimeError) as exc:
+        raise URDFError(robot.source, f"Pinocchio cannot load the visual geometry ({echo(str(exc), 200)})") from None
+    if not robot.allow_mesh_outside:  # Pinocchio resolves on its own (ROS_PACKAGE_PATH too): check what it took
+        roots = [Path(robot.source).resolve().parent, *(Path(d) for d in robot.package_dirs)]
+        for obj in geom.geometryObjects:
+            if obj.meshPath and Path(obj.meshPath).is_file() and not _inside(Path(obj.meshPath), roots):
+                raise URDFError(robot.source, f"geometry {echo(obj.name)}: Pinocchio resolved its mesh outside "
+                                f"the URDF's directory and the package directories; {OUTSIDE_HINT}")  # fmt: skip
+    return geom
+
+
+@dataclass
+class Frames:
+    """The frames of a playback: times [s] and the indices of the logged rows they show."""
+
+    times: np.ndarray
+    rows: np.ndarray
+    fps: float
+
+
+def playback_frames(t: np.ndarray, fps: float = 30.0, t_span: tuple[float, float] | None = None) -> Frames:
+    """Frame k shows the logged row nearest to t_start + k / fps: a long run is subsampled, never cut short."""
+    if not fps > 0:
+        raise GIDError(f"frame rate: expected a number > 0 [1/s], got {fps}")
+    t = np.asarray(t, dtype=float)
+    start, end = (float(t[0]), float(t[-1])) if t_span is None else (float(t_span[0]), float(t_span[1]))
+    if not (end > start) or start < t[0] - 1e-9 or end > t[-1] + 1e-9:
+        raise GIDError(f"time span: expected {t[0]:g} <= start < end <= {t[-1]:g} [s], got [{start:g}, {end:g}]")
+    n = int(np.floor((end - start) * fps + 1e-9)) + 1
+    times = start + np.arange(n) / fps
+    rows = np.clip(np.searchsorted(t, times - 1e-12), 0, len(t) - 1)
+    # nearest, not the next: compare with the previous row
+    prev = np.clip(rows - 1, 0, len(t) - 1)
+    rows = np.where(np.abs(t[prev] - times) <= np.abs(t[rows] - times), prev, rows)
+    return Frames(times, rows, float(fps))
+
+
+class ArmScene:
+    """The simulated arm and its reference ghost in a meshcat visualizer (live, or recording)."""
+
+    def __init__(self, robot: RobotModel, vis: meshcat.Visualizer, ghost: bool = True):
+        self.robot, self.vis = robot, vis
+        geom = visual_model(robot)
+        self.arm = MeshcatVisualizer(robot.model, None, geom)
+        self.arm.initViewer(viewer=vis)
+        self.arm.loadViewerModel(rootNodeName=ARM_ROOT)
+        self.ghost = None
+        if ghost:
+            ghost_geom = geom.copy()
+            for obj in ghost_geom.geometryObjects:
+                if obj.meshPath:
+                    # drawn from the triangles Pinocchio loaded (already scaled), not from the file: a
+                    # Collada file keeps its own opaque materials, the triangles take the ghost's colour
+                    obj.meshPath = ""
+                    obj.meshScale = np.ones(3)
+            self.ghost = MeshcatVisualizer(robot.model, None, ghost_geom)
+            self.ghost.initViewer(viewer=vis)
+            self.ghost.loadViewerModel(rootNodeName=GHOST_ROOT, visual_color=list(GHOST_COLOUR))
+
+    def frame_camera(self, configurations: list[np.ndarray]) -> None:
+        """Point the camera at the space the arm sweeps (from the side, slightly above)."""
+        pts = []
+        data = self.robot.model.createData()
+        for q in configurations:
+            pin.framesForwardKinematics(self.robot.model, data, q)
+            pts += [f.translation.copy() for f in data.oMf]
+        pts = np.array(pts)
+        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        radius = max(float(np.linalg.norm(pts - centre, axis=1).max()), 0.3)
+        # meshcat's camera orbits the origin: stand back far enough to see the swept space from there
+        distance = 2.4 * (float(np.linalg.norm(centre)) + radius)
+        eye = distance * np.array([0.35, -1.0, 0.45]) / np.linalg.norm([0.35, -1.0, 0.45])
+        # the camera lives in a y-up frame: world (x, y, z) -> (x, z, -y)
+        self.vis["/Cameras/default/rotated/<object>"].set_property("position", [eye[0], eye[2], -eye[1]])
+
+    def display(self, q: np.ndarray, q_r: np.ndarray | None = None) -> None:
+        """Place the arm at configuration q and the ghost at q_r (configurations, size nq)."""
+        self.arm.display(q)
+        if self.ghost is not None and q_r is not None:
+            self.ghost.display(q_r)
+
+    def animation(self, q: np.ndarray, q_r: np.ndarray, frames: Frames) -> Animation:
+        """A meshcat Animation of the rows ``frames.rows`` of joint coordinates q and q_r (size nv each)."""
+        anim = Animation(default_framerate=frames.fps)
+        saved = self.arm.viewer, self.ghost.viewer if self.ghost else None
+        try:
+            for k, row in enumerate(frames.rows):
+                with anim.at_frame(self.vis, k) as frame:
+                    self.arm.viewer = frame
+                    self.arm.display(self.robot.configuration(q[row]))
+                    if self.ghost is not None:
+                        self.ghost.viewer = frame
+                        self.ghost.display(self.robot.configuration(q_r[row]))
+        finally:
+            self.arm.viewer = saved[0]
+            if self.ghost is not None:
+                self.ghost.viewer = saved[1]
+        return anim
+
+
+def _viewer_js() -> str:
+    return (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+
+
+HTML_TEMPLATE = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script>{js}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var commands = {commands};
+function b64(s) {{
+  var b = atob(s), a = new Uint8Array(b.length);
+  for (var i = 0; i < b.length; i++) a[i] = b.charCodeAt(i);
+  return a;
+}}
+for (var i = 0; i < commands.length; i++) viewer.handle_command_bytearray(b64(commands[i]));
+</script>
+</body>
+</html>
+"""
+
+
+def scene_html(commands: list[bytes], title: str = "gid_pin playback") -> str:
+    """An HTML page that replays the recorded meshcat commands in order, with the viewer inlined."""
+    encoded = "[" + ",".join(f'"{base64.b64encode(c).decode()}"' for c in commands) + "]"
+    return HTML_TEMPLATE.format(title=title, js=_viewer_js(), commands=encoded)
+
+
+def export_html(
+    robot: RobotModel,
+    t: np.ndarray,
+    q: np.ndarray,
+    q_r: np.ndarray,
+    path: str | os.PathLike,
+    fps: float = 30.0,
+    t_span: tuple[float, float] | None = None,
+    title: str = "gid_pin playback",
+) -> Frames:
+    """Write one self-contained HTML file that plays the run (joint coordinates q, q_r per logged row t).
+
+    Returns the frames it holds.  The file is written whole (temporary name, then rename).
+    """
+    frames = playback_frames(t, fps, t_span)
+    window = RecordingWindow()
+    vis = meshcat.Visualizer(window=window)
+    scene = ArmScene(robot, vis)
+    scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]])
+    scene.display(robot.configuration(q[frames.rows[0]]), robot.configuration(q_r[frames.rows[0]]))
+    vis.set_animation(scene.animation(q, q_r, frames), play=True, repetitions=1000)
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        tmp.write_text(scene_html(window.commands, title))
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return frames
+
+
+__all__ = ["ArmScene", "Frames", "RecordingWindow", "check_meshes", "export_html", "playback_frames", "scene_html",
+           "visual_model"]  # fmt: skip

@@ -1,0 +1,95 @@
+"""Live playback: a loopback meshcat server, the arm and its ghost, the run in real time.
+
+with LoopbackServer(port=None) as server:      # python -m gid_pin.viz.viewer_server, 127.0.0.1 only
+    play(robot, t, q, q_r, server.visualizer())
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import subprocess
+import sys
+import time
+
+import meshcat
+import numpy as np
+
+from ..dynamics.model import RobotModel
+from ..errors import GIDError
+from .scene import ArmScene, playback_frames
+
+
+class LoopbackServer:
+    """``python -m gid_pin.viz.viewer_server`` in a subprocess; stops with the context."""
+
+    def __init__(self, port: int | None = None, host: str = "127.0.0.1", timeout: float = 30.0):
+        self.port, self.host, self.timeout = port, host, timeout
+        self.proc: subprocess.Popen | None = None
+        self.zmq_url = self.web_url = ""
+
+    def __enter__(self) -> LoopbackServer:
+        cmd = [sys.executable, "-m", "gid_pin.viz.viewer_server", "--host", self.host, "--parent", str(os.getpid())]
+        if self.port is not None:
+            cmd += ["--port", str(self.port)]
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + self.timeout
+        while not (self.zmq_url and self.web_url):
+            line = self.proc.stdout.readline()
+            if not line:
+                err = self.proc.stderr.read().strip().splitlines()
+                self.__exit__()
+                why = err[-1] if err else "no output"
+                raise GIDError(f"the meshcat server did not start ({why}); pick another port with --port")
+            if line.startswith("zmq_url="):
+                self.zmq_url = line.split("=", 1)[1].strip()
+            elif line.startswith("web_url="):
+                self.web_url = line.split("=", 1)[1].strip()
+            if time.monotonic() > deadline:
+                self.__exit__()
+                raise GIDError(f"the meshcat server did not start within {self.timeout:g} s")
+        return self
+
+    def visualizer(self) -> meshcat.Visualizer:
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
+            return meshcat.Visualizer(zmq_url=self.zmq_url)
+
+    def __exit__(self, *exc) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+        self.proc = None
+
+
+def play(
+    robot: RobotModel,
+    t: np.ndarray,
+    q: np.ndarray,
+    q_r: np.ndarray,
+    vis: meshcat.Visualizer,
+    fps: float = 30.0,
+    t_span: tuple[float, float] | None = None,
+    speed: float = 1.0,
+) -> int:
+    """Show the run in real time (``speed`` x), then leave it as an animation the viewer can replay.
+
+    q, q_r: joint coordinates per logged row t.  Returns the number of frames shown.
+    """
+    frames = playback_frames(t, fps, t_span)
+    scene = ArmScene(robot, vis)
+    scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]])
+    start = time.monotonic()
+    for k, row in enumerate(frames.rows):
+        delay = start + (frames.times[k] - frames.times[0]) / speed - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        scene.display(robot.configuration(q[row]), robot.configuration(q_r[row]))
+    vis.set_animation(scene.animation(q, q_r, frames), play=False)
+    return len(frames.rows)
+
+
+__all__ = ["LoopbackServer", "play"]
