@@ -24,6 +24,15 @@ from gid_pin.studies.sweep import make_specs, run_spec, run_sweep
 pytest.importorskip("distributed")
 
 
+@pytest.fixture(scope="module")
+def dask_client():
+    """One LocalCluster of 2 workers on 127.0.0.1 for the tests that only use it (start-up is seconds)."""
+    client, cluster = DaskExecutor(workers=2).start()
+    yield client
+    client.close()
+    cluster.close()
+
+
 def sweep_specs(tmp_path, samples=2, horizon=1.0):
     data = yaml.safe_load(RP_CONFIG.read_text())
     cfg = tmp_path / "rp.yaml"
@@ -36,12 +45,12 @@ def test_serial_local_and_dask_give_identical_sweeps(tmp_path):
     specs = sweep_specs(tmp_path)
     serial = run_sweep(specs, SerialExecutor())
     local = run_sweep(specs, LocalPoolExecutor(jobs=2))
-    dask = run_sweep(specs, DaskExecutor(workers=2))
+    dask = run_sweep(specs, DaskExecutor(workers=2))  # its own LocalCluster, started and stopped by map
     assert serial.outcomes == local.outcomes == dask.outcomes
     assert [o.index for o in dask.outcomes] == list(range(len(specs)))  # in the order of the specs
 
 
-def test_serial_and_dask_give_identical_robustness_cells(tmp_path):
+def test_serial_and_dask_give_identical_robustness_cells(tmp_path, dask_client):
     cfg = tmp_path / "ur5.yaml"
     cfg.write_text((Path(__file__).resolve().parents[1] / "configs" / "ur5.yaml").read_text())
     from gid_pin.dynamics.robots import find_robot
@@ -50,7 +59,7 @@ def test_serial_and_dask_give_identical_robustness_cells(tmp_path):
     specs = robustness_specs(urdf, str(cfg), "wrist_3_link", 0.2, "pinocchio", ("gid", "computed_torque"),
                              ("nominal_1kHz", "noise"), (), InputFiles.read(urdf, cfg))  # fmt: skip
     serial = SerialExecutor().map(guarded(run_cell), specs)
-    dask = DaskExecutor(workers=2).map(guarded(run_cell), specs)
+    dask = DaskExecutor(client=dask_client).map(guarded(run_cell), specs)
     def numbers(o):  # all but the wall-clock timing of step(), which no two runs share
         return {k: v for k, v in o.__dict__.items() if not k.startswith("step_time")}
 
@@ -65,12 +74,12 @@ def test_the_spec_carries_its_files_so_a_worker_needs_none_of_the_submitters(tmp
     assert [run_spec(s) for s in specs] == before
 
 
-def test_a_run_that_raises_is_failed_with_its_message_and_the_sweep_goes_on(tmp_path):
+def test_a_run_that_raises_is_failed_with_its_message_and_the_sweep_goes_on(tmp_path, dask_client):
     from dataclasses import replace
 
     specs = sweep_specs(tmp_path, samples=1)
     broken = replace(specs[0], files=None, config=str(tmp_path / "missing.yaml"))
-    result = run_sweep([broken, *specs[1:]], DaskExecutor(workers=1))
+    result = run_sweep([broken, *specs[1:]], DaskExecutor(client=dask_client))
     first, *rest = result.outcomes
     assert first.classification == "failed" and "missing.yaml" in first.message
     assert all(o.classification != "failed" for o in rest)
@@ -80,7 +89,7 @@ def test_a_run_that_raises_is_failed_with_its_message_and_the_sweep_goes_on(tmp_
 def test_a_killed_worker_is_retried_and_the_results_are_complete_and_identical(tmp_path):
     import distributed
 
-    specs = sweep_specs(tmp_path, samples=2, horizon=3.0)
+    specs = sweep_specs(tmp_path, samples=2, horizon=2.0)
     expected = run_sweep(specs, SerialExecutor()).outcomes
     ex = DaskExecutor(workers=2)
     client, cluster = ex.start()
@@ -155,17 +164,12 @@ def _children(pid: int) -> set[int]:
     return kids
 
 
-def test_the_local_cluster_listens_on_127_0_0_1_only():
-    client, cluster = DaskExecutor(workers=2).start()
-    try:
-        socks = _listening_sockets_of({os.getpid(), *_children(os.getpid())})
-        addrs = {cluster.scheduler_address, *client.scheduler_info()["workers"]}
-        ports = {int(a.rsplit(":", 1)[1]) for a in addrs}
-        assert ports <= {p for _, p in socks}  # the scheduler's and the workers' ports were found
-        assert {a for a, _ in socks} == {"127.0.0.1"}, socks
-    finally:
-        client.close()
-        cluster.close()
+def test_the_local_cluster_listens_on_127_0_0_1_only(dask_client):
+    socks = _listening_sockets_of({os.getpid(), *_children(os.getpid())})
+    addrs = {dask_client.scheduler.address, *dask_client.scheduler_info()["workers"]}
+    ports = {int(a.rsplit(":", 1)[1]) for a in addrs}
+    assert ports <= {p for _, p in socks}  # the scheduler's and the workers' ports were found
+    assert {a for a, _ in socks} == {"127.0.0.1"}, socks
 
 
 def test_ctrl_c_cancels_the_futures_and_stops_the_cluster(tmp_path):

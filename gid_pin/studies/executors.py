@@ -116,6 +116,7 @@ class DaskExecutor:
     progress: Callable[[float], None] | None = None
     timeout: float = 10.0
     retries: int = 1
+    client: Any = None  #: a ``distributed.Client`` of the caller's, used as it is and left open
 
     def start(self):
         """A connected ``distributed.Client`` (and the LocalCluster it owns, or None)."""
@@ -140,7 +141,8 @@ class DaskExecutor:
 
     def map(self, fn, specs):
         dd = _distributed()
-        client, cluster = _start_uninterrupted(self.start)
+        own = self.client is None
+        client, cluster = _start_uninterrupted(self.start) if own else (self.client, None)
         futures = []
         try:
             futures = client.map(fn, list(specs), pure=False, retries=self.retries)
@@ -153,9 +155,10 @@ class DaskExecutor:
                 client.cancel(futures)
             raise
         finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            if own:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
 
 
 def _start_uninterrupted(start):

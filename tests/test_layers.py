@@ -1,0 +1,62 @@
+"""The package's folders are its layers (STYLE.md, "Layers"): nothing imports upward."""
+
+from __future__ import annotations
+
+import ast
+
+from conftest import ROOT
+
+PKG = ROOT / "gid_pin"
+#: rank of each layer: a module may import its own layer and lower ranks only
+RANK = {"": 0, "dynamics": 1, "reference": 1, "control": 2, "sim": 3, "studies": 4, "viz": 4, "cli": 5}
+#: peers of one rank that may not import each other
+PEERS_APART = {("dynamics", "reference"), ("reference", "dynamics"), ("studies", "viz"), ("viz", "studies")}
+
+
+def layer_of(module: str) -> str:
+    """gid_pin.control.law -> control; gid_pin.errors -> '' (the foundation)."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 2 else ""
+
+
+def imports(path):
+    """Absolute names of the gid_pin modules a file imports (lazy imports inside functions too)."""
+    here = "gid_pin." + ".".join(path.relative_to(PKG).with_suffix("").parts)
+    package = here.rsplit(".", 1)[0] if path.name != "__init__.py" else here.removesuffix(".__init__")
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.startswith("gid_pin"):
+                if node.module is None:  # from . import a, b
+                    yield from (f"{mod}.{a.name}" for a in node.names)
+                else:
+                    yield mod
+        elif isinstance(node, ast.Import):
+            yield from (a.name for a in node.names if a.name.startswith("gid_pin"))
+
+
+def test_every_module_is_in_a_layer_folder():
+    flat = sorted(p.stem for p in PKG.glob("*.py") if p.stem not in ("__init__", "errors", "limits", "arguments"))
+    assert flat == [], f"modules outside the layer folders: {flat}"
+    assert {p.name for p in PKG.iterdir() if p.is_dir() and (p / "__init__.py").exists()} == set(RANK) - {""}
+
+
+def test_nothing_imports_upward():
+    bad = []
+    for path in PKG.rglob("*.py"):
+        if path == PKG / "__init__.py":
+            continue  # the package's API gathers every layer
+        src = layer_of("gid_pin." + ".".join(path.relative_to(PKG).with_suffix("").parts))
+        for mod in imports(path):
+            if mod == "gid_pin" or mod.endswith(".__version__"):
+                continue
+            dst = layer_of(mod) if mod.count(".") >= 2 or layer_of(mod) else ""
+            if mod.count(".") == 1 and mod.split(".")[1] in RANK:  # gid_pin.control (a package) itself
+                dst = mod.split(".")[1]
+            if RANK[dst] > RANK[src] or (src, dst) in PEERS_APART:
+                bad.append(f"{path.relative_to(ROOT)} imports {mod}")
+    assert bad == [], "\n".join(bad)
