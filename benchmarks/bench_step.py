@@ -96,6 +96,9 @@ def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: fl
     row["made"] = row["nle"] + row["rnea_derivatives"]  # what the fast path calls (M comes with the derivatives)
     row["gid"] = per_call(lambda: fast(t, q, u, u_r), budget / 4)
     fast.reset(0.0, q, u)
+    # the benchmark's state asks some chains for more than 10 x their effort limits: a watchdog with infinite
+    # bounds does the same work per step (its compiled check runs all the same) and never trips
+    fast.watchdog = gp.Watchdog(force_factor=math.inf, error_bound=math.inf)
 
     def public_step():  # the public step(), its checks and u_r update included (u_r put back: same work each call)
         fast._u_r = u_r
