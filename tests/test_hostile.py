@@ -163,11 +163,17 @@ def test_a_urdf_of_too_many_links(arena, capsys):
     attack(arena, capsys, rp_args(arena, write(arena, "long.urdf", text)), 2, r"limits.MAX_URDF_LINKS")
 
 
-def test_an_entity_bomb_is_not_expanded(arena, capsys):
+def test_an_entity_bomb_is_not_expanded(arena):
+    """Neither lxml (resolve_entities=False) nor urdfdom expands the entities: the arm loads, at once."""
+    from gid_pin import load_urdf
+
     bomb = ('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">'
             '<!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;"><!ENTITY d "&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;">]>')
     text = bomb + RP_TEXT.split("?>", 1)[1].replace('<link name="world"/>', '<link name="world">&d;&d;&d;</link>')
-    attack(arena, capsys, rp_args(arena, write(arena, "bomb.urdf", text)), 2)
+    start = time.perf_counter()
+    robot = load_urdf(write(arena, "bomb.urdf", text))
+    assert robot.joint_names == ["theta", "d"]
+    assert time.perf_counter() - start < 30  # a generous bound: 10^6 expansions per use would take far longer
 
 
 MESH_VISUAL = '<visual><geometry><mesh filename="{}"/></geometry></visual></link>\n\n  <joint name="d"'
@@ -215,7 +221,7 @@ CONFIG_CASES = {
     "unknown_section": ("controller: {Q: 60}\nrobots: {}\n", r"robots: expected a known section"),
     "unknown_key": ("controller: {Q: 60, Qx: 1}\n", r"controller.Qx: expected a known key"),
     "no_controller": ("simulation: {duration: 1}\n", r"controller: expected this section"),
-    "deep_yaml": ("controller: {Q: 60}\ndesign: " + "[" * 5000 + "]" * 5000 + "\n", r"case.yaml"),
+    "deep_yaml": ("controller: {Q: 60}\ndesign: " + "[" * 5000 + "]" * 5000 + "\n", r"case.yaml: expected YAML nested"),
 }
 
 
@@ -290,7 +296,9 @@ def test_a_config_file_that_is_not_one(arena, capsys, what):
         p.write_bytes(b"\xff\xfe\x00controller")
     elif what == "too_large":
         p.write_text("controller: {Q: 60}\n" + "#" * limits.MAX_CONFIG_BYTES)
-    attack(arena, capsys, rp_args(arena, None, p), 2, r"c.yaml")
+    why = {"missing": "an existing YAML file", "directory": "an existing YAML file", "binary": "a UTF-8 text file",
+           "too_large": r"a config of at most \d+ bytes \(limits.MAX_CONFIG_BYTES\)"}[what]
+    attack(arena, capsys, rp_args(arena, None, p), 2, rf"c.yaml: expected {why}")
 
 
 # ------------------------------------------------------------------ options of the CLI
