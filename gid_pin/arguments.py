@@ -39,6 +39,18 @@ def number(key: str, v: object, *, positive: bool = False, nonneg: bool = False,
     return x
 
 
+def tick(t: object, dt: object) -> None:
+    """A control tick's time t (finite) and period dt (finite, > 0) [s]: two comparisons in the common case,
+    the full check (and its error) only when they fail."""
+    try:
+        ok = 0.0 < dt < math.inf and -math.inf < t < math.inf  # type: ignore[operator]
+    except TypeError:
+        ok = False
+    if not ok:
+        number("dt", dt, positive=True, unit="[s] (the tick period)")
+        number("t", t, unit="[s]")
+
+
 def choice(key: str, v: object, allowed: Sequence[str]) -> str:
     """One of the allowed names (a list or a mapping given instead is refused, not hashed)."""
     if not isinstance(v, str) or v not in allowed:
@@ -79,4 +91,4 @@ def spd_matrix(key: str, v: object, n: int | None = None) -> np.ndarray:
     return Q
 
 
-__all__ = ["choice", "number", "spd_matrix", "vector"]
+__all__ = ["choice", "number", "spd_matrix", "tick", "vector"]

@@ -16,8 +16,6 @@ omega = the magnitude of the slowest root of s^2 + a1 s + a2 (10), K_p = omega^2
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 
@@ -86,13 +84,7 @@ class _Baseline:
         """One control tick: the forces F [N or N m] at (t, q, u) (dt is the tick period [s], unused)."""
         if not self._started:
             raise ParameterError("call reset(t0, q0, u0) before step()")
-        try:  # the common case in two comparisons; the full check (and its error) only when they fail
-            ok = 0.0 < dt < math.inf and -math.inf < t < math.inf
-        except TypeError:
-            ok = False
-        if not ok:
-            arguments.number("dt", dt, positive=True, unit="[s] (the tick period)")
-            arguments.number("t", t, unit="[s]")
+        arguments.tick(t, dt)
         q = self.robot.check_vector(q, self.robot.nq, "q")
         u = self.robot.check_vector(u, self.robot.nv, "u")
         out = self(t, q, u, None)

@@ -160,13 +160,7 @@ class GIDController:
         """
         if self._u_r is None:
             raise ParameterError("call reset(t0, q0, u0) before step()")
-        try:  # the common case in two comparisons; the full check (and its error) only when they fail
-            ok = 0.0 < dt < math.inf and -math.inf < t < math.inf
-        except TypeError:
-            ok = False
-        if not ok:
-            arguments.number("dt", dt, positive=True, unit="[s] (the tick period)")
-            arguments.number("t", t, unit="[s]")
+        arguments.tick(t, dt)
         robot = self.robot
         if not (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (robot.model.nq,)):
             q = robot.check_vector(q, robot.nq, "q")

@@ -167,7 +167,8 @@ def _start_uninterrupted(start):
     if threading.current_thread() is not threading.main_thread():
         return start()
     pending: list[int] = []
-    sigs = (signal.SIGINT, signal.SIGTERM)
+    # only signals that would interrupt are held (an ignored SIGINT stays ignored)
+    sigs = [sig for sig in (signal.SIGINT, signal.SIGTERM) if callable(signal.getsignal(sig))]
     old = {sig: signal.signal(sig, lambda signum, frame: pending.append(signum)) for sig in sigs}
     try:
         client, cluster = start()
@@ -178,10 +179,8 @@ def _start_uninterrupted(start):
         client.close()
         if cluster is not None:
             cluster.close()
-        handler = old[pending[0]]
-        if callable(handler):
-            handler(pending[0], None)  # gid-sim's SIGTERM handler raises; the default SIGINT one raises too
-        raise KeyboardInterrupt
+        old[pending[0]](pending[0], None)  # gid-sim's SIGTERM handler raises Terminated, Python's SIGINT one
+        raise KeyboardInterrupt  # KeyboardInterrupt; a handler that returns still ends the map
     return client, cluster
 
 
