@@ -129,10 +129,6 @@ class RunDir:
         assert self.path is not None, "use RunDir as a context manager"
         return self.path / name
 
-    def final(self, name: str) -> Path:
-        """Where the file ``name`` is once committed."""
-        return self.target / name
-
     def commit(self) -> None:
         """Carry the target's other files into the staging directory, then swap it into place."""
         assert self.path is not None
