@@ -1,4 +1,4 @@
-"""Benchmark: the GID step beside its own Pinocchio calls, side by side in one run.
+"""Benchmark: the GID step beside its own Pinocchio calls, and the closed loops beside Drake, in one run.
 
     python benchmarks/bench_step.py            # the full table (a few minutes)
     python benchmarks/bench_step.py --quick    # a smoke run (seconds): RP and a 2-link chain, few repetitions
@@ -6,21 +6,24 @@
 For each model (RP arm, UR5, Panda with fingers locked, serial chains of n revolute links,
 talos_full with a fixed base), medians of repeated calls, BLAS pinned to one thread:
 
-- ``calls made``: the two Pinocchio calls the fast path makes, each timed alone from Python and
-  summed (nonLinearEffects, computeRNEADerivatives, which also gives M); the four calls of the
-  paper's objects (with crba and computeGeneralizedGravity) are printed below the table;
-- ``GID law``: one evaluation of the law (closed-form gain, :mod:`gid_pin.control.fastlaw`);
+- ``calls (Py)``: the two Pinocchio calls the law makes (nonLinearEffects, computeRNEADerivatives,
+  which also gives M), each timed alone from Python and summed; ``calls (C++)``: the same two
+  calls timed in a C++ loop inside the compiled core (:mod:`gid_pin.control.native`), its floor;
+- ``law (C++)``: one evaluation of the law timed in that C++ loop; ``law``: the law called from
+  Python (``controller(t, q, u, u_r)``, the reference sampled, the ControlStep built);
   ``step()``: the public ``step()`` around it (argument checks, the watchdog, the u_r update);
-  ``ref``: the law on the reference path; ``Kron``: with the Kronecker-sum gain of (70) (up to
-  n = 30);
-- ``CT``: one computed-torque step M (q_r_ddot - Kd e_dot - Kp e) + C + G, one RNEA call
-  (the reference sampled and the error formed, as the GID step does);
-- ``RK4``: one closed-loop RK4 step (four law evaluations, four ABA), and the real-time
-  factor RTF = simulated s / wall s of a 10 s run at 1 ms;
+- ``numba law``: the same law on the numba fallback (``GID_PIN_NATIVE=0``); ``ref``: the law on the
+  reference path; ``Kron``: with the Kronecker-sum gain of (70) (up to n = 30);
+- ``CT``: one computed-torque step M (q_r_ddot - Kd e_dot - Kp e) + C + G, one RNEA call;
+- closed loops, real-time factor RTF = simulated s / wall s of a 10 s run: ``RK4`` the continuous
+  loop at 1 ms (four law evaluations, four ABA per step), ``sampled`` the 1 kHz loop against the
+  Pinocchio plant at its default plant_dt = 0.1 ms and at plant_dt = 1 ms;
 - the gain alone: the compiled closed form against the Kronecker solve (70).
 
-Then it fits the exponent of the GID step's cost against n over the chains n = 10..50.
-Read the ratios, not the absolute numbers: the machine is shared.
+Then the peer rows: Drake's InverseDynamicsController on the same Panda task (benchmarks/drake_peer.py,
+the optional ``bench`` extra; skipped with a note where pydrake is missing), and the exponent of
+step()'s cost against n over the chains n = 10..50.  Read the ratios, not the absolute numbers: the
+machine is shared.
 """
 
 from __future__ import annotations
@@ -40,10 +43,13 @@ import pinocchio as pin
 from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import drake_peer  # noqa: E402
 from models import benchmark_models  # noqa: E402
 
 import gid_pin as gp  # noqa: E402
-from gid_pin.control import fastlaw, law  # noqa: E402
+from gid_pin.control import fastlaw, law, native  # noqa: E402
+from gid_pin.sim.plants import PinocchioPlant, PlantSpec  # noqa: E402
+from gid_pin.sim.sampled import simulate_sampled  # noqa: E402
 
 
 def per_call(fn, budget: float) -> float:
@@ -70,7 +76,8 @@ def machine() -> str:
 
     versions = (f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
                 f"pinocchio {pin.__version__}, numba {numba.__version__}")  # fmt: skip
-    return f"{cpu}, {os.cpu_count()} cores; {versions}; BLAS 1 thread"
+    core = "compiled core in use" if native.available() else f"compiled core not in use ({native.reason()})"
+    return f"{cpu}, {os.cpu_count()} cores; {versions}; BLAS 1 thread; {core}"
 
 
 def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: float, kron_max_n: int) -> dict:
@@ -83,6 +90,7 @@ def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: fl
     u, u_r, z = 0.5 * rng.normal(size=n), 0.5 * rng.normal(size=n), np.zeros(n)
     params = gp.GIDParameters(Q=60 * np.eye(n), a1=6.0, a2=8.0)
     fast = gp.GIDController(robot, ref, params)
+    numba = gp.GIDController(robot, ref, params, implementation="numba")
     slow = gp.GIDController(robot, ref, params, implementation="reference")
     row = {"model": name, "n": n}
     calls = {
@@ -92,9 +100,17 @@ def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: fl
         "rnea_derivatives": lambda: pin.computeRNEADerivatives(m, d, q, u_r, z),
     }
     row.update({k: per_call(f, budget / 8) for k, f in calls.items()})
-    row["pin"] = sum(row[k] for k in calls)
-    row["made"] = row["nle"] + row["rnea_derivatives"]  # what the fast path calls (M comes with the derivatives)
+    row["made"] = row["nle"] + row["rnea_derivatives"]  # what the law calls (M comes with the derivatives)
+    row["native"] = fast._core is not None
+    if row["native"]:
+        s = ref(t)
+        core = fast._core
+        reps = max(10, int(budget / 8 / 20e-6))
+        row["made_cxx"] = statistics.median(core.time_calls(q, u, u_r, reps) for _ in range(5))
+        row["law_cxx"] = statistics.median(core.time_law(q, u, u_r, s.q, s.qd, s.qdd, reps) for _ in range(5))
+        row["aba_cxx"] = statistics.median(core.time_aba(q, u, u, reps) for _ in range(5))
     row["gid"] = per_call(lambda: fast(t, q, u, u_r), budget / 4)
+    row["numba"] = per_call(lambda: numba(t, q, u, u_r), budget / 8)
     fast.reset(0.0, q, u)
     # the benchmark's state asks some chains for more than 10 x their effort limits: a watchdog with infinite
     # bounds does the same work per step (its compiled check runs all the same) and never trips
@@ -117,13 +133,36 @@ def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: fl
         return pin.rnea(m, d, q, u, r.qdd - Kd * (u - r.qd) - Kp * e)
 
     row["ct"] = per_call(computed_torque, budget / 8)
+    x0, u0 = gp.default_initial(robot, ref(0.0).q)
+    loop = gp.GIDController(robot, ref, params)  # the default watchdog, as a user runs it
     opts = gp.SimulationOptions(duration=rtf_duration, dt=1e-3, log_interval=max(0.01, rtf_duration / 100))
-    x0 = robot.configuration(ref(0.0).q + 0.1)
-    res = gp.simulate(fast, x0, np.zeros(n), opts)
-    row["rk4"] = res.wall_time_s / res.steps
+    res = gp.simulate(loop, x0, u0, opts)
+    row["rk4"] = res.wall_time_s / max(res.steps, 1)
     row["rtf"] = res.final_time / res.wall_time_s
-    row["status"] = res.status
+    row["status"] = [res.status]
+    sopts = gp.SimulationOptions(duration=rtf_duration, mode="sampled", control_rate=1000.0,
+                                 log_interval=max(0.01, rtf_duration / 100))  # fmt: skip
+    for key, plant_dt in (("sampled", 1e-4), ("sampled_1ms", 1e-3)):
+        res = simulate_sampled(loop, PinocchioPlant(robot, PlantSpec(plant_dt=plant_dt)), x0, u0, sopts)
+        row[key] = res.final_time / res.wall_time_s
+        row["status"].append(res.status)
     return row
+
+
+def drake_rows(models: dict, duration: float) -> tuple[list[dict], str]:
+    """Drake's InverseDynamicsController on the Panda task, continuous RK3 and discrete, each at 1 ms."""
+    why = drake_peer.available()
+    if why or "panda" not in models:
+        return [], why or "no Panda in this run"
+    robot = models["panda"]
+    ref = gp.default_reference(robot)
+    x0, _ = gp.default_initial(robot, ref(0.0).q)
+    locked = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+    rows = []
+    for mode in ("rk3", "discrete"):
+        r = drake_peer.run(gp.find_robot("panda").urdf, locked, ref, robot.coordinates(x0), duration, mode)
+        rows.append({"mode": mode, **r})
+    return rows, ""
 
 
 def gain_rows(budget: float, sizes) -> list[dict]:
@@ -166,25 +205,44 @@ def main(argv: list[str] | None = None) -> int:
     with threadpool_limits(limits=1, user_api="blas"):
         fastlaw.step  # noqa: B018
         warm = next(iter(models.values()))  # compile the kernel before timing anything
-        gp.GIDController(warm, gp.default_reference(warm), gp.GIDParameters(Q=np.eye(warm.nv)))(
-            0.0, warm.neutral, np.zeros(warm.nv), np.zeros(warm.nv)
-        )
+        for impl in ("fast", "numba"):
+            gp.GIDController(warm, gp.default_reference(warm), gp.GIDParameters(Q=np.eye(warm.nv)), impl)(
+                0.0, warm.neutral, np.zeros(warm.nv), np.zeros(warm.nv)
+            )
         rows = [bench_model(k, v, args.budget, args.rtf_duration, kron_max_n=30) for k, v in models.items()]
         grows = gain_rows(args.budget / 4, gain_sizes)
 
+    drows, why = drake_rows(models, args.rtf_duration)
     print(
-        "\n| model | n | calls made [us] | GID law [us] | law / calls | step() [us] | step() / law "
-        "| step() / calls | reference path [us] | Kronecker step [us] | Kronecker / GID | computed torque [us] "
-        "| GID / CT | RK4 step [us] | RTF |"
+        "\n| model | n | calls (Py) [us] | calls (C++) [us] | law (C++) [us] | law [us] | step() [us] "
+        "| step() / law | step() / calls (C++) | numba law [us] | reference path [us] | Kronecker [us] "
+        "| computed torque [us] | RK4 step [us] | RK4 RTF | sampled RTF | sampled RTF, plant 1 ms |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        kron = r.get("kron")
-        kron_ratio = "-" if kron is None else f"{kron / r['gid']:.1f}"
-        print(f"| {r['model']} | {r['n']} | {us(r['made'])} | {us(r['gid'])} | {r['gid'] / r['made']:.2f} | "
-              f"{us(r['step'])} | {r['step'] / r['gid']:.2f} | {r['step'] / r['made']:.2f} | "
-              f"{us(r['gid_reference'])} | {us(kron)} | {kron_ratio} | "
-              f"{us(r['ct'])} | {r['gid'] / r['ct']:.1f} | {us(r['rk4'])} | {r['rtf']:.0f} |")  # fmt: skip
+        cxx = r.get("made_cxx")
+        per_cxx = "-" if cxx is None else f"{r['step'] / cxx:.2f}"
+        print(f"| {r['model']} | {r['n']} | {us(r['made'])} | {us(cxx)} | {us(r.get('law_cxx'))} | {us(r['gid'])} | "
+              f"{us(r['step'])} | {r['step'] / r['gid']:.2f} | {per_cxx} | {us(r['numba'])} | "
+              f"{us(r['gid_reference'])} | {us(r.get('kron'))} | {us(r['ct'])} | {us(r['rk4'])} | {r['rtf']:.0f} | "
+              f"{r['sampled']:.0f} | {r['sampled_1ms']:.0f} |")  # fmt: skip
+    if not all(r["native"] for r in rows):
+        print(f"\n(the compiled core is not in use: {native.reason()}; the C++ columns are empty)")
+    if drows:
+        pr = next(r for r in rows if r["model"] == "panda")
+        print("\n| Panda, 10 s tracking | real-time factor | GID RK4 / this |")
+        print("|---|---|---|")
+        print(f"| gid_pin, continuous RK4 at 1 ms (law at every stage) | {pr['rtf']:.0f} | 1.00 |")
+        print(f"| gid_pin, sampled 1 kHz, Pinocchio plant at 0.1 ms | {pr['sampled']:.0f} | "
+              f"{pr['rtf'] / pr['sampled']:.2f} |")  # fmt: skip
+        print(f"| gid_pin, sampled 1 kHz, Pinocchio plant at 1 ms | {pr['sampled_1ms']:.0f} | "
+              f"{pr['rtf'] / pr['sampled_1ms']:.2f} |")  # fmt: skip
+        for d in drows:
+            what = {"rk3": "RK3 at a fixed 1 ms", "discrete": "discrete at 1 ms"}[d["mode"]]
+            print(f"| Drake, MultibodyPlant + InverseDynamicsController, {what} | {d['rtf']:.0f} | "
+                  f"{pr['rtf'] / d['rtf']:.2f} |")  # fmt: skip
+    else:
+        print(f"\n(Drake's peer rows skipped: {why})")
     print("\nPinocchio calls, each alone [us]: " + "; ".join(
         f"{r['model']}: crba {us(r['crba'])}, nle {us(r['nle'])}, gravity {us(r['gravity'])}, "
         f"rnea_derivatives {us(r['rnea_derivatives'])}" for r in rows))  # fmt: skip
@@ -198,10 +256,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {g['n']} | {us(g['compiled'])} | {us(g['numpy'])} | {us(g['kron'])} | {ratio:.0f} |")
     chains = [r for r in rows if r["model"].startswith("chain") and r["n"] >= 10]
     if len(chains) >= 2:
-        slope = np.polyfit(np.log([r["n"] for r in chains]), np.log([r["gid"] for r in chains]), 1)[0]
         span = f"n = {chains[0]['n']}..{chains[-1]['n']}"
-        print(f"\nGID step cost ~ n^{slope:.2f} over the chains {span} (least squares on log-log)")
-    bad = [r["model"] for r in rows if r["status"] != "ok"]
+        for key, what in (("step", "step()"), ("law_cxx", "the law in C++"), ("made_cxx", "its two calls in C++")):
+            if all(key in r for r in chains):
+                slope = np.polyfit(np.log([r["n"] for r in chains]), np.log([r[key] for r in chains]), 1)[0]
+                print(f"\ncost of {what} ~ n^{slope:.2f} over the chains {span} (least squares on log-log)")
+    bad = [r["model"] for r in rows if any(s != "ok" for s in r["status"])]
     if bad:
         print(f"\nthe RTF runs diverged for: {', '.join(bad)}")
     return 0

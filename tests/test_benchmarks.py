@@ -13,5 +13,5 @@ def test_benchmark_smoke_run_prints_the_tables(capsys):
     out = capsys.readouterr().out
     assert "BLAS 1 thread" in out and "pinocchio" in out
     rows = [line for line in out.splitlines() if line.startswith("| rp |") or line.startswith("| chain2 |")]
-    assert len(rows) == 2 and all(len(r.split("|")) == 17 for r in rows)  # 15 columns
+    assert len(rows) == 2 and all(len(r.split("|")) == 19 for r in rows)  # 17 columns
     assert "| 7 |" in out  # the gain table

@@ -53,3 +53,23 @@ def test_quintic_is_rest_to_rest():
         np.testing.assert_allclose(s.q, q, atol=1e-12)
         np.testing.assert_allclose(s.qd, 0, atol=1e-12)
         np.testing.assert_allclose(s.qdd, 0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "reference",
+    [
+        PaperRPReference(1.0),
+        Sinusoid([0.1, -0.2, 0.3], [0.5, 0.1, 0.2], [0.3, 1.1, 0.7], [0.0, 1.0, 2.0]),
+        Quintic([0.0, 1.0], [1.0, -1.0], 2.0, t0=0.5),
+        ExpressionReference(["pi*sin(pi/6*t)", "2*(1 - 0.5*cos(t))"]),
+    ],
+    ids=lambda r: type(r).__name__,
+)
+def test_samples_are_the_calls_bit_for_bit(reference):
+    """What the compiled loops receive is exactly what the Python loops evaluate."""
+    times = np.linspace(0.0, 7.3, 301)
+    block = reference.samples(times)
+    assert block.shape == (301, 3, reference.n)
+    for t, row in zip(times, block, strict=True):
+        s = reference(float(t))
+        assert np.array_equal(row, np.array([s.q, s.qd, s.qdd]))

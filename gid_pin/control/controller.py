@@ -15,7 +15,7 @@ from .. import arguments
 from ..dynamics.model import RobotModel
 from ..errors import GIDError, ParameterError
 from ..reference.trajectories import Reference
-from . import fastlaw, guards, law
+from . import fastlaw, guards, law, native
 from .control_step import ControlStep
 from .watchdog import DEFAULT_WATCHDOG, Watchdog
 
@@ -89,15 +89,19 @@ class GIDParameters:
         object.__setattr__(self, "h", law.h_of_delta(self.delta))
 
 
-#: how the law is evaluated: ``fast`` (:mod:`gid_pin.control.fastlaw`) or ``reference`` (one function per paper object)
-IMPLEMENTATIONS = ("fast", "reference")
+#: how the law is evaluated: ``fast`` (the compiled core of :mod:`gid_pin.control.native` where it is in use, else
+#: numba), ``numba`` (the kernel of :mod:`gid_pin.control.fastlaw`, always), or ``reference`` (one function per paper
+#: object)
+IMPLEMENTATIONS = ("fast", "numba", "reference")
 
 
 class GIDController:
     """tau_s(q, u, t) of (111) on a :class:`RobotModel`, tracking a :class:`Reference`.
 
     ``implementation="fast"`` (default) evaluates the law with two Pinocchio calls and one
-    Cholesky solve (:mod:`gid_pin.control.fastlaw`); ``"reference"`` composes the functions of
+    Cholesky solve: in C++ (:mod:`gid_pin.control.native`), or with the numba kernel of
+    :mod:`gid_pin.control.fastlaw` where the compiled core is missing or ``GID_PIN_NATIVE=0``
+    (``"numba"`` asks for the numba kernel always); ``"reference"`` composes the functions of
     :mod:`gid_pin.control.law` one paper object at a time.  They agree to about 1e-12 (a test checks
     1e-10 on every benchmark model); the Kronecker reading of (56) always uses the reference.
     """
@@ -114,7 +118,7 @@ class GIDController:
             raise ParameterError(f"implementation: expected one of {allowed}, got {implementation!r}")
         self.robot, self.reference, self.params = robot, reference, params
         self.implementation = implementation
-        self._fast = implementation == "fast" and params.sylvester == "closed_form"
+        self._fast = implementation in ("fast", "numba") and params.sylvester == "closed_form"
         w = guards.servo_bandwidth(params.a1, params.a2)
         self._handoff_gains = (w * w, 2.0 * w)  #: (K_p, K_d) of the handoff guard
         self._zeros = np.zeros(n)
@@ -127,6 +131,23 @@ class GIDController:
         self.watchdog = watchdog  #: checks the forces of :meth:`step` (None: no check)
         self._effort = robot.effort_limits()
         self._inf = np.full(n, np.inf)  #: the force bound without a watchdog
+        #: the compiled core (:mod:`gid_pin.control.native`) on the fast path, when it is in use
+        self._core = self._native_core()
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_core"] = None  # a C++ object: rebuilt where the controller is unpickled
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._core = self._native_core()
+
+    def _native_core(self):
+        """The C++ law where ``implementation`` is ``fast`` and the compiled core is in use, else None."""
+        if self.implementation == "fast" and self._fast and native.available():
+            return native.core(self)
+        return None
 
     # ------------------------------------------------ stateful use, in someone else's loop
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
@@ -166,11 +187,14 @@ class GIDController:
             q = robot.check_vector(q, robot.nq, "q")
         if not (type(u) is np.ndarray and u.dtype == np.float64 and u.shape == (robot.model.nv,)):
             u = robot.check_vector(u, robot.nv, "u")
-        out = self(t, q, u, self._u_r)
         wd = self.watchdog
         bound, error_bound = (wd.bound(self._effort), wd.error_bound) if wd is not None else (self._inf, math.inf)
-        u_r_next = np.empty(robot.model.nv)
-        code = fastlaw.tick(out.F, out.u_r_dot, out.e_q, bound, error_bound, self._u_r, dt, u_r_next)
+        if self._core is not None:  # the law and the checks in one C++ call
+            out, code, u_r_next = native.tick(self, t, q, u, self._u_r, dt, bound, error_bound)
+        else:
+            out = self(t, q, u, self._u_r)
+            u_r_next = np.empty(robot.model.nv)
+            code = fastlaw.tick(out.F, out.u_r_dot, out.e_q, bound, error_bound, self._u_r, dt, u_r_next)
         if code == 1:
             raise GIDError(
                 f"the law gave non-finite forces at t = {t:.6g} s (|e_q| = {np.linalg.norm(out.e_q):.3g}); "
@@ -222,6 +246,8 @@ class GIDController:
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
         """Evaluate the law at time t [s], configuration q, velocity u and reference velocity state u_r."""
+        if self._core is not None:
+            return native.step(self, t, q, u, u_r_state)
         if self._fast:
             return fastlaw.step(self, t, q, u, u_r_state)
         return self.reference_step(t, q, u, u_r_state)

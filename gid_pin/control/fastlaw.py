@@ -7,7 +7,8 @@ What the reference path does, and what this one does instead:
   ``nonLinearEffects(q, u)`` gives C(q, u) + G, and ``computeRNEADerivatives(q, u_r, 0)``
   gives C_m = 1/2 dtau/dv (57), M = dtau/da, and in ``data.tau`` the RNEA value C(q, u_r) + G.
 - No dense inverse: one Cholesky factorization of M and triangular solves for
-  M^-1 [C+G at u, C+G at u_r, C_m].
+  M^-1 [C+G at u, C+G at u_r, C_m], written out as loops (the compiled core runs the same loops,
+  so the two agree to rounding even where M is ill-conditioned).
 - No n x n projector products: P = I - k A^T A, so P Y = Y - k A^T (A Y) and P X u = X u -
   A^T (A X u) / |A|^2; R of (56) is built from outer products, the gain from the closed
   form of :func:`gid_pin.control.law.nullprojected_gain`.  Apart from the Cholesky solve, O(n^2).
@@ -33,6 +34,8 @@ from .control_step import ControlStep
 _new = tuple.__new__
 _empty = np.empty
 
+SINGULAR_GAIN = "P~ of (24) makes the Lyapunov equation (69) singular (c = 1 or 2)"
+NOT_POSITIVE_DEFINITE = "Matrix is not positive definite"
 SCALINGS = {"p_power": 0, "squared": 1, "none": 2}
 #: the guards of :mod:`gid_pin.control.guards`, numbered for the kernel (feedforward ones are >= 3)
 GUARD_CODES = {"none": 0, "floor": 1, "error_damping": 2, "feedforward": 3, "handoff": 4}
@@ -65,8 +68,10 @@ def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray):
     B, damped, status, phi, phi_dot = _kernel(
         e_q, u, u_r, ref.qd, ref.qdd, nle_u, data.tau, dtau_dv, M, ctrl._Q, ctrl._kernel_params, out, X
     )
+    if status == 2:
+        raise np.linalg.LinAlgError(NOT_POSITIVE_DEFINITE)
     if status:
-        raise SingularGainError("P~ of (24) makes the Lyapunov equation (69) singular (c = 1 or 2)")
+        raise SingularGainError(SINGULAR_GAIN)
     tau, F, u_r_dot, A, A_s, e_u = out
     return _new(ControlStep, (tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))
 
@@ -145,11 +150,31 @@ def closed_form_gain(A, nrm2, c, R, a_zero, sing_tol):
 
 
 @njit(cache=True)
+def _cholesky(M, L):
+    """M = L L^T into the lower triangle of L (Cholesky-Banachiewicz, row by row); False where M is not
+    positive definite (a pivot <= 0 or not a number)."""
+    n = M.shape[0]
+    for i in range(n):
+        for j in range(i + 1):
+            acc = M[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            if i == j:
+                if not acc > 0.0:
+                    return False
+                L[i, i] = math.sqrt(acc)
+            else:
+                L[i, j] = acc / L[j, j]
+    return True
+
+
+@njit(cache=True)
 def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
     """The law's algebra given Pinocchio's terms; see :meth:`GIDController.reference_step` for the objects.
 
     prm = :func:`kernel_parameters`.  Writes tau, F, u_r_dot, A, A_s, e_u into the rows of out
-    (6 x n) and the gain into X (n x n); returns the scalars (B, damped, status, phi, phi_dot).
+    (6 x n) and the gain into X (n x n); returns the scalars (B, damped, status, phi, phi_dot), status 1 where the
+    gain is singular, 2 where M is not positive definite.
     Outputs are written, not returned, because numba boxes each returned array at about 1 us.
     """
     a1, a2, p, scaling, beta, h = prm[0], prm[1], prm[2], int(prm[3]), prm[4], prm[5]
@@ -159,8 +184,11 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
     n = e_q.shape[0]
     e_qd = u - qd_r
     e_u = u - u_r
-    # M^-1 [C+G at u, C+G at u_r, C_m]: Cholesky M = L L^T, then two triangular solves per column
-    L = np.linalg.cholesky(np.ascontiguousarray(M))
+    # M^-1 [C+G at u, C+G at u_r, C_m]: Cholesky M = L L^T, then two triangular solves per column.  The
+    # loops are written out (not LAPACK's) so that the compiled core (src/native/law.cpp) sums in the same order
+    L = np.zeros((n, n))
+    if not _cholesky(M, L):
+        return 0.0, False, 2, 0.0, 0.0
     S = np.empty((n, n + 2))
     for i in range(n):
         S[i, 0] = nle_u[i]

@@ -35,6 +35,18 @@ class Reference:
     def __call__(self, t: float) -> ReferenceSample:
         raise NotImplementedError
 
+    def samples(self, times: np.ndarray) -> np.ndarray:
+        """[q_r | q_r_dot | q_r_ddot] at each time: an array (len(times), 3, n), row i = ``self(times[i])``.
+
+        The compiled loops (:mod:`gid_pin.sim.compiled`) take the reference this way, a block of
+        times at once; subclasses may compute it faster, with the same numbers as ``__call__``.
+        """
+        out = np.empty((len(times), 3, self.n))
+        for i, t in enumerate(times):
+            s = self(float(t))
+            out[i, 0], out[i, 1], out[i, 2] = s.q, s.qd, s.qdd
+        return out
+
 
 class PaperRPReference(Reference):
     """The RP arm reference of the paper, (114)-(115).
@@ -94,6 +106,11 @@ class Sinusoid(Reference):
         _sinusoid(float(t), self._table, out)
         return _new(ReferenceSample, (out[0], out[1], out[2]))
 
+    def samples(self, times: np.ndarray) -> np.ndarray:
+        out = np.empty((len(times), 3, self.n))
+        _sinusoids(np.ascontiguousarray(times, dtype=float), self._table, out)
+        return out
+
 
 _new = tuple.__new__
 
@@ -107,6 +124,13 @@ def _sinusoid(t, table, out):
         out[0, i] = table[0, i] + table[1, i] * s
         out[1, i] = table[4, i] * math.cos(arg)
         out[2, i] = table[5, i] * s
+
+
+@njit(cache=True)
+def _sinusoids(times, table, out):
+    """:func:`_sinusoid` at each time, into out[i]."""
+    for k in range(times.shape[0]):
+        _sinusoid(times[k], table, out[k])
 
 
 class Quintic(Reference):

@@ -92,6 +92,12 @@ def simulate_sampled(
         raise ParameterError(f"loop.saturation: expected {robot.nv} limits ({', '.join(robot.joint_names)})")
     q0 = robot.check_vector(q0, robot.nq, "q0", finite=True)
     u0 = robot.check_vector(u0, robot.nv, "u0", finite=True)
+    from . import compiled
+    from .plants import PinocchioPlant
+
+    if compiled.supported(controller) and isinstance(plant, PinocchioPlant):  # the same loop in C++
+        with threadpool_limits(limits=1, user_api="blas"):
+            return compiled.simulate_sampled(controller, plant, q0, u0, options, loop, progress)
     log = _Log(robot)
     start = time.perf_counter()
     times = np.empty(n_ticks)

@@ -192,6 +192,10 @@ def simulate(
     u0 = robot.check_vector(u0, robot.nv, "u0", finite=True)
     with threadpool_limits(limits=1, user_api="blas"):
         if options.integrator == "rk4":
+            from . import compiled
+
+            if compiled.supported(controller):  # the same loop in C++ (gid_pin.sim.compiled)
+                return compiled.simulate_rk4(controller, plant, q0, u0, options, progress)
             return _simulate_rk4(controller, plant, q0, u0, options, progress)
         return _simulate_adaptive(controller, plant, q0, u0, options, progress)
 

@@ -1,0 +1,121 @@
+"""The compiled core: the law (111) in C++ against Pinocchio's C++ API (``gid_pin._native``).
+
+The extension (``src/native``, built by ``pip install``) evaluates the same numbers as
+:mod:`gid_pin.control.fastlaw` from the same two Pinocchio calls, in one C++ call: the error (5),
+``nonLinearEffects`` and ``computeRNEADerivatives``, a Cholesky solve of M, the closed-form gain
+(56) and the law (111) with every guard and reading.  It also runs the closed loops around the
+law (:func:`gid_pin.sim.simulate` with RK4, :func:`gid_pin.sim.sampled.simulate_sampled` with the
+Pinocchio plant) without coming back to Python between steps.
+
+The numba kernel stays the fallback: when the extension is missing (``available()`` is False,
+``reason()`` says why) or disabled with ``GID_PIN_NATIVE=0`` in the environment (read at import).
+The model crosses from Python to C++ as Pinocchio's own serialization (``Model.saveToString``),
+so every joint type Pinocchio has is supported, locked joints and perturbed inertias included.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..errors import SingularGainError
+from .control_step import ControlStep
+from .fastlaw import NOT_POSITIVE_DEFINITE, SINGULAR_GAIN
+
+_new = tuple.__new__
+_empty = np.empty
+
+if os.environ.get("GID_PIN_NATIVE", "1").strip() == "0":
+    _native = None
+    _why = "disabled by GID_PIN_NATIVE=0"
+else:
+    try:
+        import pinocchio as _pin
+
+        from .. import _native  # type: ignore[attr-defined]
+
+        _why = ""
+        if _native.PINOCCHIO_VERSION != _pin.__version__:  # built against another libpinocchio: its models differ
+            _why = f"gid_pin._native was built against Pinocchio {_native.PINOCCHIO_VERSION}, not {_pin.__version__}"
+            _native = None
+    except ImportError as exc:  # no compiler at install time, or a build that does not load
+        _native = None
+        _why = f"gid_pin._native does not import ({exc})"
+
+
+
+def available() -> bool:
+    """Is the compiled core in use (built, importable, and not disabled)?"""
+    return _native is not None
+
+
+def reason() -> str:
+    """Why the compiled core is not in use ('' when it is)."""
+    return _why
+
+
+def module():
+    """The extension module ``gid_pin._native`` (RuntimeError when it is not in use)."""
+    if _native is None:
+        raise RuntimeError(f"the compiled core is not in use: {_why}")
+    return _native
+
+
+def model_text(robot) -> str:
+    """The robot's Pinocchio model, serialized (cached on the robot: the model is not changed after loading)."""
+    text = getattr(robot, "_native_text", None)
+    if text is None:
+        text = robot.model.saveToString()
+        robot._native_text = text
+    return text
+
+
+def core(ctrl):
+    """The C++ law of a :class:`~gid_pin.control.controller.GIDController` (its model, parameters and Q)."""
+    return module().Core(model_text(ctrl.robot), bool(ctrl.robot.flat), ctrl._kernel_params,
+                         np.asarray(ctrl._Q, dtype=float))  # fmt: skip
+
+
+def raise_for(status: int) -> None:
+    """The exception the numba path raises for a law status (1: singular gain, 2: M not positive definite)."""
+    if status == 1:
+        raise SingularGainError(SINGULAR_GAIN)
+    if status == 2:
+        raise np.linalg.LinAlgError(NOT_POSITIVE_DEFINITE)
+
+
+def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
+    """Evaluate the law at (t, q, u, u_r) in C++: the same :class:`ControlStep` as :func:`fastlaw.step`."""
+    ref = ctrl.reference(t)
+    n = ctrl.robot.nv
+    out, X = _empty((7, n)), _empty((n, n))  # fresh each call: the ControlStep owns them (a log may keep them)
+    B, damped, status, phi, phi_dot = ctrl._core.law(q, u, u_r_state, ref.q, ref.qd, ref.qdd, out, X)
+    if status:
+        raise_for(status)
+    tau, F, u_r_dot, A, A_s, e_u, e_q = out
+    u_r = ref.qd if ctrl._desired else u_r_state
+    return _new(ControlStep, (tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))
+
+
+def tick(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r: np.ndarray, dt: float, bound: np.ndarray,
+         error_bound: float):  # fmt: skip
+    """The law and the checks of one ``step()`` (:func:`fastlaw.tick`) in one C++ call.
+
+    Returns (ControlStep, code, u_r_next): code 0 with u_r_next = u_r + dt u_r_dot; 1 where F or
+    u_r_dot is not finite, 2 where |F_i| > bound_i, 3 where |e_q| > error_bound (the caller words it).
+    """
+    ref = ctrl.reference(t)
+    n = ctrl.robot.nv
+    out, X, u_r_next = _empty((7, n)), _empty((n, n)), _empty(n)
+    B, damped, status, phi, phi_dot, code = ctrl._core.step(q, u, u_r, ref.q, ref.qd, ref.qdd, dt, bound, error_bound,
+                                                            out, X, u_r_next)  # fmt: skip
+    if status:
+        raise_for(status)
+    tau, F, u_r_dot, A, A_s, e_u, e_q = out
+    u_r_used = ref.qd if ctrl._desired else u_r
+    s = _new(ControlStep, (tau, F, u_r_used, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))
+    return s, code, u_r_next
+
+
+__all__ = ["available", "core", "model_text", "module", "raise_for", "reason", "step", "tick"]
