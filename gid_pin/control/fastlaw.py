@@ -195,17 +195,25 @@ def _kernel(e_q, u, u_r, qd_r, qdd_r, nle_u, nle_r, dtau_dv, M, Q, prm, out, X):
         S[i, 1] = nle_r[i]
         for j in range(n):
             S[i, 2 + j] = 0.5 * dtau_dv[i, j]  # C_m (57)
-    for col in range(n + 2):
-        for i in range(n):
-            acc = S[i, col]
-            for k in range(i):
-                acc -= L[i, k] * S[k, col]
-            S[i, col] = acc / L[i, i]
-        for i in range(n - 1, -1, -1):
-            acc = S[i, col]
-            for k in range(i + 1, n):
-                acc -= L[k, i] * S[k, col]
-            S[i, col] = acc / L[i, i]
+    # forward L y = b, then backward L^T x = y, a row at a time over every column (each element sees the
+    # operations of a column-by-column solve, in the same order; the inner loop runs along a row)
+    m = n + 2
+    for i in range(n):
+        for k in range(i):
+            lik = L[i, k]
+            for c in range(m):
+                S[i, c] -= lik * S[k, c]
+        d = L[i, i]
+        for c in range(m):
+            S[i, c] /= d
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            lki = L[k, i]
+            for c in range(m):
+                S[i, c] -= lki * S[k, c]
+        d = L[i, i]
+        for c in range(m):
+            S[i, c] /= d
 
     A = 2.0 * e_q  # (12)
     nrm2 = _dot(A, A)

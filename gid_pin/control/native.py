@@ -20,11 +20,28 @@ import os
 import numpy as np
 
 from ..errors import SingularGainError
+from ..reference.trajectories import PaperRPReference, Sinusoid
 from .control_step import ControlStep
 from .fastlaw import NOT_POSITIVE_DEFINITE, SINGULAR_GAIN
 
 _new = tuple.__new__
 _empty = np.empty
+
+
+class _PerSize(dict):
+    """Arrays of one size, made once: the unused arguments of the law alone (``step_at`` with dt = 0)."""
+
+    def __init__(self, make):
+        super().__init__()
+        self._make = make
+
+    def __missing__(self, n):
+        self[n] = a = self._make(n)
+        return a
+
+
+_NO_BOUND = _PerSize(lambda n: np.full(n, np.inf))
+_UR = _PerSize(np.empty)
 
 if os.environ.get("GID_PIN_NATIVE", "1").strip() == "0":
     _native = None
@@ -72,9 +89,19 @@ def model_text(robot) -> str:
 
 
 def core(ctrl):
-    """The C++ law of a :class:`~gid_pin.control.controller.GIDController` (its model, parameters and Q)."""
-    return module().Core(model_text(ctrl.robot), bool(ctrl.robot.flat), ctrl._kernel_params,
-                         np.asarray(ctrl._Q, dtype=float))  # fmt: skip
+    """The C++ law of a :class:`~gid_pin.control.controller.GIDController` (its model, parameters and Q).
+
+    Where the reference is a :class:`Sinusoid` or the paper's :class:`PaperRPReference` (exactly those
+    classes: a subclass may change ``__call__``), the core samples it too, with the same arithmetic.
+    """
+    c = module().Core(model_text(ctrl.robot), bool(ctrl.robot.flat), ctrl._kernel_params,
+                      np.asarray(ctrl._Q, dtype=float))  # fmt: skip
+    ref = ctrl.reference
+    if type(ref) is Sinusoid:
+        c.set_reference(1, ref._table, 1.0)
+    elif type(ref) is PaperRPReference:
+        c.set_reference(2, np.zeros((0, 0)), ref.l)
+    return c
 
 
 def raise_for(status: int) -> None:
@@ -87,8 +114,17 @@ def raise_for(status: int) -> None:
 
 def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
     """Evaluate the law at (t, q, u, u_r) in C++: the same :class:`ControlStep` as :func:`fastlaw.step`."""
-    ref = ctrl.reference(t)
+    core = ctrl._core
     n = ctrl.robot.nv
+    if core.has_reference:  # the reference sampled in C++ too
+        out, X = _empty((10, n)), _empty((n, n))
+        B, damped, status, phi, phi_dot, _ = core.step_at(t, q, u, u_r_state, 0.0, _NO_BOUND[n], 0.0, out, X, _UR[n])
+        if status:
+            raise_for(status)
+        tau, F, u_r_dot, A, A_s, e_u, e_q, q_r, qd_r, _ = out
+        u_r = qd_r if ctrl._desired else u_r_state
+        return _new(ControlStep, (tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, q_r, qd_r))
+    ref = ctrl.reference(t)
     out, X = _empty((7, n)), _empty((n, n))  # fresh each call: the ControlStep owns them (a log may keep them)
     B, damped, status, phi, phi_dot = ctrl._core.law(q, u, u_r_state, ref.q, ref.qd, ref.qdd, out, X)
     if status:
@@ -105,8 +141,18 @@ def tick(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r: np.ndarray, dt: floa
     Returns (ControlStep, code, u_r_next): code 0 with u_r_next = u_r + dt u_r_dot; 1 where F or
     u_r_dot is not finite, 2 where |F_i| > bound_i, 3 where |e_q| > error_bound (the caller words it).
     """
-    ref = ctrl.reference(t)
     n = ctrl.robot.nv
+    core = ctrl._core
+    if core.has_reference:
+        out, X, u_r_next = _empty((10, n)), _empty((n, n)), _empty(n)
+        B, damped, status, phi, phi_dot, code = core.step_at(t, q, u, u_r, dt, bound, error_bound, out, X, u_r_next)
+        if status:
+            raise_for(status)
+        tau, F, u_r_dot, A, A_s, e_u, e_q, q_r, qd_r, _ = out
+        u_r_used = qd_r if ctrl._desired else u_r
+        s = _new(ControlStep, (tau, F, u_r_used, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, q_r, qd_r))
+        return s, code, u_r_next
+    ref = ctrl.reference(t)
     out, X, u_r_next = _empty((7, n)), _empty((n, n)), _empty(n)
     B, damped, status, phi, phi_dot, code = ctrl._core.step(q, u, u_r, ref.q, ref.qd, ref.qdd, dt, bound, error_bound,
                                                             out, X, u_r_next)  # fmt: skip

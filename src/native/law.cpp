@@ -116,17 +116,28 @@ int Law::evaluate(const VectorXd& q, const VectorXd& u, const VectorXd& u_r_stat
   S_.col(0) = nle_u_;
   S_.col(1) = nle_r;
   S_.rightCols(n) = 0.5 * dv_;  // C_m (57)
-  for (int col = 0; col < n + 2; ++col) {
-    for (int i = 0; i < n; ++i) {
-      double acc = S_(i, col);
-      for (int k = 0; k < i; ++k) acc -= L_(i, k) * S_(k, col);
-      S_(i, col) = acc / L_(i, i);
+  // forward L y = b, then backward L^T x = y, a row at a time over every column: each element sees the
+  // same operations in the same order as a column-by-column solve (fastlaw._kernel runs these loops too)
+  const int m = n + 2;
+  for (int i = 0; i < n; ++i) {
+    double* Si = &S_(i, 0);
+    for (int k = 0; k < i; ++k) {
+      const double l = L_(i, k);
+      const double* Sk = &S_(k, 0);
+      for (int c = 0; c < m; ++c) Si[c] -= l * Sk[c];
     }
-    for (int i = n - 1; i >= 0; --i) {
-      double acc = S_(i, col);
-      for (int k = i + 1; k < n; ++k) acc -= L_(k, i) * S_(k, col);
-      S_(i, col) = acc / L_(i, i);
+    const double d = L_(i, i);
+    for (int c = 0; c < m; ++c) Si[c] /= d;
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double* Si = &S_(i, 0);
+    for (int k = i + 1; k < n; ++k) {
+      const double l = L_(k, i);
+      const double* Sk = &S_(k, 0);
+      for (int c = 0; c < m; ++c) Si[c] -= l * Sk[c];
     }
+    const double d = L_(i, i);
+    for (int c = 0; c < m; ++c) Si[c] /= d;
   }
 
   VectorXd& A = out.A;

@@ -64,8 +64,9 @@ class Law {
   LawParams prm_;
   MatrixXd Q_;
   VectorXd neutral_, zeros_, nle_u_, qconf_r_;
-  MatrixXd dq_, dv_, M_, S_, Z_, R_;
-  MatrixXd L_;
+  MatrixXd dq_, dv_, M_, Z_, R_;
+  // row-major: the solves run along rows of S (every column at once), the Cholesky along rows of L
+  Eigen::Matrix<double, -1, -1, Eigen::RowMajor> S_, L_;
   VectorXd dq_vec_, w_, y_, aR_, Ra_, a_;
 };
 

@@ -14,6 +14,7 @@
 
 #include "law.hpp"
 #include "loops.hpp"
+#include "reference.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -79,9 +80,33 @@ struct Plant {
 struct Core {
   gid::Law law;
   gid::LawOut out;
+  gid::RefSpec ref;
+  VectorXd rq, rqd, rqdd;
   Core(const std::string& text, bool flat, const VectorXd& params, const MatrixXd& Q)
       : law(load_model(text), flat, law_params(params), Q) {}
 };
+
+// The law at a state, written into out (rows tau, F, u_r_dot, A, A_s, e_u, e_q[, q_r, qd_r, qdd_r]) and X.
+void write_out(const gid::LawOut& o, long n, Arr& out, Arr& X) {
+  double* p = out.data();
+  const VectorXd* rows[7] = {&o.tau, &o.F, &o.u_r_dot, &o.A, &o.A_s, &o.e_u, &o.e_q};
+  for (int r = 0; r < 7; ++r) std::copy(rows[r]->data(), rows[r]->data() + n, p + r * n);
+  Eigen::Map<Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(X.data(), n, n) = o.X;
+}
+
+// fastlaw.tick: 1 not finite, 2 F out of bound, 3 |e_q| out of bound; 0 with u_r + dt u_r_dot written
+int tick(const gid::LawOut& o, long n, const VectorXd& u_r, double dt, const VectorXd& bound, double error_bound,
+         double* u_r_next) {
+  double e2 = 0.0;
+  for (long i = 0; i < n; ++i) {
+    if (!(std::isfinite(o.F[i]) && std::isfinite(o.u_r_dot[i]))) return 1;
+    if (!(std::abs(o.F[i]) <= bound[i])) return 2;
+    e2 += o.e_q[i] * o.e_q[i];
+  }
+  if (!(std::sqrt(e2) <= error_bound)) return 3;
+  for (long i = 0; i < n; ++i) u_r_next[i] = u_r[i] + dt * o.u_r_dot[i];
+  return 0;
+}
 
 void check_state(const Core& c, const VectorXd& q, const VectorXd& u) {
   if (q.size() != c.law.model().nq || u.size() != c.law.model().nv)
@@ -145,10 +170,7 @@ NB_MODULE(_native, m) {
             gid::LawOut& o = c.out;
             c.law.evaluate(q, u, u_r, q_r, qd_r, qdd_r, o);
             if (o.status == 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0);
-            double* p = out.data();
-            const VectorXd* rows[7] = {&o.tau, &o.F, &o.u_r_dot, &o.A, &o.A_s, &o.e_u, &o.e_q};
-            for (int r = 0; r < 7; ++r) std::copy(rows[r]->data(), rows[r]->data() + n, p + r * n);
-            Eigen::Map<Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(X.data(), n, n) = o.X;
+            write_out(o, n, out, X);
             return nb::make_tuple(o.B, o.damped, o.status, o.phi, o.phi_dot);
           },
           "q"_a, "u"_a, "u_r"_a, "q_r"_a, "qd_r"_a, "qdd_r"_a, "out"_a, "X"_a,
@@ -166,28 +188,51 @@ NB_MODULE(_native, m) {
             gid::LawOut& o = c.out;
             c.law.evaluate(q, u, u_r, q_r, qd_r, qdd_r, o);
             if (o.status == 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0, 0);
-            double* p = out.data();
-            const VectorXd* rows[7] = {&o.tau, &o.F, &o.u_r_dot, &o.A, &o.A_s, &o.e_u, &o.e_q};
-            for (int r = 0; r < 7; ++r) std::copy(rows[r]->data(), rows[r]->data() + n, p + r * n);
-            Eigen::Map<Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(X.data(), n, n) = o.X;
-            // fastlaw.tick: 1 not finite, 2 F out of bound, 3 |e_q| out of bound; 0 with u_r + dt u_r_dot written
-            int code = 0;
-            for (long i = 0; i < n && !code; ++i) {
-              if (!(std::isfinite(o.F[i]) && std::isfinite(o.u_r_dot[i])))
-                code = 1;
-              else if (!(std::abs(o.F[i]) <= bound[i]))
-                code = 2;
-            }
-            double e2 = 0.0;
-            for (long i = 0; i < n; ++i) e2 += o.e_q[i] * o.e_q[i];
-            if (!code && !(std::sqrt(e2) <= error_bound)) code = 3;
-            if (!code)
-              for (long i = 0; i < n; ++i) u_r_next.data()[i] = u_r[i] + dt * o.u_r_dot[i];
+            write_out(o, n, out, X);
+            const int code = tick(o, n, u_r, dt, bound, error_bound, u_r_next.data());
             return nb::make_tuple(o.B, o.damped, o.status, o.phi, o.phi_dot, code);
           },
           "q"_a, "u"_a, "u_r"_a, "q_r"_a, "qd_r"_a, "qdd_r"_a, "dt"_a, "bound"_a, "error_bound"_a, "out"_a, "X"_a,
           "u_r_next"_a,
           "law() and the checks of one step() (fastlaw.tick) in one call: (B, damped, status, phi, phi_dot, code).")
+      .def(
+          "set_reference",
+          [](Core& c, int kind, const MatrixXd& table, double l) {
+            if (kind == 1 && (table.rows() != 6 || table.cols() != c.law.nv()))
+              throw std::invalid_argument("gid_pin._native: a Sinusoid table is 6 x nv");
+            if (kind == 2 && c.law.nv() != 2) throw std::invalid_argument("gid_pin._native: the RP reference is 2-D");
+            c.ref.kind = kind;
+            c.ref.table = table;
+            c.ref.l = l;
+          },
+          "kind"_a, "table"_a, "l"_a,
+          "Sample the reference in C++ (1: Sinusoid with its table, 2: the paper's RP reference with l; 0: not).")
+      .def_prop_ro("has_reference", [](const Core& c) { return c.ref.kind != 0; })
+      .def(
+          "step_at",
+          [](Core& c, double t, Vec q, Vec u, Vec u_r, double dt, Vec bound, double error_bound, Arr out, Arr X,
+             Arr u_r_next) {
+            check_state(c, q, u);
+            const long n = c.law.nv();
+            if (c.ref.kind == 0) throw std::invalid_argument("gid_pin._native: no reference set (set_reference)");
+            if (static_cast<long>(out.size()) != 10 * n || static_cast<long>(X.size()) != n * n ||
+                static_cast<long>(u_r_next.size()) != n || bound.size() != n)
+              throw std::invalid_argument("gid_pin._native: out must be 10 x nv, X nv x nv, u_r_next and bound nv");
+            gid::sample_reference(c.ref, t, c.rq, c.rqd, c.rqdd);
+            double* p = out.data();
+            std::copy(c.rq.data(), c.rq.data() + n, p + 7 * n);
+            std::copy(c.rqd.data(), c.rqd.data() + n, p + 8 * n);
+            std::copy(c.rqdd.data(), c.rqdd.data() + n, p + 9 * n);
+            gid::LawOut& o = c.out;
+            c.law.evaluate(q, u, u_r, c.rq, c.rqd, c.rqdd, o);
+            if (o.status == 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0, 0);
+            write_out(o, n, out, X);
+            const int code = dt > 0.0 ? tick(o, n, u_r, dt, bound, error_bound, u_r_next.data()) : 0;
+            return nb::make_tuple(o.B, o.damped, o.status, o.phi, o.phi_dot, code);
+          },
+          "t"_a, "q"_a, "u"_a, "u_r"_a, "dt"_a, "bound"_a, "error_bound"_a, "out"_a, "X"_a, "u_r_next"_a,
+          "The law at time t with the reference sampled in C++ (rows 7..9 of out: q_r, qd_r, qdd_r); with dt > 0 "
+          "also the checks of one step() and u_r_next (code as in step); with dt = 0 the law alone (code 0).")
       .def(
           "time_calls",
           [](Core& c, Vec q, Vec u, Vec u_r, long reps) {
