@@ -10,6 +10,7 @@ from .dynamics.model import RobotModel, load_urdf  # noqa: E402
 from .dynamics.robots import RobotEntry, UnknownRobot, find_robot, robot_names  # noqa: E402
 from .errors import ConfigError, GIDError, JointNotFound, ParameterError, URDFError, URDFWarning  # noqa: E402
 from .reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid  # noqa: E402
+from .shipped import config_names, examples_dir  # noqa: E402
 from .sim.config import Config, Run, from_mapping, load_config  # noqa: E402
 from .sim.defaults import default_initial, default_reference  # noqa: E402
 from .sim.plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec  # noqa: E402
@@ -51,6 +52,8 @@ __all__ = [
     "WatchdogError",
     "default_initial",
     "default_reference",
+    "config_names",
+    "examples_dir",
     "find_robot",
     "from_mapping",
     "load_config",

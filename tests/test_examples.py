@@ -52,3 +52,9 @@ def test_family_script_locks_what_blocks_loading_and_classifies(tmp_path):
     text = readme.read_text()
     assert text.startswith("before\n") and text.endswith("after\n") and "old" not in text
     assert "| panda | 7 | 2 (mimic) | not converged |" in text
+
+
+def test_paper_rp_example_runs_from_the_shipped_files():
+    main = runpy.run_path(str(ROOT / "examples" / "paper_rp.py"))["main"]
+    res = main(duration=40.0)
+    assert res.status == "ok" and res.e_q_norm[-1] < 1e-3

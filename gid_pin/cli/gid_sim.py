@@ -34,6 +34,7 @@ from .. import __version__
 from ..dynamics.model import load_urdf
 from ..errors import ConfigError, GIDError
 from ..limits import MAX_FRAMES, echo
+from ..shipped import config_path, shipped_urdf
 from ..sim.config import load_config, load_model
 from ..sim.results import atomic_write, write_json, write_run
 from ..viz.plots import PLOT_FILES
@@ -79,12 +80,16 @@ class _Progress:
 def _robot_args(p: argparse.ArgumentParser, urdf_help: str = "URDF of the arm") -> None:
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--urdf", help=urdf_help)
-    g.add_argument("--robot", metavar="NAME", help="a fixed-base model of example-robot-data (see: gid-sim robots)")
+    g.add_argument("--robot", metavar="NAME",
+                   help="rp (the paper's arm, shipped) or a fixed-base model of example-robot-data "
+                   "(see: gid-sim robots)")
 
 
 def _common(p: argparse.ArgumentParser) -> None:
     _robot_args(p)
-    p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
+    p.add_argument("--config", required=True,
+                   help="YAML config (see the README's config reference), or a shipped one by name: "
+                   "rp, panda, ur5, default")
     p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<robot> when "
                    "the URDF's name differs)")  # fmt: skip
     p.add_argument(
@@ -112,7 +117,9 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     _robot_args(p, "URDF of the arm (the controller's model, and the plant unless robot.plant_urdf is set)")
-    p.add_argument("--config", required=True, help="YAML config (see the README's config reference)")
+    p.add_argument("--config", required=True,
+                   help="YAML config (see the README's config reference), or a shipped one by name: "
+                   "rp, panda, ur5, default")
     p.add_argument("--out", help="output directory (default runs/<config name>)")
     p.add_argument(
         "--set",
@@ -238,11 +245,12 @@ def _serve(args, robot, t, q, q_r, span, out_lines) -> None:
 
 
 def _urdf(args: argparse.Namespace) -> str:
-    """The URDF path of --urdf, or of the example-robot-data model named by --robot."""
+    """The URDF path of --urdf, or of the model named by --robot: a shipped one (``rp``) or example-robot-data's."""
     if getattr(args, "robot", None):
         from ..dynamics.robots import find_robot
 
-        return str(find_robot(args.robot).urdf)
+        shipped = shipped_urdf(args.robot)
+        return str(shipped) if shipped is not None else str(find_robot(args.robot).urdf)
     return args.urdf
 
 
@@ -694,6 +702,8 @@ def main(argv: list[str] | None = None) -> int:
     shown = warnings.showwarning
     warnings.showwarning = _show_warning
     try:
+        if isinstance(getattr(args, "config", None), str):  # --config rp: a shipped config by its bare name
+            args.config = config_path(args.config)
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             warnings.simplefilter("ignore", DeprecationWarning)

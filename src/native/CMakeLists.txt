@@ -47,3 +47,9 @@ set_target_properties(_native PROPERTIES
   BUILD_WITH_INSTALL_RPATH ON
   INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;${CMEEL_PREFIX}/lib")
 install(TARGETS _native LIBRARY DESTINATION gid_pin)
+
+# The shipped files, from the repository itself (no second copy): the paper's RP arm and the configs,
+# under gid_pin/data in the wheel (gid_pin.shipped.examples_dir finds them there, or in a checkout)
+set(GID_REPO "${CMAKE_CURRENT_SOURCE_DIR}/../..")
+install(FILES "${GID_REPO}/urdf/rp.urdf" DESTINATION gid_pin/data/urdf)
+install(DIRECTORY "${GID_REPO}/configs/" DESTINATION gid_pin/data/configs FILES_MATCHING PATTERN "*.yaml")
