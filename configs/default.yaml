@@ -1,11 +1,11 @@
 # A generic config for any arm: no reference and no initial state, so gid_pin's defaults apply
 # (a sinusoid about the middle of each joint's range, inside the URDF's limits, and an initial
-# state 0.2 rad / 2 cm off it; see the README, "Any arm").
+# state 0.2 rad / 2 cm off it; see docs/arms.md).
 #   gid-sim --robot ur10 --config configs/default.yaml
 controller:
   a1: 6.0      # [1/s]    servo-constraint (10): roots -2 and -4
   a2: 8.0      # [1/s^2]
-  Q: 8         # Q/2 = 2 omega, computed torque's K_d (README, "Bounded at the goal"); not (81)
+  Q: 8         # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
   p: 4
   beta: 0.6    # [rad or m]
   delta: 0.1

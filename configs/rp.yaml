@@ -8,7 +8,7 @@ initial:
 controller:
   a1: 7.0             # servo-constraint (10) [1/s]
   a2: 4.0             # servo-constraint (10) [1/s^2]
-  Q: 2.5              # Q/2 = 2 omega (README, "Bounded at the goal"); the paper's (126) Q = 60 I is
+  Q: 2.5              # Q/2 = 2 omega (docs/robustness.md, "Bounded at the goal"); the paper's (126) Q = 60 I is
                       # for the law as printed: --set controller.guard=none --set controller.Q=60
   gamma: 100          # (83); used by the design checks, not by the law
   p: 4                # p-norm of the DSGI (22)
@@ -19,7 +19,7 @@ controller:
   scaling: p_power
   nullspace_gain: projected
   sylvester: closed_form
-  guard: feedforward  # bounded at e_q = 0 (README, "Bounded at the goal"); `none` is the law as printed
+  guard: feedforward  # bounded at e_q = 0 (docs/robustness.md, "Bounded at the goal"); `none` is the law as printed
 simulation:
   duration: 40.0      # [s]
   dt: 0.001           # RK4 step [s]

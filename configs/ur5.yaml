@@ -16,7 +16,7 @@ initial:
 controller:
   a1: 6.0
   a2: 8.0
-  Q: 8         # Q/2 = 2 omega, computed torque's K_d (README, "Bounded at the goal"); not (81)
+  Q: 8         # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
   gamma: 2.5
   p: 4
   beta: 0.6

@@ -1,7 +1,7 @@
 """Run the paper's RP example under each reading of the paper and print a table.
 
 Every reading is the law as printed (``guard: none``) with the paper's Q = 60 I (126); the
-last row is configs/rp.yaml as shipped (the ``feedforward`` guard, Q = 2.5 I, see the README's
+last row is configs/rp.yaml as shipped (the ``feedforward`` guard, Q = 2.5 I, see docs/robustness.md's
 "Bounded at the goal") with the paper's other readings.
 
     python examples/compare_readings.py [--duration 40] [--jobs 2]

@@ -1,6 +1,6 @@
 """Every fixed-base model of example-robot-data through the generic default config.
 
-    python examples/family.py [--duration 10] [--jobs 2] [--readme README.md] [--only ur5,panda]
+    python examples/family.py [--duration 10] [--jobs 2] [--readme docs/arms.md] [--only ur5,panda]
                               [--guard none --Q 60]    (the law as printed, with its former gains)
 
 For each model: load it (locking, and saying so, the joints that keep it from loading:
@@ -13,7 +13,7 @@ given duration, and classify:
 - not converged / diverged: the law's own result, with the divergence message;
 - model: the model cannot be used (the loader's reason).
 
-It prints a Markdown table and, with --readme, writes it between the README's
+It prints a Markdown table and, with --readme, writes it between the page's
 ``<!-- family-table -->`` markers.
 """
 
@@ -127,7 +127,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--duration", type=float, default=10.0, help="simulated time per robot [s]")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", help="comma-separated robot names (default: every fixed-base model)")
-    ap.add_argument("--readme", type=Path, help="write the table into this README between the markers")
+    ap.add_argument("--readme", type=Path, help="write the table into this page (docs/arms.md) between the markers")
     ap.add_argument("--guard", help="controller.guard (default: the config's; none is the law as printed)")
     ap.add_argument("--Q", type=float, help="Q = c I (default: the config's)")
     args = ap.parse_args(argv)

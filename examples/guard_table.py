@@ -1,4 +1,4 @@
-"""Summarise robustness matrices per controller and guard: the table of the README's "Bounded at the goal".
+"""Summarise robustness matrices per controller and guard: the table of docs/robustness.md, "Bounded at the goal".
 
     python examples/guard_table.py runs/rp_robustness/robustness.json runs/rp_floor/robustness.json ...
 

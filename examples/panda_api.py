@@ -7,7 +7,7 @@ parameters, then at every tick ``F = controller.step(t, q, u, dt)``, with the pl
 advanced by this script (semi-implicit Euler on Pinocchio's ABA) as a real robot or
 another simulator would be.
 
-The controller is gid_pin's default, the ``feedforward`` guard (README, "Bounded at the
+The controller is gid_pin's default, the ``feedforward`` guard (docs/robustness.md, "Bounded at the
 goal"), with Q = 8 I as in configs/panda.yaml.  Measured (python examples/panda_api.py
 --duration 14): |e_q| falls from 0.53 to 2.3e-4 rad at 14 s (between 6e-5 and 2.4e-4 from
 8.7 s on).  The law as printed (``--guard none``, with the Q = 200 I this example used before

@@ -1,7 +1,7 @@
 """Resource limits on input, and how an error may quote a value it refuses.
 
 A small input must not be able to exhaust the machine, and an error message must never
-echo a file's content.  Every limit is a module constant here, documented in the README
+echo a file's content.  Every limit is a module constant here, documented in docs/config.md
 ("Limits"), and each refusal names the limit and the key or file it applies to.
 """
 

@@ -16,11 +16,11 @@ def test_panda_example_runs_and_reduces_the_error():
     assert len(res.joint_names) == 7
 
 
-def test_readme_library_snippet_runs():
-    block = (ROOT / "README.md").read_text().split("## Library use", 1)[1]
+def test_docs_library_snippet_runs():
+    block = (ROOT / "docs" / "index.md").read_text().split("## Library use", 1)[1]
     code = block.split("```python\n", 1)[1].split("```", 1)[0]
     code = code.replace("duration=5.0", "duration=0.05").replace('"urdf/rp.urdf"', repr(str(ROOT / "urdf" / "rp.urdf")))
-    exec(compile(code, "README.md", "exec"), {})  # the README's own code, not config data
+    exec(compile(code, "docs/index.md", "exec"), {})  # the docs' own code, not config data
 
 
 def test_api_examples_run_and_reduce_the_error():
@@ -30,12 +30,12 @@ def test_api_examples_run_and_reduce_the_error():
     assert res.status == "ok" and res.e_q_norm[-1] < 0.6 * res.e_q_norm[0]
 
 
-def test_readme_api_example_runs_as_a_loop():
-    block = (ROOT / "README.md").read_text().split("<!-- api-example -->", 1)[1]
+def test_docs_api_example_runs_as_a_loop():
+    block = (ROOT / "docs" / "index.md").read_text().split("<!-- api-example -->", 1)[1]
     code = block.split("```python\n", 1)[1].split("```", 1)[0]
     assert "controller.step(" in code and "controller.reset(" in code
     scope: dict = {}
-    exec(compile(code.replace("range(3000)", "range(300)"), "README.md", "exec"), scope)  # the README's own code
+    exec(compile(code.replace("range(3000)", "range(300)"), "docs/index.md", "exec"), scope)  # the docs' own code
     e = float(np.linalg.norm(scope["controller"].last.e_q))
     assert e < 0.49  # 0.49 rad at t = 0
 

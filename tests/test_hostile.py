@@ -643,8 +643,8 @@ def test_a_power_tower_is_refused_at_once_not_after_its_memory_grows():
     assert time.perf_counter() - start < 30  # a generous bound: unguarded, this never returned
 
 
-def test_the_documented_limits_are_in_the_readme():
-    readme = (ROOT / "README.md").read_text()
+def test_the_documented_limits_are_in_the_config_reference():
+    readme = (ROOT / "docs" / "config.md").read_text()
     for name in limits.__all__:
         if name.startswith(("MAX_", "MIN_")):
             assert name in readme, name

@@ -88,7 +88,7 @@ def _robot_args(p: argparse.ArgumentParser, urdf_help: str = "URDF of the arm") 
 def _common(p: argparse.ArgumentParser) -> None:
     _robot_args(p)
     p.add_argument("--config", required=True,
-                   help="YAML config (see the README's config reference), or a shipped one by name: "
+                   help="YAML config (see docs/config.md), or a shipped one by name: "
                    "rp, panda, ur5, default")
     p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<robot> when "
                    "the URDF's name differs)")  # fmt: skip
@@ -118,7 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _robot_args(p, "URDF of the arm (the controller's model, and the plant unless robot.plant_urdf is set)")
     p.add_argument("--config", required=True,
-                   help="YAML config (see the README's config reference), or a shipped one by name: "
+                   help="YAML config (see docs/config.md), or a shipped one by name: "
                    "rp, panda, ur5, default")
     p.add_argument("--out", help="output directory (default runs/<config name>)")
     p.add_argument(

@@ -1,7 +1,7 @@
 """The asymptotic GID controller: the law (111) with the gain (56) and the reference internal dynamics (41).
 
 The readings of the paper that are ambiguous are options of :class:`GIDParameters`;
-the defaults are the issue's default readings (see the README, "Readings of the paper").
+the defaults are the issue's default readings (see docs/readings.md).
 """
 
 from __future__ import annotations
@@ -34,7 +34,8 @@ class GIDParameters:
     """Controller parameters.
 
     Attributes:
-        a1, a2: servo-constraint coefficients of (10) [1/s], [1/s^2], both > 0.
+        a1: servo-constraint coefficient a1 of (10) [1/s], > 0.
+        a2: servo-constraint coefficient a2 of (10) [1/s^2], > 0.
         Q: nullprojected Lyapunov matrix of (68), symmetric positive definite (n x n).
         gamma: the scalar of (71)/(83); not used by the law itself, only by the design checks.
         p: the vector p-norm of the DSGI (22).

@@ -1,6 +1,6 @@
 """The paper's objects, one small function each, named after them.
 
-Equation numbers refer to the paper listed in the README's references (Bajodah,
+Equation numbers refer to the paper listed in the README's and docs/symbols.md's references (Bajodah,
 "Asymptotic robot manipulator generalized inverse dynamics").  The controls
 coefficient A is a row vector (12); it is stored here as a 1-D array of size n.
 Column vectors (A^T, A^+, A_s^+) are 1-D arrays too.
@@ -54,7 +54,8 @@ def controls_load(
         e_qd: velocity error u - q_r_dot.
         drift: M^-1 (C(q, u) + G(q)).
         qdd_r: reference acceleration q_r_ddot.
-        a1, a2: servo-constraint coefficients of (10).
+        a1: servo-constraint coefficient a1 of (10) [1/s].
+        a2: servo-constraint coefficient a2 of (10) [1/s^2].
     """
     return float(-2.0 * e_qd @ e_qd + 2.0 * e_q @ (drift + qdd_r) - 2.0 * a1 * e_q @ e_qd - a2 * e_q @ e_q)
 

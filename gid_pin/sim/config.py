@@ -1,8 +1,8 @@
 """YAML configuration: reading, validation, and building the objects of a run.
 
 Every mistake is reported as a :class:`ConfigError` naming the file, the dotted key and
-what was expected.  The schema, with units, is documented in the README ("Config
-reference"); :data:`SCHEMA` lists every key so a test can check the README covers it.
+what was expected.  The schema, with units, is documented in docs/config.md, whose table is generated from
+:data:`SCHEMA` and :mod:`gid_pin.sim.config_reference` (a test checks every key is described).
 """
 
 from __future__ import annotations

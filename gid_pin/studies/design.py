@@ -281,5 +281,5 @@ def format_report(r: DesignReport, joint_names: list[str]) -> str:
     ]
     if r.Q_threshold > r.Q_max_for_rate:
         lines.append(f"        (81) asks c > {r.Q_threshold:.4g} but the rate allows c <= {r.Q_max_for_rate:.4g}: "
-                     "they cannot both hold; a sampled loop needs the rate's bound (see the README)")  # fmt: skip
+                     "they cannot both hold; a sampled loop needs the rate's bound (see docs/design.md)")  # fmt: skip
     return "\n".join(lines)

@@ -1,0 +1,93 @@
+"""The config reference: what each key of the YAML config means, with its default.
+
+The docs site's config page is generated from this and :data:`gid_pin.sim.config.SCHEMA`
+(``docs/hooks.py``), and a test checks that every key of the schema is described here and
+nothing else is, so the reference cannot drift from the loader.
+"""
+
+from __future__ import annotations
+
+from .config import SCHEMA
+
+#: dotted key -> (default, meaning), Markdown
+KEYS: dict[str, tuple[str, str]] = {
+    'robot.gravity': ('`[0, 0, -9.81]`', 'gravity in the world frame [m/s²]'),
+    'robot.locked_joints': ('`{}`', 'joints to lock, `{name: coordinate [rad or m]}` (Pinocchio `buildReducedModel`)'),
+    'robot.nonphysical_inertia': ('`error`', 'a moving link whose inertia no rigid body has (not positive semi-definite, or breaking the triangle inequality): `error`, or `warn` to accept it with a warning (allegro and alex_psyonic hands of example-robot-data need it); on a link welded to the base it is always a warning'),
+    'robot.plant_urdf': ('none', 'a second URDF simulated as the plant (same joints), for model-mismatch studies; relative to the config file'),
+    'reference.type': ('—', '`paper_rp`, `sinusoid`, `quintic` or `expression`'),
+    'reference.l': ('`1.0`', '`paper_rp`: the l of (113) [m]; q_r from (114)–(115)'),
+    'reference.offset': ('`0`', '`sinusoid`: q_r = offset + amplitude sin(2π frequency t + phase) [rad or m]'),
+    'reference.amplitude': ('`0`', '`sinusoid` [rad or m]'),
+    'reference.frequency': ('`0`', '`sinusoid` [Hz]'),
+    'reference.phase': ('`0`', '`sinusoid` [rad]'),
+    'reference.start': ('—', '`quintic`: start coordinates [rad or m]'),
+    'reference.goal': ('—', '`quintic`: goal coordinates [rad or m]'),
+    'reference.duration': ('—', '`quintic`: duration of the rest-to-rest move [s]'),
+    'reference.t0': ('`0`', '`quintic`: start time [s]'),
+    'reference.expressions': ('—', '`expression`: one expression in `t` per joint, e.g. `pi*sin(pi/6*t)`; `+ - * / ^ **`, `pi`, `e`, sin cos tan exp log sqrt sinh cosh tanh atan. Parsed as data and differentiated exactly, never evaluated as code'),
+    'initial.q': ('—', 'initial joint coordinates [rad or m]'),
+    'initial.u': ('—', 'initial joint velocities [rad/s or m/s]'),
+    'controller.type': ('`gid`', '`gid` (the paper\'s law), `computed_torque` or `pd_gravity` (baselines, see "Real loops")'),
+    'controller.guard': ('`feedforward`', '`feedforward`, `handoff`, `floor`, `error_damping` or `none` (the law as printed): see "Bounded at the goal"'),
+    'controller.rho_0': ('`1e-6`', 'the floor ρ_0 of `floor`, `feedforward` and `handoff` [rad², the units of ‖A‖²], > 0'),
+    'controller.kappa': ('`0.001`', 'κ of `error_damping`, ρ = κ‖A‖ [rad or m], > 0'),
+    'controller.epsilon': ('`0.001`', 'ε of `handoff`: linear error feedback inside ‖e_q‖ < ε, blended up to 2ε [rad or m], > 0'),
+    'controller.kp': ('bandwidth', 'baselines: K_p per joint (a number or one per joint); `computed_torque` [1/s²] default ω², `pd_gravity` [N m/rad or N/m] default ω² diag M(q0)'),
+    'controller.kd': ('bandwidth', 'baselines: K_d per joint; `computed_torque` [1/s] default 2ω, `pd_gravity` [N m s/rad or N s/m] default 2ω diag M(q0)'),
+    'controller.watchdog_force_factor': ('`10`', "`step()` raises `WatchdogError` rather than return \\|F_j\\| above this multiple of joint j's URDF effort limit (joints without a limit are not checked); `inf` disables"),
+    'controller.watchdog_error_bound': ('`10`', '`step()` raises `WatchdogError` when ‖e_q‖ exceeds this [rad, m mixed]; `inf` disables'),
+    'controller.a1': ('`7`', 'servo-constraint coefficient a1 of (10) [1/s], > 0'),
+    'controller.a2': ('`4`', 'servo-constraint coefficient a2 of (10) [1/s²], > 0'),
+    'controller.Q': ('—', 'Q of (68): a number c (Q = c I) or an n×n symmetric positive definite matrix'),
+    'controller.gamma': ('`100`', 'γ of (71)/(83), > 0; used by design checks, not by the law'),
+    'controller.p': ('`4`', 'the vector p-norm of the DSGI (22), ≥ 1'),
+    'controller.beta': ('`0.6`', 'threshold β of the damped CCNP (109) on ‖A‖; `0` switches the damped form off'),
+    'controller.delta': ('`0.1`', 'δ of the perturbed CCNP (24), h(δ) = 1 − δ; δ = 0 (h = 1) and δ = −1 (h = 2) are refused'),
+    'controller.reference_velocity': ('`integrated`', '`integrated` or `desired` (see readings)'),
+    'controller.reference_inverse': ('`ccgi`', '`ccgi` or `dsgi` (see readings)'),
+    'controller.scaling': ('`p_power`', '`p_power`, `squared` or `none` (see readings)'),
+    'controller.nullspace_gain': ('`projected`', '`projected` or `literal` (see readings)'),
+    'controller.sylvester': ('`closed_form`', '`closed_form` or `kronecker`: how (56) is solved; both give the same gain'),
+    'simulation.duration': ('`40`', 'simulated time [s]'),
+    'simulation.dt': ('`0.001`', 'RK4 step [s]; the law is evaluated at every stage'),
+    'simulation.integrator': ('`rk4`', '`rk4` (fixed step) or `adaptive` (scipy RK45)'),
+    'simulation.log_interval': ('`0.01`', 'interval of the rows of `trajectory.csv` [s]; a whole multiple of `dt` for `rk4`'),
+    'simulation.divergence_threshold': ('`1e6`', 'a run stops as diverged when a component of u or u_r exceeds this [rad/s or m/s] (or any state is not finite)'),
+    'simulation.rtol': ('`1e-8`', '`adaptive` only: relative tolerance'),
+    'simulation.atol': ('`1e-10`', '`adaptive` only: absolute tolerance'),
+    'simulation.max_step': ('`0.01`', '`adaptive` only: largest step [s]'),
+    'simulation.mode': ('`continuous`', '`continuous` (the law at every RK4 stage, on the controller\'s own model; the paper\'s figures) or `sampled` (`step()` once per control period, torque held, against a plant: see "Real loops")'),
+    'simulation.control_rate': ('`1000`', '`sampled`: control rate [Hz]; `log_interval` must be a whole number of its periods'),
+    'simulation.plant_dt': ('`1e-4`', "`sampled`: the plant's own RK4 step [s] (a period is split into equal steps no longer than this)"),
+    'plant.engine': ('`pinocchio`', "`sampled`: `pinocchio` (ABA, RK4) or `mujoco` (the optional extra `pip install -e '.[mujoco]'`)"),
+    'plant.mass_scale': ('`1`', "every plant link's mass and rotational inertia times this (the controller keeps the URDF's)"),
+    'plant.payload': ('none', "a point mass in the plant, `{link: NAME, mass: KG, offset: [x, y, z]}` (offset [m] in the link's frame, default 0)"),
+    'plant.viscous_friction': ('`0`', "`sampled`: viscous joint friction, added to the URDF's `<dynamics damping>` [N m s/rad or N s/m] (a number or one per joint)"),
+    'plant.coulomb_friction': ('`0`', "`sampled`: Coulomb joint friction, added to the URDF's `<dynamics friction>` [N m or N]. Pinocchio: −c tanh(u / `coulomb_velocity`); MuJoCo: its `frictionloss`"),
+    'plant.joint_limits': ('`false`', "`mujoco` only: keep the URDF's joint limits as MuJoCo limit constraints (the controller's model has no limits)"),
+    'plant.coulomb_velocity': ('`0.01`', "the smoothing velocity of the Pinocchio plant's Coulomb friction [rad/s or m/s]"),
+    'loop.noise_q': ('`0`', '`sampled`: Gaussian sensor noise on q, σ per joint [rad or m]'),
+    'loop.noise_u': ('`0`', '`sampled`: Gaussian sensor noise on u, σ per joint [rad/s or m/s]'),
+    'loop.seed': ('`0`', '`sampled`: seed of the noise (the same seed gives the same run)'),
+    'loop.delay': ('`0`', '`sampled`: whole control periods between a command and the plant (the first command is held until then)'),
+    'loop.saturation': ('none', "`sampled`: `true` clips F to the URDF's effort limits, or a number / one per joint [N m or N]"),
+    'design.q_lower': ('URDF lower limits', '`gid-sim design`: lower bounds of the admissible q [rad or m] (joints without limits: −π)'),
+    'design.q_upper': ('URDF upper limits', '`gid-sim design`: upper bounds of the admissible q [rad or m] (joints without limits: π)'),
+    'design.velocity_bound': ('max \\|q̇_r\\| over the run', '`gid-sim design`: bounds on \\|u_r\\| per joint [rad/s or m/s]'),
+    'design.samples': ('`2000`', '`gid-sim design`: random samples before local refinement'),
+    'design.seed': ('`0`', '`gid-sim design`: seed of the samples'),
+}
+
+
+def markdown_table() -> str:
+    """The reference as a Markdown table, in the order of :data:`SCHEMA` (KeyError for a key without a description)."""
+    out = ["| key | default | meaning |", "|---|---|---|"]
+    for section, keys in SCHEMA.items():
+        for key in keys:
+            default, meaning = KEYS[f"{section}.{key}"]
+            out.append(f"| `{section}.{key}` | {default} | {meaning} |")
+    return "\n".join(out) + "\n"
+
+
+__all__ = ["KEYS", "markdown_table"]
