@@ -650,6 +650,10 @@ def run_robots(args: argparse.Namespace) -> int:
         except GIDError as exc:
             why = str(exc).removeprefix(f"{entry.urdf}: ")
             print(f"{name:28s} {'-':>3s}  does not load as is: {why}")
+    from ..shipped import config_names, urdf_names
+
+    print(f"shipped with gid_pin: --robot {', '.join(urdf_names())} (the paper's RP arm); "
+          f"--config {', '.join(config_names())}")  # fmt: skip
     return 0
 
 
