@@ -234,14 +234,7 @@ def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, pr
             pass
     if progress:
         progress(1.0)
-    done = step_times[1:k] if k > 1 else step_times[:k]
-    stats = LoopStats(
-        ticks=k,
-        chatter=math.sqrt(sampler.chatter_sum / max(1, k - 1)),
-        step_time_mean_s=float(np.mean(done)) if done.size else float("nan"),
-        step_time_p99_s=float(np.percentile(done, 99)) if done.size else float("nan"),
-        peak_command=np.array(sampler.peak),
-    )
+    stats = LoopStats.measured(k, step_times, sampler.chatter_sum, sampler.peak)
     res = _result(robot, logs, row, status, message, k, time.perf_counter() - start, extra)
     res.loop_stats = stats
     return res

@@ -61,6 +61,20 @@ class LoopStats:
     step_time_p99_s: float  #: 99th percentile of it [s]
     peak_command: np.ndarray  #: the largest |F| per joint that the controller commanded (before saturation)
 
+    @classmethod
+    def measured(cls, ticks: int, step_times: np.ndarray, chatter_sum: float, peak: np.ndarray) -> LoopStats:
+        """The stats of ``ticks`` ticks: step_times[k] the wall time of tick k's step [s], chatter_sum the sum of
+        |F_k+1 - F_k|^2 of the applied F.  The first tick (it includes one-time compilation) is left out of the
+        times."""
+        done = step_times[1:ticks] if ticks > 1 else step_times[:ticks]
+        return cls(
+            ticks=ticks,
+            chatter=math.sqrt(chatter_sum / max(1, ticks - 1)),
+            step_time_mean_s=float(np.mean(done)) if done.size else float("nan"),
+            step_time_p99_s=float(np.percentile(done, 99)) if done.size else float("nan"),
+            peak_command=np.array(peak),
+        )
+
 
 def simulate_sampled(
     controller,
@@ -157,15 +171,7 @@ def simulate_sampled(
                 pass
     if progress:
         progress(1.0)
-    # the ticks whose step() returned, less the first (it includes one-time compilation)
-    done = times[1:k] if k > 1 else times[:k]
-    stats = LoopStats(
-        ticks=k,
-        chatter=math.sqrt(chatter_sum / max(1, k - 1)),
-        step_time_mean_s=float(np.mean(done)) if done.size else float("nan"),
-        step_time_p99_s=float(np.percentile(done, 99)) if done.size else float("nan"),
-        peak_command=peak,
-    )
+    stats = LoopStats.measured(k, times, chatter_sum, peak)
     res = log.result(status, message, k, time.perf_counter() - start)
     res.loop_stats = stats
     return res

@@ -15,6 +15,7 @@ import time
 
 import meshcat
 import numpy as np
+import zmq
 
 from ..dynamics.model import RobotModel
 from ..errors import GIDError
@@ -28,6 +29,7 @@ class LoopbackServer:
         self.port, self.host, self.timeout = port, host, timeout
         self.proc: subprocess.Popen | None = None
         self.zmq_url = self.web_url = ""
+        self._visualizers: list[meshcat.Visualizer] = []
 
     def __enter__(self) -> LoopbackServer:
         cmd = [sys.executable, "-m", "gid_pin.viz.viewer_server", "--host", self.host, "--parent", str(os.getpid())]
@@ -52,16 +54,28 @@ class LoopbackServer:
         return self
 
     def visualizer(self) -> meshcat.Visualizer:
+        # sockets that never wait on unsent messages: an interrupted request (Ctrl-C while a ``wait`` is pending)
+        # must not keep the process from exiting once the server is gone
+        meshcat.visualizer.ViewerWindow.context.setsockopt(zmq.LINGER, 0)
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
-            return meshcat.Visualizer(zmq_url=self.zmq_url)
+            vis = meshcat.Visualizer(zmq_url=self.zmq_url)
+        self._visualizers.append(vis)
+        return vis
 
     def __exit__(self, *exc) -> None:
+        for vis in self._visualizers:  # closed here, not left to garbage collection at exit
+            vis.window.zmq_socket.close(linger=0)
+        self._visualizers.clear()
         if self.proc is not None and self.proc.poll() is None:
             self.proc.terminate()
             try:
                 self.proc.wait(5)
             except subprocess.TimeoutExpired:
                 self.proc.kill()
+        if self.proc is not None:
+            for pipe in (self.proc.stdout, self.proc.stderr):
+                if pipe is not None:
+                    pipe.close()
         self.proc = None
 
 

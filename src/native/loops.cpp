@@ -58,50 +58,36 @@ LoopStop rk4(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, Vecto
     auto stage = [&](double t_s, long ref_row, const VectorXd& qq, const VectorXd& uu, const VectorXd& rr,
                      VectorXd& acc, VectorXd& rdot) {
       ref.get(ref_row, qr, qdr, qddr);
-      if (law.evaluate(qq, uu, rr, qr, qdr, qddr, s) != 0) {
+      if (law.evaluate(qq, uu, rr, qr, qdr, qddr, s) != 0) {  // stop at step k, its start state kept
         stop.code = LOOP_LAW;
         stop.law_status = s.status;
         stop.t_fail = t_s;
+        stop.k = k;
+        stop.rows = row;
         return false;
       }
       acc = pinocchio::aba(plant, pd, qq, uu, s.F);
       rdot = s.u_r_dot;
       return true;
     };
-    if (!stage(t, 2 * b, q, u, u_r, a1, r1)) {
-      stop.k = k;
-      stop.rows = row;
-      return stop;
-    }
+    if (!stage(t, 2 * b, q, u, u_r, a1, r1)) return stop;
     if (k % log_every == 0) log.add(row++, t, q, u, s, s.F);
     // stage 2
     pinocchio::integrate(plant, q, (h / 2) * u, qs);
     us = u + (h / 2) * a1;
     urs = u_r + (h / 2) * r1;
     v2 = us;
-    if (!stage(t + h / 2, 2 * b + 1, qs, us, urs, a2, r2)) {
-      stop.k = k;
-      stop.rows = row;
-      return stop;
-    }
+    if (!stage(t + h / 2, 2 * b + 1, qs, us, urs, a2, r2)) return stop;
     pinocchio::integrate(plant, q, (h / 2) * v2, qs);
     us = u + (h / 2) * a2;
     urs = u_r + (h / 2) * r2;
     v3 = us;
-    if (!stage(t + h / 2, 2 * b + 1, qs, us, urs, a3, r3)) {
-      stop.k = k;
-      stop.rows = row;
-      return stop;
-    }
+    if (!stage(t + h / 2, 2 * b + 1, qs, us, urs, a3, r3)) return stop;
     pinocchio::integrate(plant, q, h * v3, qs);
     us = u + h * a3;
     urs = u_r + h * r3;
     v4 = us;
-    if (!stage(t + h, 2 * b + 2, qs, us, urs, a4, r4)) {
-      stop.k = k;
-      stop.rows = row;
-      return stop;
-    }
+    if (!stage(t + h, 2 * b + 2, qs, us, urs, a4, r4)) return stop;
     pinocchio::integrate(plant, q, (h / 6) * (u + 2 * v2 + 2 * v3 + v4), q_new);
     u_new = u + (h / 6) * (a1 + 2 * a2 + 2 * a3 + a4);
     ur_new = u_r + (h / 6) * (r1 + 2 * r2 + 2 * r3 + r4);
