@@ -3,8 +3,7 @@
 #include <chrono>
 #include <cmath>
 
-#include <pinocchio/algorithm/aba.hpp>
-#include <pinocchio/algorithm/joint-configuration.hpp>
+#include "pinocchio_calls.hpp"
 
 namespace gid {
 
@@ -50,7 +49,7 @@ LoopStop rk4(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, Vecto
   const int nv = law.nv();
   LawOut s;
   VectorXd qr(nv), qdr(nv), qddr(nv), a1(nv), a2(nv), a3(nv), a4(nv), r1(nv), r2(nv), r3(nv), r4(nv);
-  VectorXd v2(nv), v3(nv), v4(nv), qs(q.size()), us(nv), urs(nv), q_new(q.size()), u_new(nv), ur_new(nv);
+  VectorXd v2(nv), v3(nv), v4(nv), dv(nv), qs(q.size()), us(nv), urs(nv), q_new(q.size()), u_new(nv), ur_new(nv);
   for (long k = k0; k < k1; ++k) {
     const long b = k - k0;
     const double t = times[b], h = times[b + 1] - t;
@@ -66,29 +65,33 @@ LoopStop rk4(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, Vecto
         stop.rows = row;
         return false;
       }
-      acc = pinocchio::aba(plant, pd, qq, uu, s.F);
+      gid::aba(plant, pd, qq, uu, s.F, acc);
       rdot = s.u_r_dot;
       return true;
     };
     if (!stage(t, 2 * b, q, u, u_r, a1, r1)) return stop;
     if (k % log_every == 0) log.add(row++, t, q, u, s, s.F);
     // stage 2
-    pinocchio::integrate(plant, q, (h / 2) * u, qs);
+    dv = (h / 2) * u;
+    gid::integrate(plant, q, dv, qs);
     us = u + (h / 2) * a1;
     urs = u_r + (h / 2) * r1;
     v2 = us;
     if (!stage(t + h / 2, 2 * b + 1, qs, us, urs, a2, r2)) return stop;
-    pinocchio::integrate(plant, q, (h / 2) * v2, qs);
+    dv = (h / 2) * v2;
+    gid::integrate(plant, q, dv, qs);
     us = u + (h / 2) * a2;
     urs = u_r + (h / 2) * r2;
     v3 = us;
     if (!stage(t + h / 2, 2 * b + 1, qs, us, urs, a3, r3)) return stop;
-    pinocchio::integrate(plant, q, h * v3, qs);
+    dv = h * v3;
+    gid::integrate(plant, q, dv, qs);
     us = u + h * a3;
     urs = u_r + h * r3;
     v4 = us;
     if (!stage(t + h, 2 * b + 2, qs, us, urs, a4, r4)) return stop;
-    pinocchio::integrate(plant, q, (h / 6) * (u + 2 * v2 + 2 * v3 + v4), q_new);
+    dv = (h / 6) * (u + 2 * v2 + 2 * v3 + v4);
+    gid::integrate(plant, q, dv, q_new);
     u_new = u + (h / 6) * (a1 + 2 * a2 + 2 * a3 + a4);
     ur_new = u_r + (h / 6) * (r1 + 2 * r2 + 2 * r3 + r4);
     if (!state_ok(q_new, u_new, ur_new, threshold)) {
@@ -113,9 +116,9 @@ static void plant_acceleration(const pinocchio::Model& plant, pinocchio::Data& p
   if (pp.friction) {  // -b u - c tanh(u / coulomb_velocity), plants.PinocchioPlant.friction
     for (Eigen::Index i = 0; i < u.size(); ++i)
       Ff[i] = F[i] + (-pp.viscous[i] * u[i] - pp.coulomb[i] * std::tanh(u[i] / pp.coulomb_velocity));
-    acc = pinocchio::aba(plant, pd, q, u, Ff);
+    gid::aba(plant, pd, q, u, Ff, acc);
   } else {
-    acc = pinocchio::aba(plant, pd, q, u, F);
+    gid::aba(plant, pd, q, u, F, acc);
   }
 }
 
@@ -137,7 +140,7 @@ LoopStop sampled(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, c
     const double h = k == tp.n_ticks - 1 ? std::min(tp.dt, tp.duration - t) : tp.dt;
     if (noisy) {
       for (int i = 0; i < nv; ++i) dv[i] = tp.noise_q[i] * z[(2 * b) * nv + i];
-      pinocchio::integrate(law.model(), q, dv, q_m);
+      gid::integrate(law.model(), q, dv, q_m);
       for (int i = 0; i < nv; ++i) u_m[i] = u[i] + tp.noise_u[i] * z[(2 * b + 1) * nv + i];
     } else {
       q_m = q;
@@ -187,15 +190,19 @@ LoopStop sampled(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, c
     for (long j = 0; j < m; ++j) {
       plant_acceleration(plant, pd, pp, q, u, F, Ff, a1);
       u2 = u + hh / 2 * a1;
-      pinocchio::integrate(plant, q, hh / 2 * u, qa);
+      dv = hh / 2 * u;
+      gid::integrate(plant, q, dv, qa);
       plant_acceleration(plant, pd, pp, qa, u2, F, Ff, a2);
       u3 = u + hh / 2 * a2;
-      pinocchio::integrate(plant, q, hh / 2 * u2, qa);
+      dv = hh / 2 * u2;
+      gid::integrate(plant, q, dv, qa);
       plant_acceleration(plant, pd, pp, qa, u3, F, Ff, a3);
       u4 = u + hh * a3;
-      pinocchio::integrate(plant, q, hh * u3, qa);
+      dv = hh * u3;
+      gid::integrate(plant, q, dv, qa);
       plant_acceleration(plant, pd, pp, qa, u4, F, Ff, a4);
-      pinocchio::integrate(plant, q, hh / 6 * (u + 2 * u2 + 2 * u3 + u4), qb);
+      dv = hh / 6 * (u + 2 * u2 + 2 * u3 + u4);
+      gid::integrate(plant, q, dv, qb);
       q.swap(qb);
       u = u + hh / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
     }

@@ -9,11 +9,9 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
-#include <pinocchio/algorithm/aba.hpp>
-#include <pinocchio/serialization.hpp>
-
 #include "law.hpp"
 #include "loops.hpp"
+#include "pinocchio_calls.hpp"
 #include "reference.hpp"
 
 namespace nb = nanobind;
@@ -26,15 +24,7 @@ using CArr = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
 
 namespace {
 
-pinocchio::Model load_model(const std::string& text) {
-  pinocchio::Model model;
-  try {
-    model.loadFromString(text);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("gid_pin._native: cannot read the model: ") + e.what());
-  }
-  return model;
-}
+using gid::load_model;
 
 gid::LawParams law_params(const VectorXd& v) {
   if (v.size() != 17) throw std::invalid_argument("gid_pin._native: expected the 17 kernel parameters");
@@ -259,8 +249,9 @@ NB_MODULE(_native, m) {
           [](Core& c, Vec q, Vec u, Vec F, long reps) {
             check_state(c, q, u);
             const VectorXd qq = q, uu = u, ff = F;
+            VectorXd acc(c.law.nv());
             const auto t0 = std::chrono::steady_clock::now();
-            for (long i = 0; i < reps; ++i) pinocchio::aba(c.law.model(), c.law.data(), qq, uu, ff);
+            for (long i = 0; i < reps; ++i) gid::aba(c.law.model(), c.law.data(), qq, uu, ff, acc);
             return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
           },
           "q"_a, "u"_a, "F"_a, "reps"_a, "Seconds per ABA call, in C++.");
