@@ -20,10 +20,6 @@ nav:
   - Symbol table: symbols.md
   - API reference: api.md
   - Development: development.md
-hooks:
-  - docs/hooks.py
-exclude_docs: |
-  hooks.py
 markdown_extensions:
   - tables
   - admonition

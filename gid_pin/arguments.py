@@ -51,6 +51,19 @@ def tick(t: object, dt: object) -> None:
         number("t", t, unit="[s]")
 
 
+def finite_state(**arrays: np.ndarray) -> None:
+    """Each array (a state such as q, u, u_r) holds only finite numbers: a :class:`ParameterError` names the first
+    that does not, before anything is computed from it (a NaN q would otherwise surface as a failed Cholesky)."""
+    for key, a in arrays.items():
+        if not np.isfinite(a).all():
+            raise not_finite(key, np.size(a))
+
+
+def not_finite(key: str, n: int) -> ParameterError:
+    """The error for an argument ``key`` of n numbers that holds an inf or a nan."""
+    return ParameterError.invalid(key, f"{n} finite numbers", "inf or nan")
+
+
 def choice(key: str, v: object, allowed: Sequence[str]) -> str:
     """One of the allowed names (a list or a mapping given instead is refused, not hashed)."""
     if not isinstance(v, str) or v not in allowed:

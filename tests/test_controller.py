@@ -164,6 +164,9 @@ def test_step_refuses_non_finite_forces(rp_controller):
     q, u = c.robot.configuration([-np.pi / 2, 2.8]), np.array([0.4, -0.2])
     c.reset(0.0, q, u)
     before = c.reference_velocity
-    with pytest.raises(gp.GIDError, match="non-finite forces"):
-        c.step(0.0, q, np.array([np.nan, 0.0]), 1e-3)
+    with pytest.raises(gp.GIDError, match="non-finite forces"):  # finite state, forces past the floats' range
+        c.step(0.0, q, np.array([1e200, 0.0]), 1e-3)
     assert np.array_equal(c.reference_velocity, before)  # nothing was updated
+    with pytest.raises(gp.ParameterError, match="^u: expected 2 finite numbers"):  # a state that is not finite
+        c.step(0.0, q, np.array([np.nan, 0.0]), 1e-3)
+    assert np.array_equal(c.reference_velocity, before)

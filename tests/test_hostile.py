@@ -180,7 +180,7 @@ MESH_VISUAL = '<visual><geometry><mesh filename="{}"/></geometry></visual></link
 
 
 @pytest.mark.parametrize("filename, match", [
-    ("package://../../../../../../../../etc/passwd", r"resolves outside the URDF's directory"),
+    ("package://" + "../" * 40 + "etc/passwd", r"resolves outside the URDF's directory"),
     ("/etc/passwd", r"resolves outside"),
     ("meshes/missing.stl", r"mesh 'meshes/missing.stl' cannot be found"),
 ])  # fmt: skip
@@ -204,6 +204,108 @@ def test_a_mesh_outside_loads_with_the_explicit_flag(arena, capsys):
     capsys.readouterr()
     assert main([str(a) for a in [*argv, "--allow-mesh-outside"]]) == 0
     assert html.is_file()
+
+
+#: a mesh that must never reach an output: a marker in its text, and vertices whose bytes are looked for too
+LEAK_MARK = "gid_pin_secret_mesh_7f3a"
+LEAK_VERTEX = (0.123456, 0.654321, 0.777777)
+SECRET_OBJ = f"# {LEAK_MARK}\nv {' '.join(map(str, LEAK_VERTEX))}\nv 0.2 0.1 0.0\nv 0.0 0.3 0.1\nf 1 2 3\n"
+
+
+def _flatten(obj) -> bytes:
+    """Every string and byte string inside a decoded msgpack value (meshcat's commands), concatenated."""
+    import umsgpack
+
+    if isinstance(obj, dict):
+        return b"".join(_flatten(k) + _flatten(v) for k, v in obj.items())
+    if isinstance(obj, (list, tuple)):
+        return b"".join(_flatten(v) for v in obj)
+    if isinstance(obj, str):
+        return obj.encode()
+    if isinstance(obj, (bytes, bytearray)):
+        return bytes(obj)
+    if isinstance(obj, umsgpack.Ext):
+        return bytes(obj.data)
+    return b""
+
+
+def carried(data: bytes) -> bytes:
+    """What a file carries: its bytes, each base64 string in it decoded, and the msgpack content of each."""
+    import base64
+
+    import umsgpack
+
+    out = [data]
+    for blob in re.findall(rb'"([A-Za-z0-9+/=]{16,})"', data):
+        try:
+            raw = base64.b64decode(blob, validate=True)
+        except ValueError:  # a string of the page's script, not a command
+            continue
+        out.append(raw)
+        try:
+            out.append(_flatten(umsgpack.unpackb(raw)))
+        except Exception:  # noqa: BLE001 - not a msgpack value: its bytes are searched as they are
+            pass
+    return b"".join(out)
+
+
+def leaks(data: bytes) -> bool:
+    import struct
+
+    text = carried(data)
+    return any(m in text for m in (LEAK_MARK.encode(), struct.pack("<3f", *LEAK_VERTEX),
+                                   struct.pack("<3d", *LEAK_VERTEX), b"0.654321"))  # fmt: skip
+
+
+@pytest.mark.parametrize("depth", [1, 2])
+@pytest.mark.parametrize("kind", ["absolute", "relative", "package"])
+def test_a_shallow_urdf_cannot_read_a_mesh_from_beside_its_root(capsys, monkeypatch, depth, kind):
+    """A URDF one or two levels below a temporary root, at most three below /: the directories above it are no
+    package, so a mesh beside the root (by absolute path, by ../, by package://x/../) reaches no output."""
+    import shutil
+    import tempfile
+
+    root = Path(tempfile.mkdtemp(prefix="gidleak", dir="/tmp"))
+    beside = Path(tempfile.mkdtemp(prefix="gidsecret", dir="/tmp"))
+    try:
+        secret = beside / "secret.obj"
+        secret.write_text(SECRET_OBJ)
+        here = root if depth == 1 else root / "a"
+        here.mkdir(exist_ok=True)
+        rel = os.path.relpath(secret, here)
+        assert rel.startswith("..")
+        filename = {"absolute": str(secret), "relative": rel, "package": f"package://x/{rel}"}[kind]
+        urdf = here / "arm.urdf"
+        urdf.write_text(RP_TEXT.replace('</link>\n\n  <joint name="d"', MESH_VISUAL.format(filename), 1))
+        data = yaml.safe_load(RP_CONFIG.read_text())
+        data["simulation"]["duration"] = 0.05
+        cfg = root / "rp.yaml"
+        cfg.write_text(yaml.safe_dump(data))
+        monkeypatch.chdir(root)
+        rc = main(["--urdf", str(urdf), "--config", str(cfg), "--out", str(root / "out"), "--html",
+                   str(root / "play.html"), "--quiet", "--no-plots"])  # fmt: skip
+        out, err = capsys.readouterr()
+        assert rc == 2 and re.search("resolves outside|cannot be found", err), (rc, err)
+        assert not leaks((out + err).encode())
+        for f in root.rglob("*"):
+            if f.is_file() and f != urdf:
+                assert not leaks(f.read_bytes()), f
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+        shutil.rmtree(beside, ignore_errors=True)
+
+
+def test_the_leak_check_sees_a_mesh_in_an_html_playback(arena, capsys):
+    """The check above can fail: the same secret mesh, allowed explicitly, is found in the HTML it writes."""
+    secret = arena / "elsewhere" / "secret.obj"
+    secret.parent.mkdir()
+    secret.write_text(SECRET_OBJ)
+    urdf = write(arena, "a/b/c/d/mesh.urdf", RP_TEXT.replace('</link>\n\n  <joint name="d"',
+                                                              MESH_VISUAL.format(secret), 1))  # fmt: skip
+    html = arena / "play.html"
+    assert main(["--urdf", str(urdf), "--config", str(arena / "rp.yaml"), "--out", str(arena / "out"), "--html",
+                 str(html), "--quiet", "--no-plots", "--allow-mesh-outside"]) == 0  # fmt: skip
+    assert leaks(html.read_bytes())
 
 
 # ------------------------------------------------------------------ config
@@ -473,8 +575,9 @@ def test_view_refuses_to_write_over_the_runs_own_files(arena, capsys):
 
 # ------------------------------------------------------------------ signals, full disks: real processes
 def gid_sim(args: list, **kw) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "gid_pin.cli", *map(str, args)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)  # fmt: skip
+    """gid-sim as a real process; a ResourceWarning is an error (a signal must cost one line, no more)."""
+    return subprocess.Popen([sys.executable, "-W", "error::ResourceWarning", "-m", "gid_pin.cli", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)  # fmt: skip
 
 
 def long_config(arena: Path) -> Path:
@@ -509,6 +612,47 @@ def test_a_signal_mid_run_leaves_the_previous_run_whole(arena, sig, code, word):
                                 "written"]  # fmt: skip
     assert snapshot(arena / "prev") == before
     assert staging(arena) == []
+
+
+def test_a_sigterm_right_after_the_swap_leaves_no_old_run_behind_and_says_so(arena):
+    """The old run is removed with the signals held back: a SIGTERM just after the new run appears cannot cut that
+    removal (it left a hidden staging folder behind, 4 of 4 tries), and gid-sim says the new run is whole."""
+    bulk = arena / "prev" / "bulk"  # the user's folder in the run directory: carried over, so the old run is big
+    bulk.mkdir()
+    for i in range(20_000):
+        (bulk / f"{i}.txt").write_text("x")
+    proc = gid_sim([*rp_args(arena), "--no-plots"], cwd=arena)
+    summary = arena / "prev" / "summary.json"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            if "status" in json.loads(summary.read_text()):  # the new run's summary: the swap happened
+                break
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.001)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=120)
+    assert staging(arena) == [] and [p.name for p in arena.iterdir() if p.name.startswith(".")] == []
+    assert "status" in json.loads(summary.read_text()) and len(list(bulk.iterdir())) == 20_000
+    if proc.returncode == 143:
+        assert err.splitlines() == [f"gid-sim: terminated (SIGTERM); the run in {arena / 'prev'} was already "
+                                    "written whole"], err  # fmt: skip
+    else:  # the signal came after gid-sim had finished
+        assert proc.returncode == 0 and err == "", err
+
+
+def test_a_staging_folder_a_killed_run_left_is_removed_by_the_next_run(arena, capsys):
+    dead = arena / ".prev.99999999-abcd.staging"  # a pid no process has
+    dead.mkdir()
+    (dead / "summary.json").write_text("{}")
+    old_style = arena / ".prev.k3j4h5g6.staging"  # an older gid_pin's name, without the pid, long unchanged
+    old_style.mkdir()
+    os.utime(old_style, (time.time() - 3600, time.time() - 3600))
+    live = arena / ".prev.1-abcd.staging"  # pid 1 is alive: another run's, kept
+    live.mkdir()
+    assert main([str(a) for a in rp_args(arena, None, None, "--quiet", "--no-plots")]) == 0
+    assert not dead.exists() and not old_style.exists() and live.is_dir()
 
 
 def test_a_file_size_limit_is_exit_3_and_leaves_the_previous_run(arena):
@@ -598,7 +742,48 @@ API_CASES = {
     "simulate_nan_q0": lambda rp: __import__("gid_pin").simulate(_controller(rp), np.array([np.nan, 1.0]),
                                                                   np.zeros(2), _options(duration=0.01)),
     "nonphysical_option": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, nonphysical_inertia="ignore"),
+    "locked_joint_text": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, locked_joints={"d": "abc"}),
+    "locked_joint_nan": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, locked_joints={"d": float("nan")}),
+    "locked_joint_bool": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, locked_joints={"d": True}),
+    "locked_joints_list": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, locked_joints=["d"]),
+    "package_dir_root": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, package_dirs=["/"]),
+    "package_dir_home": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, package_dirs=[Path.home()]),
+    "package_dir_tmp": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, package_dirs=["/tmp"]),
+    "package_dir_missing": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, package_dirs=["/nowhere/at/all"]),
 }
+
+
+#: step() of every controller of the family with a state that is not finite: a ParameterError naming the argument
+NONFINITE_STEPS = {
+    f"{kind}_{arg}_{bad}": (kind, arg, bad)
+    for kind in ("gid", "gid_numba", "gid_reference", "computed_torque", "pd_gravity")
+    for arg in ("q", "u")
+    for bad in ("nan", "inf")
+}
+
+
+def _family(rp, kind: str):
+    from gid_pin import ComputedTorqueController, GIDController, PaperRPReference, PDGravityController
+
+    ref = PaperRPReference(1.0)
+    if kind.startswith("gid"):
+        impl = {"gid": "fast", "gid_numba": "numba", "gid_reference": "reference"}[kind]
+        return GIDController(rp, ref, gid_params(), implementation=impl)
+    cls = ComputedTorqueController if kind == "computed_torque" else PDGravityController
+    return cls(rp, ref, 4.0, 4.0, None)
+
+
+@pytest.mark.parametrize("case", NONFINITE_STEPS)
+def test_a_state_that_is_not_finite_is_a_parameter_error_naming_it(rp_robot, case):
+    kind, arg, bad = NONFINITE_STEPS[case]
+    c = _family(rp_robot, kind)
+    c.reset(0.0, np.zeros(2), np.zeros(2))
+    state = {"q": np.array([0.1, 1.0]), "u": np.zeros(2)}
+    state[arg][0] = float(bad)
+    with pytest.raises(ParameterError, match=rf"^{arg}: expected 2 finite numbers") as exc:
+        c.step(0.0, state["q"], state["u"], 1e-3)
+    assert exc.value.key == arg and "\n" not in str(exc.value)
+    assert np.isfinite(c.step(0.0, np.array([0.1, 1.0]), np.zeros(2), 1e-3)).all()  # nothing was updated
 
 
 def _options(**kw):

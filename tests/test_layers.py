@@ -40,7 +40,8 @@ def imports(path):
 
 
 def test_every_module_is_in_a_layer_folder():
-    foundation = ("__init__", "errors", "limits", "arguments", "shipped")  # no gid_pin imports above errors/limits
+    # the foundation: no gid_pin imports above errors/limits
+    foundation = ("__init__", "errors", "limits", "arguments", "shipped", "signals")
     flat = sorted(p.stem for p in PKG.glob("*.py") if p.stem not in foundation)
     assert flat == [], f"modules outside the layer folders: {flat}"
     assert {p.name for p in PKG.iterdir() if p.is_dir() and (p / "__init__.py").exists()} == set(RANK) - {""}

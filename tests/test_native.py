@@ -79,10 +79,23 @@ def test_a_singular_gain_raises_as_on_the_numba_path(rp_robot):
 
 
 def test_a_mass_matrix_that_is_not_positive_definite_raises_linalgerror(rp_robot):
-    ctrl = gp.GIDController(rp_robot, gp.PaperRPReference(), gp.GIDParameters(Q=np.eye(2)))
-    q = np.array([0.1, np.nan])
+    import pinocchio as pin
+
+    model = rp_robot.model.copy()  # the slider's link without mass: M(q) singular (load_urdf would refuse it)
+    model.inertias[2] = pin.Inertia.Zero()
+    robot = gp.RobotModel(model, "massless slider")
+    ctrl = gp.GIDController(robot, gp.PaperRPReference(), gp.GIDParameters(Q=np.eye(2)))
     with pytest.raises(np.linalg.LinAlgError):
-        native.step(ctrl, 0.0, q, np.zeros(2), np.zeros(2))
+        native.step(ctrl, 0.0, np.array([0.1, 1.0]), np.zeros(2), np.zeros(2))
+
+
+def test_a_state_that_is_not_finite_is_refused_before_m_is_factorised(rp_robot):
+    ctrl = gp.GIDController(rp_robot, gp.PaperRPReference(), gp.GIDParameters(Q=np.eye(2)))
+    for args, key in (((np.array([0.1, np.nan]), np.zeros(2), np.zeros(2)), "q"),
+                      ((np.zeros(2), np.array([np.inf, 0.0]), np.zeros(2)), "u"),
+                      ((np.zeros(2), np.zeros(2), np.array([0.0, -np.inf])), "u_r")):  # fmt: skip
+        with pytest.raises(gp.ParameterError, match=f"^{key}: expected 2 finite numbers"):
+            native.step(ctrl, 0.0, *args)
 
 
 def test_wrong_sizes_are_refused_not_read_out_of_bounds(rp_robot):

@@ -69,3 +69,29 @@ def test_a_target_that_is_a_file_or_unwritable(tmp_path):
     with pytest.raises(WriteError, match="cannot write /proc/gid_pin_rundir"):
         with RunDir("/proc/gid_pin_rundir"):
             pass
+
+
+def test_files_the_previous_run_wrote_and_this_one_does_not_are_not_carried_over(tmp_path):
+    """A directory is one run: the old run's plots (listed in its summary, or this command's own names) go with it;
+    a file gid-sim never writes stays."""
+    target = tmp_path / "rp"
+    target.mkdir()
+    (target / "summary.json").write_text(json.dumps({"files": ["summary.json", "play.html", "../escape"]}))
+    for name in ("forces.png", "play.html", "notes.txt", "design.json"):
+        (target / name).write_text(name)
+    with RunDir(target, own=("summary.json", "forces.png")) as rd:
+        rd.file("summary.json").write_text("{}")
+        rd.commit()
+    assert files(target) == {"summary.json": "{}", "notes.txt": "notes.txt", "design.json": "design.json"}
+    assert rd.committed
+
+
+def test_the_old_run_is_removed_in_the_commit_itself(tmp_path):
+    """After commit() nothing of the old run is left beside the new one, before the context is left."""
+    target = tmp_path / "rp"
+    target.mkdir()
+    (target / "summary.json").write_text("old")
+    with RunDir(target) as rd:
+        rd.file("summary.json").write_text("new")
+        rd.commit()
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["rp"]

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import re
+import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -49,6 +51,59 @@ def test_panda_meshes_resolve_through_package_dirs_with_fingers_locked():
     robot = gp.load_urdf(gp.find_robot("panda").urdf, {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
     geom = visual_model(robot)
     assert geom.ngeoms == 11 and all(o.meshPath.endswith(".dae") for o in geom.geometryObjects)
+
+
+def test_every_example_robot_data_arm_finds_its_meshes_inside_its_package():
+    """The confinement (package directories only: example-robot-data's own) still lets every shipped arm load."""
+    from gid_pin.dynamics.robots import load_with_locks, robot_names
+
+    checked = 0
+    for name in robot_names():
+        with warnings.catch_warnings():  # the hands' inertias (nonphysical_inertia: warn)
+            warnings.simplefilter("ignore")
+            robot, _, _ = load_with_locks(gp.find_robot(name).urdf, nonphysical_inertia="warn")
+        check_meshes(robot)
+        checked += 1
+    assert checked == len(robot_names()) >= 30
+
+
+@pytest.mark.parametrize("style", ["package.xml", "named_directory"])
+@pytest.mark.parametrize("how", ["package", "relative"])
+def test_a_ros_style_package_loads_its_meshes(tmp_path, style, how):
+    """A URDF in pkg/urdf/ with its meshes in pkg/meshes/: package://pkg/meshes/part.stl or ../meshes/part.stl."""
+    pkg = tmp_path / "ws" / "my_arm"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "meshes").mkdir()
+    if style == "package.xml":
+        (pkg / "package.xml").write_text("<package format='3'><name>my_arm</name></package>")
+    (pkg / "meshes" / "part.stl").write_text("solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                                             "vertex 0.1 0 0\nvertex 0 0.1 0\nendloop\nendfacet\nendsolid s\n")
+    name = "package://my_arm/meshes/part.stl" if how == "package" else "../meshes/part.stl"
+    text = RP_URDF.read_text().replace('</link>\n\n  <joint name="d"', '<visual><geometry><mesh filename="'
+                                       f'{name}"/></geometry></visual></link>\n\n  <joint name="d"', 1)
+    urdf = pkg / "urdf" / "arm.urdf"
+    urdf.write_text(text)
+    robot = gp.load_urdf(urdf)
+    if style == "named_directory" and how == "relative":  # no package.xml and no package:// name: no package at all
+        with pytest.raises(gp.URDFError, match="resolves outside .*--package-dir"):
+            check_meshes(robot)
+        robot = gp.load_urdf(urdf, package_dirs=[pkg])  # the user names it
+    geom = visual_model(robot)
+    meshes = [o.meshPath for o in geom.geometryObjects if o.meshPath.endswith("part.stl")]
+    assert meshes and Path(meshes[0]).resolve() == (pkg / "meshes" / "part.stl").resolve()
+
+
+def test_a_mesh_that_is_not_a_mesh_is_refused_with_the_loaders_reason_not_its_content(tmp_path):
+    (tmp_path / "bad.stl").write_bytes(b"root:secret-text-of-some-file\x00\x01")
+    text = RP_URDF.read_text().replace('</link>\n\n  <joint name="d"', '<visual><geometry><mesh filename="bad.stl"'
+                                       '/></geometry></visual></link>\n\n  <joint name="d"', 1)
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(text)
+    with pytest.raises(gp.URDFError) as exc:
+        visual_model(gp.load_urdf(urdf))
+    msg = str(exc.value)
+    assert "Could not load resource" in msg and "bad.stl" in msg and "ValueError" in msg, msg
+    assert "secret" not in msg and "\n" not in msg
 
 
 def test_a_missing_mesh_is_named(tmp_path):

@@ -80,7 +80,8 @@ def test_a_busy_port_is_a_clear_error():
 
 def _start_view(tmp_path, port: int, duration: float = 0.2) -> tuple[subprocess.Popen, list[str]]:
     """gid-sim --view on the RP arm, read up to its "meshcat" line; (the process, the lines read)."""
-    cmd = [sys.executable, "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG),
+    cmd = [sys.executable, "-W", "error::ResourceWarning", "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config",
+           str(RP_CONFIG),
            "--set", f"simulation.duration={duration}", "--out", str(tmp_path / "run"), "--no-plots", "--view",
            "--port", str(port)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -110,6 +111,7 @@ def test_gid_sim_view_serves_on_loopback_and_stops_on_ctrl_c(tmp_path):
             proc.kill()
     assert proc.returncode == 0, err
     assert "Traceback" not in err and "stopped" in out
+    assert err == "", err  # no warning either (a ResourceWarning is an error in this process)
     assert (tmp_path / "run" / "summary.json").is_file()
 
 
@@ -165,6 +167,10 @@ def test_the_viewer_server_dies_with_gid_sim(tmp_path, sig):
         assert servers and listening_addresses(port) == {"127.0.0.1"}
         proc.send_signal(sig)
         proc.wait(60)
+        err = proc.stderr.read()
+        if sig == signal.SIGTERM:  # one line, the truth: the run was written before it was played
+            assert err.splitlines() == [f"gid-sim: terminated (SIGTERM); the run in {tmp_path / 'run'} was already "
+                                        "written whole"], err  # fmt: skip
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and (any(os.path.exists(f"/proc/{p}") for p in servers)
                                                 or listening_addresses(port)):  # fmt: skip

@@ -12,7 +12,7 @@
 Exit codes: 0 the run ended with status ok, 1 the simulation diverged (files are still
 written, with status "diverged"), 2 bad input (one line on stderr, nothing written), 3 an
 output cannot be written (one line; the previous run is untouched), 130 Ctrl-C and 143
-SIGTERM (one line; nothing half written).
+SIGTERM (one line: the new run was already written whole, or nothing was half written).
 """
 
 from __future__ import annotations
@@ -130,14 +130,40 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--force", action="store_true", help="replace a run directory that holds a run of another "
                    "URDF or config")  # fmt: skip
-    p.add_argument("--allow-mesh-outside", action="store_true", help="load meshes outside the URDF's and the "
-                   "package directories (--html, --view)")  # fmt: skip
+    _mesh_args(p)
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     _playback_args(p)
     p.add_argument("--view", action="store_true", help="serve meshcat on 127.0.0.1 and play the run in real time")
     p.add_argument("--version", action="version", version=f"gid_pin {__version__}")
     return p
+
+
+def _mesh_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="a directory where package:// meshes resolve, and from which meshes may be read (repeatable; "
+                   "also robot.package_dirs)")  # fmt: skip
+    p.add_argument("--allow-mesh-outside", action="store_true", help="load meshes outside the URDF's and the "
+                   "package directories (--html, --view)")  # fmt: skip
+
+
+def _add_package_dirs(cfg, dirs: list[str]) -> None:
+    """--package-dir DIR: checked here (an error names the flag), then added to the config's robot.package_dirs."""
+    from ..dynamics.robots import too_wide
+
+    absolute = []
+    for d in dirs:
+        p = Path(d).expanduser().resolve()
+        if not p.is_dir():
+            raise GIDError(f"--package-dir {echo(d, 200, path=True)}: expected an existing directory")
+        if too_wide(p):
+            raise GIDError(f"--package-dir {echo(d, 200, path=True)}: expected a package's directory, not / or a "
+                           "top-level or home directory as a whole")  # fmt: skip
+        absolute.append(str(p))
+    if absolute:
+        robot = cfg.data.get("robot") or {}
+        robot["package_dirs"] = [*(robot.get("package_dirs") or []), *absolute]
+        cfg.data["robot"] = robot
 
 
 def _playback_args(p: argparse.ArgumentParser) -> None:
@@ -276,6 +302,7 @@ def _owner(args) -> dict[str, str]:
 
 def run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config, args.set)
+    _add_package_dirs(cfg, args.package_dir)
     args.urdf = _urdf(args)
     out = Path(args.out) if args.out else default_out(cfg, args.urdf)
     opt = cfg.options()
@@ -292,12 +319,16 @@ def run(args: argparse.Namespace) -> int:
     spec = cfg.build(robot, plant)
     _check_meshes(args, robot)
     html_in_run = bool(args.html) and Path(args.html).resolve().parent == out.resolve()
-    with RunDir(out, _owner(args), args.force) as rundir:  # checked and created before the first step
+    # what this run writes into its directory (recorded in summary.json: the next run removes what it does not write)
+    files = ["trajectory.csv", "summary.json", *([] if args.no_plots else PLOT_FILES)]
+    files += [Path(args.html).name] if html_in_run else []
+    with RunDir(out, _owner(args), args.force, own=RUN_FILES) as rundir:  # checked and created before the first step
+        args.rundir = rundir
         compile_s = _warm_up(spec)
         res = spec.simulate(progress=_Progress())
         try:
             summ = write_run(res, rundir.path, {**_owner(args), "overrides": list(args.set),
-                                                "compile_time_s": compile_s})  # fmt: skip
+                                                "compile_time_s": compile_s, "files": files})  # fmt: skip
             lines: list[str] = []
             if not args.no_plots:
                 from ..sim.defaults import joint_kinds
@@ -587,8 +618,7 @@ def view_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("run_dir", help="a directory written by gid-sim (trajectory.csv, summary.json)")
     _playback_args(p)
-    p.add_argument("--allow-mesh-outside", action="store_true", help="load meshes outside the URDF's and the "
-                   "package directories")  # fmt: skip
+    _mesh_args(p)
     return p
 
 
@@ -606,6 +636,7 @@ def run_view(args: argparse.Namespace) -> int:
         cfg = load_config(summ["config"], overrides)
     except ConfigError as exc:
         raise GIDError(f"{run_dir / 'summary.json'}: its config: {exc}") from None
+    _add_package_dirs(cfg, args.package_dir)
     robot = _load(summ["urdf"], cfg)
     cols = {name: i for i, name in enumerate(header)}
     try:
@@ -679,6 +710,14 @@ def _help(argv: list[str]) -> int:
     return 0
 
 
+def _what_was_written(args) -> str:
+    """After a signal: the truth about the run directory (committed whole, or untouched)."""
+    rundir = getattr(args, "rundir", None)
+    if rundir is not None and rundir.committed:
+        return f"the run in {rundir.target} was already written whole"
+    return "nothing was half written"
+
+
 def _on_sigterm(signum, frame):
     raise Terminated()
 
@@ -722,10 +761,10 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - Python flushes stdout at exit
         return getattr(args, "exit_code", 1)
     except KeyboardInterrupt:
-        print("gid-sim: interrupted (Ctrl-C); nothing was half written", file=sys.stderr)
+        print(f"gid-sim: interrupted (Ctrl-C); {_what_was_written(args)}", file=sys.stderr)
         return 130
     except Terminated:
-        print("gid-sim: terminated (SIGTERM); nothing was half written", file=sys.stderr)
+        print(f"gid-sim: terminated (SIGTERM); {_what_was_written(args)}", file=sys.stderr)
         return 143
     except OSError as exc:  # a file the checks could not foresee (a race, a device error)
         where = f"{exc.filename}: " if exc.filename else ""

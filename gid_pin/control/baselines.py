@@ -85,8 +85,8 @@ class _Baseline:
         if not self._started:
             raise ParameterError("call reset(t0, q0, u0) before step()")
         arguments.tick(t, dt)
-        q = self.robot.check_vector(q, self.robot.nq, "q")
-        u = self.robot.check_vector(u, self.robot.nv, "u")
+        q = self.robot.check_vector(q, self.robot.nq, "q", finite=True)
+        u = self.robot.check_vector(u, self.robot.nv, "u", finite=True)
         out = self(t, q, u, None)
         if not np.isfinite(out.F).all():
             raise GIDError(f"{self.name} gave non-finite forces at t = {t:.6g} s; the loop has diverged")

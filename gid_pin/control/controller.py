@@ -256,6 +256,7 @@ class GIDController:
     def reference_step(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
         """The law composed of the functions of :mod:`gid_pin.control.law`, one paper object at a time."""
         robot, prm = self.robot, self.params
+        arguments.finite_state(q=q, u=u, u_r=u_r_state)
         ref = self.reference(t)
         e_q = robot.difference(robot.configuration(ref.q), q)
         e_qd = u - ref.qd

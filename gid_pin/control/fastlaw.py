@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from .. import arguments
 from ..errors import SingularGainError
 from . import guards, law
 from .control_step import ControlStep
@@ -54,6 +55,8 @@ def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray):
     """Evaluate the law at (t, q, u, u_r): a :class:`gid_pin.control.controller.ControlStep`."""
     robot = ctrl.robot
     model, data = robot.model, robot.data
+    if not math.isfinite(q.sum() + u.sum() + u_r_state.sum()):  # one check; the error names the argument
+        arguments.finite_state(q=q, u=u, u_r=u_r_state)
     ref = ctrl.reference(t)
     if robot.flat:  # revolute and prismatic joints only: configuration = coordinates
         e_q = q - ref.q

@@ -19,6 +19,7 @@ import os
 
 import numpy as np
 
+from .. import arguments
 from ..errors import SingularGainError
 from ..reference.trajectories import PaperRPReference, Sinusoid
 from .control_step import ControlStep
@@ -104,12 +105,25 @@ def core(ctrl):
     return c
 
 
-def raise_for(status: int) -> None:
-    """The exception the numba path raises for a law status (1: singular gain, 2: M not positive definite)."""
+#: the law's status for a state argument that is not finite (the C++ core checks q, u, u_r before anything else)
+NONFINITE = {3: "q", 4: "u", 5: "u_r"}
+
+
+def raise_for(status: int, sizes: dict[str, int] | None = None) -> None:
+    """The exception the numba path raises for a law status (1: singular gain, 2: M not positive definite,
+    3, 4, 5: q, u, u_r not finite, a :class:`ParameterError` naming it; ``sizes`` their sizes)."""
+    if status in NONFINITE:
+        key = NONFINITE[status]
+        raise arguments.not_finite(key, (sizes or {}).get(key, 0))
     if status == 1:
         raise SingularGainError(SINGULAR_GAIN)
     if status == 2:
         raise np.linalg.LinAlgError(NOT_POSITIVE_DEFINITE)
+
+
+def _sizes(ctrl) -> dict[str, int]:
+    model = ctrl.robot.model
+    return {"q": model.nq, "u": model.nv, "u_r": model.nv}
 
 
 def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) -> ControlStep:
@@ -120,7 +134,7 @@ def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) ->
         out, X = _empty((10, n)), _empty((n, n))
         B, damped, status, phi, phi_dot, _ = core.step_at(t, q, u, u_r_state, 0.0, _NO_BOUND[n], 0.0, out, X, _UR[n])
         if status:
-            raise_for(status)
+            raise_for(status, _sizes(ctrl))
         tau, F, u_r_dot, A, A_s, e_u, e_q, q_r, qd_r, _ = out
         u_r = qd_r if ctrl._desired else u_r_state
         return _new(ControlStep, (tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, q_r, qd_r))
@@ -128,7 +142,7 @@ def step(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r_state: np.ndarray) ->
     out, X = _empty((7, n)), _empty((n, n))  # fresh each call: the ControlStep owns them (a log may keep them)
     B, damped, status, phi, phi_dot = ctrl._core.law(q, u, u_r_state, ref.q, ref.qd, ref.qdd, out, X)
     if status:
-        raise_for(status)
+        raise_for(status, _sizes(ctrl))
     tau, F, u_r_dot, A, A_s, e_u, e_q = out
     u_r = ref.qd if ctrl._desired else u_r_state
     return _new(ControlStep, (tau, F, u_r, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))
@@ -147,7 +161,7 @@ def tick(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r: np.ndarray, dt: floa
         out, X, u_r_next = _empty((10, n)), _empty((n, n)), _empty(n)
         B, damped, status, phi, phi_dot, code = core.step_at(t, q, u, u_r, dt, bound, error_bound, out, X, u_r_next)
         if status:
-            raise_for(status)
+            raise_for(status, _sizes(ctrl))
         tau, F, u_r_dot, A, A_s, e_u, e_q, q_r, qd_r, _ = out
         u_r_used = qd_r if ctrl._desired else u_r
         s = _new(ControlStep, (tau, F, u_r_used, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, q_r, qd_r))
@@ -157,7 +171,7 @@ def tick(ctrl, t: float, q: np.ndarray, u: np.ndarray, u_r: np.ndarray, dt: floa
     B, damped, status, phi, phi_dot, code = ctrl._core.step(q, u, u_r, ref.q, ref.qd, ref.qdd, dt, bound, error_bound,
                                                             out, X, u_r_next)  # fmt: skip
     if status:
-        raise_for(status)
+        raise_for(status, _sizes(ctrl))
     tau, F, u_r_dot, A, A_s, e_u, e_q = out
     u_r_used = ref.qd if ctrl._desired else u_r
     s = _new(ControlStep, (tau, F, u_r_used, u_r_dot, e_q, e_u, phi, phi_dot, A, A_s, B, X, damped, ref.q, ref.qd))

@@ -48,7 +48,9 @@ class RobotModel:
 
     model: pin.Model
     source: str = "<model>"
-    package_dirs: tuple[str, ...] = ()  #: where ``package://`` meshes of the URDF resolve (visualisation)
+    #: where ``package://`` meshes of the URDF resolve, and (with the URDF's directory) the only places a mesh is read
+    #: from (visualisation; :func:`gid_pin.dynamics.robots.package_dirs_for`)
+    package_dirs: tuple[str, ...] = ()
     #: load meshes outside the URDF's and the package directories (--allow-mesh-outside)
     allow_mesh_outside: bool = False
     data: pin.Data = field(init=False, repr=False)
@@ -260,6 +262,20 @@ def _joint_of_velocity_index(model: pin.Model, k: int) -> int:
     raise IndexError(k)
 
 
+def _locked(locked_joints: Mapping[str, float] | None) -> dict[str, float]:
+    """locked_joints as {joint name: finite coordinate} (ParameterError naming the entry otherwise)."""
+    if locked_joints is None:
+        return {}
+    if not isinstance(locked_joints, Mapping):
+        raise ParameterError.invalid("locked_joints", "a mapping joint name -> coordinate [rad or m]", locked_joints)
+    out = {}
+    for name, value in locked_joints.items():
+        if not isinstance(name, str) or not name:
+            raise ParameterError.invalid("locked_joints", "joint names as keys", name)
+        out[name] = arguments.number(f"locked_joints.{name}", value, unit="[rad or m]")
+    return out
+
+
 def load_urdf(
     path: str | os.PathLike,
     locked_joints: Mapping[str, float] | None = None,
@@ -274,8 +290,10 @@ def load_urdf(
         locked_joints: joints to lock (Pinocchio ``buildReducedModel``), name -> coordinate
             [rad or m] at which it is locked.
         gravity: gravity vector in the world frame [m/s^2]; default (0, 0, -9.81).
-        package_dirs: directories in which ``package://`` meshes resolve (only the viewer loads
-            meshes); default the URDF's parent directories and example-robot-data's share/.
+        package_dirs: directories in which ``package://`` meshes resolve, and from which (with the
+            URDF's own directory) meshes may be read (only the viewer loads meshes), besides
+            example-robot-data's package and the ROS package the URDF lies in (see
+            :func:`gid_pin.dynamics.robots.package_dirs_for`).
         nonphysical_inertia: ``error`` (default) or ``warn`` for a moving link whose inertia no
             rigid body has (see :func:`gid_pin.dynamics.urdf_check.check_urdf`).
 
@@ -284,13 +302,15 @@ def load_urdf(
             :func:`gid_pin.dynamics.urdf_check.check_urdf` (non-finite numbers, non-physical inertias,
             lower > upper, loops, ...), has a floating base or multi-DoF joint, or a mass matrix
             that is not positive definite.
-        ParameterError: gravity is not 3 finite numbers.
+        ParameterError: gravity is not 3 finite numbers, a locked joint's coordinate is not a finite number,
+            or a package directory does not exist or is ``/`` or a home directory.
         JointNotFound: a locked joint is not in the model.
     """
     path = Path(path)
+    locked_joints = _locked(locked_joints)
     if not path.is_file():
         raise URDFError(str(path), "no such file")
-    urdf = check_urdf(path, tuple(locked_joints or ()), nonphysical_inertia)
+    urdf = check_urdf(path, tuple(locked_joints), nonphysical_inertia)
     model = _parse_with_pinocchio(path)
     _check_joints(model, str(path))
     # Pinocchio parses a mimic joint as an independent joint: M, C, G would describe another robot
@@ -321,10 +341,10 @@ def load_urdf(
             raise URDFError(str(path), "every joint is locked: nothing is left to control")
     g = arguments.vector("gravity", DEFAULT_GRAVITY if gravity is None else gravity, 3, "[m/s^2]")
     model.gravity.linear = g
-    if package_dirs is None:
-        from .robots import package_dirs_for
+    from .robots import package_dirs_for
+    from .urdf_check import mesh_packages
 
-        package_dirs = package_dirs_for(path)
-    robot = RobotModel(model, str(path), tuple(str(d) for d in package_dirs))
+    dirs = package_dirs_for(path, package_dirs or (), mesh_packages(urdf))
+    robot = RobotModel(model, str(path), tuple(str(d) for d in dirs))
     check_mass_matrix(robot)
     return robot

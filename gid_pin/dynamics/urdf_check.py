@@ -249,4 +249,16 @@ def mimic_joints(robot: Robot) -> dict[str, str]:
     return {j.name: j.mimic.joint for j in robot.joints if j.mimic is not None}
 
 
-__all__ = ["INERTIA_RTOL", "JOINT_TYPES", "NONPHYSICAL_INERTIA", "check_urdf", "mimic_joints"]
+def mesh_packages(robot: Robot) -> set[str]:
+    """The package names NAME of the URDF's ``package://NAME/...`` meshes (visual and collision)."""
+    names = set()
+    for link in robot.links:
+        for el in (*link.visuals, *link.collisions):
+            mesh = el.geometry.mesh if el.geometry is not None else None
+            name = (mesh.filename or "") if mesh is not None else ""
+            if name.startswith("package://"):
+                names.add(name[len("package://") :].split("/", 1)[0])
+    return names
+
+
+__all__ = ["INERTIA_RTOL", "JOINT_TYPES", "NONPHYSICAL_INERTIA", "check_urdf", "mesh_packages", "mimic_joints"]

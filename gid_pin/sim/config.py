@@ -41,7 +41,7 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
 
 #: every section and its keys
 SCHEMA: dict[str, tuple[str, ...]] = {
-    "robot": ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia"),
+    "robot": ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs"),
     "reference": ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v})),
     "initial": ("q", "u"),
     "controller": ("type", "a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS, "guard", "rho_0", "kappa",
@@ -135,6 +135,16 @@ class Config:
         return v
 
     @property
+    def package_dirs(self) -> list[Path]:
+        """robot.package_dirs: the directories the user names for ``package://`` meshes (relative to the config)."""
+        v = self.section("robot").get("package_dirs")
+        if v is None:
+            return []
+        if not isinstance(v, list) or not all(isinstance(x, str) and x for x in v):
+            raise self.error("robot.package_dirs", "a list of directories (relative to the config file)", v)
+        return [Path(x) if Path(x).is_absolute() else self.base_dir / x for x in v]
+
+    @property
     def plant_urdf(self) -> Path | None:
         p = self.section("robot").get("plant_urdf")
         return None if p is None else (self.base_dir / p if not Path(p).is_absolute() else Path(p))
@@ -204,6 +214,7 @@ class Config:
         self.locked_joints  # noqa: B018 - validates the values
         self.gravity  # noqa: B018
         self.nonphysical_inertia  # noqa: B018
+        self.package_dirs  # noqa: B018
         plant = self.section("robot").get("plant_urdf")
         if plant is not None and not isinstance(plant, str):
             raise self.error("robot.plant_urdf", "a path to a URDF file", plant)
@@ -539,11 +550,16 @@ def load_model(urdf: str | Path, cfg: Config) -> RobotModel:
     from ..errors import JointNotFound
 
     try:
-        return load_urdf(urdf, cfg.locked_joints, cfg.gravity, nonphysical_inertia=cfg.nonphysical_inertia)
+        return load_urdf(urdf, cfg.locked_joints, cfg.gravity, package_dirs=cfg.package_dirs,
+                         nonphysical_inertia=cfg.nonphysical_inertia)  # fmt: skip
     except JointNotFound as exc:
         raise ConfigError(
             cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name
         ) from None
+    except ParameterError as exc:
+        if exc.key is None or not exc.key.startswith("package_dirs"):
+            raise
+        raise ConfigError(cfg.file, f"robot.{exc.key}", exc.expected or "", exc.got) from None
 
 
 def apply_overrides(data: Any, overrides: list[str], file: str) -> dict[str, Any]:

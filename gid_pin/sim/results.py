@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..signals import signals_blocked
 from .simulate import SimulationResult
 
 #: per-joint columns of trajectory.csv, in order
@@ -67,12 +68,13 @@ def summary(res: SimulationResult) -> dict[str, Any]:
 def atomic_write(path: Path, text: str) -> None:
     """Write text to a temporary name beside path, then rename: the file is whole or absent."""
     tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    except BaseException:  # a full disk, a file-size limit, Ctrl-C: no temporary file is left behind
-        tmp.unlink(missing_ok=True)
-        raise
+    with signals_blocked():  # a signal inside open() or write() would leave the file to the garbage collector
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        except BaseException:  # a full disk, a file-size limit: no temporary file is left behind
+            tmp.unlink(missing_ok=True)
+            raise
 
 
 def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None) -> dict[str, Any]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import base64
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from pinocchio.visualize import MeshcatVisualizer
 from ..dynamics.model import RobotModel
 from ..errors import GIDError, URDFError
 from ..limits import echo
+from ..sim.results import atomic_write
 
 #: the reference ghost: RGBA
 GHOST_COLOUR = (0.2, 0.8, 0.3, 0.35)
@@ -41,7 +43,7 @@ class RecordingWindow:
         self.commands.append(umsgpack.packb(command.lower()))
 
 
-OUTSIDE_HINT = "pass --allow-mesh-outside to load it"
+OUTSIDE_HINT = "name its package with --package-dir DIR (robot.package_dirs), or pass --allow-mesh-outside to load it"
 
 
 def _inside(path: Path, roots: list[Path]) -> bool:
@@ -49,15 +51,24 @@ def _inside(path: Path, roots: list[Path]) -> bool:
     return any(real.is_relative_to(r.resolve()) for r in roots)
 
 
+def mesh_roots(urdf: Path, package_dirs: tuple[str, ...]) -> list[Path]:
+    """The directories a mesh may be read from: the URDF's own (unless it is ``/`` or a home directory as a
+    whole) and the package directories."""
+    from ..dynamics.robots import too_wide
+
+    own = urdf.resolve().parent
+    return [*([] if too_wide(own) else [own]), *(Path(d) for d in package_dirs)]
+
+
 def resolve_mesh(filename: str, urdf: Path, package_dirs: tuple[str, ...],
                  allow_outside: bool = False) -> tuple[Path | None, str]:  # fmt: skip
     """The file of a URDF mesh, and why not when it is None ("missing" or "outside").
 
-    ``package://NAME/rest`` resolves in the package directories; a relative or ``file://`` path
-    against the URDF's directory.  Unless ``allow_outside``, the file (symlinks followed) must lie
-    inside the URDF's directory or a package directory: ``package://../../etc/x`` is refused.
+    ``package://NAME/rest`` resolves in the package directories (as ``dir/NAME/rest`` or ``dir/rest``); a
+    relative or ``file://`` path against the URDF's directory.  Unless ``allow_outside``, the file (symlinks
+    followed) must lie inside :func:`mesh_roots`: ``package://../../etc/x`` is refused.
     """
-    roots = [urdf.resolve().parent, *(Path(d) for d in package_dirs)]
+    roots = mesh_roots(urdf, package_dirs)
     if filename.startswith("package://"):
         rel = filename[len("package://") :]
         cands = [c for d in package_dirs for c in (Path(d) / rel, Path(d) / rel.split("/", 1)[-1])]
@@ -79,7 +90,10 @@ def check_meshes(robot: RobotModel, allow_outside: bool = False) -> None:
     from ..dynamics.urdf_check import check_urdf
 
     urdf = Path(robot.source)
-    for link in check_urdf(urdf).links:
+    with warnings.catch_warnings():  # the model loaded: its inertias were checked (and warned about) then
+        warnings.simplefilter("ignore")
+        links = check_urdf(urdf, nonphysical_inertia="warn").links
+    for link in links:
         for visual in link.visuals:
             mesh = visual.geometry.mesh if visual.geometry is not None else None
             if mesh is None:
@@ -99,18 +113,36 @@ def check_meshes(robot: RobotModel, allow_outside: bool = False) -> None:
 def visual_model(robot: RobotModel) -> pin.GeometryModel:
     """The URDF's visual geometry attached to ``robot.model`` (a reduced model keeps its locked links)."""
     check_meshes(robot, robot.allow_mesh_outside)
+    # Pinocchio resolves package://NAME/rest as dir/NAME/rest only, and a relative path against these directories
+    # too: a package's own directory is searched from its parent, and the URDF's directory is one of them (what that
+    # finds outside the mesh roots is refused below)
+    roots = mesh_roots(Path(robot.source), robot.package_dirs)
+    dirs = list(dict.fromkeys([*map(str, roots), *(str(Path(d).parent) for d in robot.package_dirs)]))
     try:
-        dirs = list(robot.package_dirs)
         geom = pin.buildGeomFromUrdf(robot.model, robot.source, pin.GeometryType.VISUAL, package_dirs=dirs)
     except (ValueError, RuntimeError) as exc:
-        raise URDFError(robot.source, f"Pinocchio cannot load the visual geometry ({echo(str(exc), 200)})") from None
+        raise URDFError(robot.source, f"Pinocchio cannot load the visual geometry: {_reason(exc)}") from None
     if not robot.allow_mesh_outside:  # Pinocchio resolves on its own (ROS_PACKAGE_PATH too): check what it took
-        roots = [Path(robot.source).resolve().parent, *(Path(d) for d in robot.package_dirs)]
         for obj in geom.geometryObjects:
             if obj.meshPath and Path(obj.meshPath).is_file() and not _inside(Path(obj.meshPath), roots):
                 raise URDFError(robot.source, f"geometry {echo(obj.name)}: Pinocchio resolved its mesh outside "
                                 f"the URDF's directory and the package directories; {OUTSIDE_HINT}")  # fmt: skip
     return geom
+
+
+def _reason(exc: Exception) -> str:
+    """What an exception of Pinocchio's mesh loader says, without a file's content: its type and its message lines,
+    each quoted only where it is short and plain (a path, a sentence), else described by its length.
+
+    coal's errors read "From file: ... / in function: ... / at line: ... / message: <what> / <why> / Hint: ...":
+    the lines from "message:" on, without the hint, are the reason."""
+    lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
+    at = next((i for i, ln in enumerate(lines) if ln.startswith("message:")), None)
+    if at is not None:
+        lines = [lines[at].removeprefix("message:").strip(), *lines[at + 1 :]]
+        lines = [ln for ln in lines if not ln.startswith("Hint:")]
+    said = "; ".join(echo(ln, 200, path=True) for ln in lines[:2]) or "no message"
+    return f"{type(exc).__name__}: {said}"
 
 
 @dataclass
@@ -256,14 +288,7 @@ def export_html(
     scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]])
     scene.display(robot.configuration(q[frames.rows[0]]), robot.configuration(q_r[frames.rows[0]]))
     vis.set_animation(scene.animation(q, q_r, frames), play=True, repetitions=1000)
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        tmp.write_text(scene_html(window.commands, title))
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    atomic_write(Path(path), scene_html(window.commands, title))
     return frames
 
 

@@ -22,6 +22,17 @@ from ..errors import GIDError
 from .scene import ArmScene, playback_frames
 
 
+class _Window(meshcat.visualizer.ViewerWindow):
+    """meshcat's window, closing the socket it replaces: ViewerWindow connects twice at start and leaves the first
+    REQ socket to the garbage collector (a ResourceWarning on every exit)."""
+
+    def connect_zmq(self) -> None:
+        old = getattr(self, "zmq_socket", None)
+        super().connect_zmq()
+        if old is not None:
+            old.close(linger=0)
+
+
 class LoopbackServer:
     """``python -m gid_pin.viz.viewer_server`` in a subprocess; stops with the context."""
 
@@ -58,7 +69,7 @@ class LoopbackServer:
         # must not keep the process from exiting once the server is gone
         meshcat.visualizer.ViewerWindow.context.setsockopt(zmq.LINGER, 0)
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
-            vis = meshcat.Visualizer(zmq_url=self.zmq_url)
+            vis = meshcat.Visualizer(window=_Window(self.zmq_url, start_server=False, server_args=[]))
         self._visualizers.append(vis)
         return vis
 

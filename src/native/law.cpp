@@ -76,6 +76,10 @@ int Law::evaluate(const VectorXd& q, const VectorXd& u, const VectorXd& u_r_stat
   const LawParams& p = prm_;
   const int n = model_.nv;
   const bool ff = p.guard >= 3;
+  // the state first: Pinocchio and the Cholesky solve would turn a non-finite q into a misleading status
+  if (!q.allFinite()) return out.status = 3;
+  if (!u.allFinite()) return out.status = 4;
+  if (!u_r_state.allFinite()) return out.status = 5;
   // e_q (5): q - q_r, in the tangent space where the configuration is not the coordinates
   if (flat_) {
     out.e_q = q - q_r;

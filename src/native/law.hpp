@@ -36,7 +36,7 @@ struct LawOut {
   MatrixXd X;
   double B = 0, phi = 0, phi_dot = 0;
   bool damped = false;
-  int status = 0;  // 0 ok, 1 P~ singular (c = 1 or 2), 2 M not positive definite
+  int status = 0;  // 0 ok, 1 P~ singular (c = 1 or 2), 2 M not positive definite, 3/4/5 q/u/u_r not finite
 };
 
 class Law {

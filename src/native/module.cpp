@@ -159,7 +159,7 @@ NB_MODULE(_native, m) {
               throw std::invalid_argument("gid_pin._native: out must be 7 x nv and X nv x nv");
             gid::LawOut& o = c.out;
             c.law.evaluate(q, u, u_r, q_r, qd_r, qdd_r, o);
-            if (o.status == 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0);
+            if (o.status >= 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0);
             write_out(o, n, out, X);
             return nb::make_tuple(o.B, o.damped, o.status, o.phi, o.phi_dot);
           },
@@ -177,7 +177,7 @@ NB_MODULE(_native, m) {
               throw std::invalid_argument("gid_pin._native: out must be 7 x nv, X nv x nv, u_r_next and bound nv");
             gid::LawOut& o = c.out;
             c.law.evaluate(q, u, u_r, q_r, qd_r, qdd_r, o);
-            if (o.status == 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0, 0);
+            if (o.status >= 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0, 0);
             write_out(o, n, out, X);
             const int code = tick(o, n, u_r, dt, bound, error_bound, u_r_next.data());
             return nb::make_tuple(o.B, o.damped, o.status, o.phi, o.phi_dot, code);
@@ -215,7 +215,7 @@ NB_MODULE(_native, m) {
             std::copy(c.rqdd.data(), c.rqdd.data() + n, p + 9 * n);
             gid::LawOut& o = c.out;
             c.law.evaluate(q, u, u_r, c.rq, c.rqd, c.rqdd, o);
-            if (o.status == 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0, 0);
+            if (o.status >= 2) return nb::make_tuple(0.0, false, o.status, 0.0, 0.0, 0);
             write_out(o, n, out, X);
             const int code = dt > 0.0 ? tick(o, n, u_r, dt, bound, error_bound, u_r_next.data()) : 0;
             return nb::make_tuple(o.B, o.damped, o.status, o.phi, o.phi_dot, code);
