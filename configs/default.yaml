@@ -2,14 +2,17 @@
 # (a sinusoid about the middle of each joint's range, inside the URDF's limits, and an initial
 # state 0.2 rad / 2 cm off it; see docs/arms.md).
 #   gid-sim --robot ur10 --config configs/default.yaml
+# omega = 5 1/s, half the Panda's and UR5's: an arm nobody has measured yet; `gid-sim design`
+# prints the bandwidths the rate and the arm's effort limits allow for it.
 controller:
-  a1: 6.0      # [1/s]    servo-constraint (10): roots -2 and -4
-  a2: 8.0      # [1/s^2]
-  Q: 8         # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
+  a1: 15.0     # [1/s]    servo-constraint (10): roots -5 and -10, omega = 5 1/s
+  a2: 50.0     # [1/s^2]
+  Q: 20        # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
   p: 4
   beta: 0.6    # [rad or m]
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
+  compensation: observer   # the generalized-momentum disturbance observer ("Model error")
 simulation:
   duration: 10.0   # [s]
   mode: sampled        # step() at control_rate, torque held (zero-order hold), as a real arm runs it;

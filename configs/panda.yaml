@@ -1,12 +1,17 @@
 # Franka Panda of example-robot-data (fingers locked: 7 arm joints) tracking a per-joint sinusoid.
 #   gid-sim --robot panda --config configs/panda.yaml
-# The reference stays inside the URDF's position limits and below a quarter of its velocity limits;
-# gains: the servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8); the feedforward guard
-# with Q = 8 I (Q/2 = 2 omega), well inside the 1 kHz rate's bound c <= 500 (gid-sim design
-# --robot panda --config configs/panda.yaml). The law as printed needs (81), c > 1822, which the
-# rate forbids: --set controller.guard=none --set controller.Q=2000 runs it.
+# The reference stays inside the URDF's position limits and below a quarter of its velocity limits.
+# Gains for the rate (docs/robustness.md, "Model error"): servo bandwidth omega = 10 1/s, the roots of
+# (10) at -10 and -20 (a1 = 30, a2 = 200), Q = 40 I (Q/2 = 2 omega); `gid-sim design` puts the bound
+# of the 1 kHz rate at omega <= 532 and of the effort limits, for this start, at omega <= 15.0. The
+# controller's model gets the URDF's friction (damping 0.003 on every joint), and the momentum
+# observer (K_O = 100 1/s) estimates what it still misses. The default before the model-error issue:
+# --set controller.compensation=none (with a1 = 6, a2 = 8, Q = 8: omega = 2). The law as printed
+# needs (81), c > 1822, which the rate forbids: --set controller.guard=none --set controller.Q=2000
+# --set controller.compensation=none runs it.
 robot:
   locked_joints: {panda_finger_joint1: 0.0, panda_finger_joint2: 0.0}   # [m]; finger 2 mimics finger 1
+  rated_payload: 3.0    # [kg] the Panda's rated payload (the payload_rated and pickup cases of gid-sim robustness)
 reference:
   type: sinusoid
   offset: [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]     # [rad], inside the limits
@@ -17,14 +22,18 @@ initial:
   q: [0.3, -0.1, 0.5, -1.9, -0.4, 1.4, 0.6]         # [rad]: |e_q(0)| = 0.42 rad
   u: [0, 0, 0, 0, 0, 0, 0]                          # [rad/s]
 controller:
-  a1: 6.0
-  a2: 8.0
-  Q: 8         # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
+  a1: 30.0     # [1/s]    servo-constraint (10): roots -10 and -20, omega = 10 1/s
+  a2: 200.0    # [1/s^2]
+  Q: 40        # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
   gamma: 4
   p: 4
   beta: 0.6
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
+  compensation: observer   # the generalized-momentum disturbance observer ("Model error")
+  observer_gain: 100       # K_O [1/s]; K_O dt = 0.1 at 1 kHz
+  observer_filter: 200     # [1/s] the low pass on its residual (sensor noise)
+  model_friction: true     # the URDF's <dynamics damping friction> in the model
 simulation:
   duration: 10.0
   mode: sampled        # step() at control_rate, torque held (zero-order hold), as a real arm runs it;

@@ -1,4 +1,9 @@
-# The paper's RP arm example (section 12), for urdf/rp.urdf.
+# The paper's RP arm example (section 12), for urdf/rp.urdf: the law as printed.
+#   gid-sim --robot rp --config rp
+# (111) with the gain (56), the paper's Q = 60 I of (126), guard none (singular at e_q = 0, as printed),
+# in the continuous mode, where it converges (RK4, the law at every stage, on the arm's own model).
+# The same arm with the default controller (guard feedforward, the momentum observer), sampled at 1 kHz
+# against a plant: configs/rp_sampled.yaml.
 reference:
   type: paper_rp      # (114)-(115)
   l: 1.0              # l of (113) [m]
@@ -8,8 +13,7 @@ initial:
 controller:
   a1: 7.0             # servo-constraint (10) [1/s]
   a2: 4.0             # servo-constraint (10) [1/s^2]
-  Q: 2.5              # Q/2 = 2 omega (docs/robustness.md, "Bounded at the goal"); the paper's (126) Q = 60 I is
-                      # for the law as printed: --set controller.guard=none --set controller.Q=60
+  Q: 60               # (126)
   gamma: 100          # (83); used by the design checks, not by the law
   p: 4                # p-norm of the DSGI (22)
   beta: 0.6           # damping threshold of (109) on |A|
@@ -19,8 +23,9 @@ controller:
   scaling: p_power
   nullspace_gain: projected
   sylvester: closed_form
-  guard: feedforward  # bounded at e_q = 0 (docs/robustness.md, "Bounded at the goal"); `none` is the law as printed
+  guard: none         # the law as printed (docs/robustness.md, "Bounded at the goal", for the guards)
 simulation:
+  mode: continuous
   duration: 40.0      # [s]
   dt: 0.001           # RK4 step [s]
   integrator: rk4

@@ -1,9 +1,15 @@
 # UR5 of example-robot-data tracking a per-joint sinusoid.
 #   gid-sim --robot ur5 --config configs/ur5.yaml
-# The reference stays far inside the URDF's limits (+-2 pi rad, 3.15 rad/s); gains: the
-# servo-constraint roots of (10) are -2 and -4 (a1 = 6, a2 = 8), the feedforward guard with
-# Q = 8 I (Q/2 = 2 omega). gamma = 2.5 >= gamma_min = 2.16 of (83); the law as printed needs
-# Q = 400 I for (81): --set controller.guard=none --set controller.Q=400.
+# The reference stays far inside the URDF's limits (+-2 pi rad, 3.15 rad/s). Gains for the rate
+# (docs/robustness.md, "Model error"): servo bandwidth omega = 10 1/s, the roots of (10) at -10 and
+# -20 (a1 = 30, a2 = 200), Q = 40 I (Q/2 = 2 omega); `gid-sim design` puts the bound of the 1 kHz rate
+# at omega <= 532 and of the effort limits, for this start, at omega <= 14.1. The controller's model
+# gets the URDF's friction, and the momentum observer (K_O = 100 1/s) estimates what it still misses.
+# The default before the model-error issue: --set controller.compensation=none (with a1 = 6, a2 = 8,
+# Q = 8: omega = 2). The law as printed needs Q = 400 I for (81): --set controller.guard=none
+# --set controller.Q=400 --set controller.compensation=none.
+robot:
+  rated_payload: 5.0    # [kg] the UR5's rated payload (the payload_rated and pickup cases of gid-sim robustness)
 reference:
   type: sinusoid
   offset: [0.0, -1.2, 1.4, -1.6, -1.57, 0.0]   # [rad]
@@ -14,14 +20,18 @@ initial:
   q: [0.1, -1.0, 1.5, -1.5, -1.5, 0.1]         # [rad]
   u: [0, 0, 0, 0, 0, 0]                        # [rad/s]
 controller:
-  a1: 6.0
-  a2: 8.0
-  Q: 8         # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
+  a1: 30.0     # [1/s]    servo-constraint (10): roots -10 and -20, omega = 10 1/s
+  a2: 200.0    # [1/s^2]
+  Q: 40        # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
   gamma: 2.5
   p: 4
   beta: 0.6
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
+  compensation: observer   # the generalized-momentum disturbance observer ("Model error")
+  observer_gain: 100       # K_O [1/s]; K_O dt = 0.1 at 1 kHz
+  observer_filter: 200     # [1/s] the low pass on its residual (sensor noise)
+  model_friction: true     # the URDF's <dynamics damping friction> in the model
 simulation:
   duration: 10.0
   mode: sampled        # step() at control_rate, torque held (zero-order hold), as a real arm runs it;

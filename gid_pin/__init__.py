@@ -3,22 +3,37 @@
 __version__ = "0.1.0"
 
 from .control.baselines import ComputedTorqueController, PDGravityController  # noqa: E402
+from .control.compensation import Compensated, IntegralAction, ModelFriction, MomentumObserver  # noqa: E402
 from .control.controller import READINGS, ControlStep, GIDController, GIDParameters  # noqa: E402
 from .control.guards import GUARDS  # noqa: E402
 from .control.watchdog import Watchdog, WatchdogError  # noqa: E402
 from .dynamics.model import RobotModel, load_urdf  # noqa: E402
 from .dynamics.robots import RobotEntry, UnknownRobot, find_robot, robot_names  # noqa: E402
-from .errors import ConfigError, GIDError, JointNotFound, ParameterError, URDFError, URDFWarning  # noqa: E402
+from .errors import (  # noqa: E402
+    ConfigError,
+    ConfigWarning,
+    GIDError,
+    JointNotFound,
+    ParameterError,
+    URDFError,
+    URDFWarning,  # noqa: E402
+)
 from .reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid  # noqa: E402
 from .shipped import config_names, examples_dir  # noqa: E402
 from .sim.config import Config, Run, from_mapping, load_config  # noqa: E402
 from .sim.defaults import default_initial, default_reference  # noqa: E402
-from .sim.plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec  # noqa: E402
+from .sim.plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec, Push  # noqa: E402
 from .sim.sampled import LoopOptions, simulate_sampled  # noqa: E402
 from .sim.simulate import SimulationOptions, SimulationResult, simulate  # noqa: E402
 
 __all__ = [
+    "Compensated",
     "ComputedTorqueController",
+    "ConfigWarning",
+    "IntegralAction",
+    "ModelFriction",
+    "MomentumObserver",
+    "Push",
     "Config",
     "ConfigError",
     "ControlStep",

@@ -29,18 +29,26 @@ def load_and_build(path, robot):
 
 
 def test_the_rp_config_builds_the_papers_example(rp_robot):
+    """configs/rp.yaml is section 12 as printed: Q = 60 I of (126), guard none, continuous, no compensation."""
     run = load_and_build(RP_CONFIG, rp_robot)
-    prm = run.controller.params
+    prm = run.controller.params  # the bare GID controller: nothing wraps it in the continuous mode
     assert (prm.a1, prm.a2, prm.gamma, prm.p, prm.beta, prm.delta) == (7, 4, 100, 4, 0.6, 0.1)
-    # the default guard and its Q (README, "Bounded at the goal"); the paper's law is two keys away
-    assert prm.guard == "feedforward"
-    np.testing.assert_array_equal(prm.Q, 2.5 * np.eye(2))
-    paper = load_config(RP_CONFIG, ["controller.guard=none", "controller.Q=60"]).build(rp_robot).controller.params
-    assert paper.guard == "none"
-    np.testing.assert_array_equal(paper.Q, 60 * np.eye(2))
+    assert prm.guard == "none" and run.options.mode == "continuous"
+    np.testing.assert_array_equal(prm.Q, 60 * np.eye(2))
     np.testing.assert_allclose(rp_robot.coordinates(run.q0), [-np.pi / 2, 2.8])
     np.testing.assert_array_equal(run.u0, [0.4, -0.2])
     assert run.options.duration == 40 and run.options.dt == 1e-3
+
+
+def test_the_rp_sampled_config_is_the_default_controller_on_the_papers_arm(rp_robot):
+    from gid_pin.control.compensation import Compensated, MomentumObserver
+
+    run = load_and_build(RP_CONFIG.parent / "rp_sampled.yaml", rp_robot)
+    assert isinstance(run.controller, Compensated) and run.options.mode == "sampled"
+    assert [type(m) for m in run.controller.mechanisms] == [MomentumObserver]
+    prm = run.controller.inner.params
+    assert prm.guard == "feedforward" and (prm.a1, prm.a2) == (4.5, 4.5)
+    np.testing.assert_allclose(rp_robot.coordinates(run.q0), [-np.pi / 2, 2.8])
 
 
 def set_(path, value):

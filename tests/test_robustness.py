@@ -10,13 +10,26 @@ from conftest import RP_CONFIG, RP_URDF
 from gid_pin.cli import main
 from gid_pin.studies.robustness import CASE_NAMES, RobustnessResult, cases, failure_cause, markdown
 
+RP_SAMPLED = RP_CONFIG.parent / "rp_sampled.yaml"
+
 
 def test_the_cases_are_the_issue_s_matrix():
     assert CASE_NAMES == ("nominal_1kHz", "nominal_500Hz", "nominal_2kHz", "noise", "mass_x1.2", "mass_x0.8",
-                          "payload_1kg", "saturation", "delay_1")  # fmt: skip
-    by_name = {c.name: c for c in cases("tool")}
+                          "payload_1kg", "payload_rated", "friction", "com_shift", "push", "pickup", "saturation",
+                          "delay_1", "realistic")  # fmt: skip
+    by_name = {c.name: c for c in cases("tool", 3.0, [87.0, 12.0])}
     assert "plant.payload={link: tool, mass: 1.0}" in by_name["payload_1kg"].overrides
+    assert "plant.payload={link: tool, mass: 3}" in by_name["payload_rated"].overrides
+    assert "plant.payload={link: tool, mass: 3, at: 10}" in by_name["pickup"].overrides
     assert "simulation.control_rate=500" in by_name["nominal_500Hz"].overrides
+    # friction of realistic size: viscous 0.5 % and Coulomb 1 % of each joint's effort limit
+    assert "plant.coulomb_friction=[0.87, 0.12]" in by_name["friction"].overrides
+    assert "plant.viscous_friction=[0.435, 0.06]" in by_name["friction"].overrides
+    assert set(by_name["friction"].overrides[1:]) < set(by_name["realistic"].overrides)
+    assert "plant.push={link: tool, force: [20, 0, 0], start: 5, duration: 0.2}" in by_name["push"].overrides
+    # without a rated payload or effort limits, the cases that need them are left out
+    names = {c.name for c in cases("tool")}
+    assert not {"payload_rated", "friction", "realistic"} & names and "pickup" in names
 
 
 def test_failure_causes_read_from_messages():
@@ -28,8 +41,9 @@ def test_failure_causes_read_from_messages():
 
 def test_robustness_writes_json_table_and_plot(tmp_path, capsys):
     out = tmp_path / "rob"
-    argv = ["robustness", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(out), "--duration", "0.3",
-            "--cases", "nominal_1kHz,saturation", "--controllers", "gid,computed_torque", "--serial"]  # fmt: skip
+    argv = ["robustness", "--urdf", str(RP_URDF), "--config", str(RP_SAMPLED), "--out", str(out), "--duration",
+            "0.3", "--cases", "nominal_1kHz,saturation", "--controllers", "gid,computed_torque",
+            "--serial"]  # fmt: skip
     assert main(argv) == 0
     data = json.loads((out / "robustness.json").read_text())
     assert [(o["controller"], o["case"]) for o in data["outcomes"]] == [
@@ -50,7 +64,7 @@ def test_robustness_writes_json_table_and_plot(tmp_path, capsys):
     from conftest import ROOT
 
     lines = runpy.run_path(str(ROOT / "examples" / "guard_table.py"))["rows"](out / "robustness.json")
-    assert len(lines) == 2 and lines[0].startswith("| rp | gid, guard feedforward (the config's) | 2/2 |")
+    assert len(lines) == 2 and lines[0].startswith("| rp | gid, guard feedforward (the config's) | 2/2 |"), lines
 
 
 @pytest.mark.parametrize(

@@ -399,7 +399,7 @@ def _warm_up(spec) -> float:
     so the run's wall time is the run's."""
     from ..control.controller import GIDController
 
-    c = spec.controller
+    c = getattr(spec.controller, "inner", spec.controller)  # a compensation wraps the controller
     if not isinstance(c, GIDController):
         return 0.0
     start = time.perf_counter()
@@ -476,8 +476,10 @@ def run_design(args: argparse.Namespace) -> int:
     spec = cfg.build(robot)
     out = Path(args.out) if args.out else default_out(cfg, args.urdf)
     with RunDir(out) as rundir:
+        comp = cfg.compensation(spec.options)
         report = design_report(spec.controller, spec.q0, spec.u0, spec.options.duration, **cfg.design_options(robot),
-                               control_rate=spec.options.control_rate)  # fmt: skip
+                               control_rate=spec.options.control_rate, delay=spec.loop.delay,
+                               observer_gain=comp.observer_gain if "observer" in comp.mechanisms else None)  # fmt: skip
         data = {"urdf": str(args.urdf), "config": str(args.config), "joints": robot.joint_names, **report.to_dict()}
         _write(rundir, out, lambda: write_json(rundir.file("design.json"), data))
     print(format_report(report, robot.joint_names))
@@ -544,8 +546,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 
 
 def robustness_parser() -> argparse.ArgumentParser:
-    from ..control.baselines import CONTROLLER_TYPES
-    from ..studies.robustness import CASE_NAMES
+    from ..studies.robustness import CASE_NAMES, DEFAULT_CONTROLLERS
 
     p = _Parser(
         prog="gid-sim robustness",
@@ -554,7 +555,9 @@ def robustness_parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--duration", type=float, default=30.0, help="simulated time per run [s] (default 30)")
     p.add_argument("--engine", choices=("pinocchio", "mujoco"), help="the plant (default: the config's plant.engine)")
-    p.add_argument("--controllers", default=",".join(CONTROLLER_TYPES), help="comma-separated controller.type values")
+    p.add_argument("--controllers", default=",".join(DEFAULT_CONTROLLERS),
+                   help="comma-separated controllers: a controller.type (with the config's compensation) or "
+                   "TYPE+COMPENSATION, e.g. computed_torque+none (default: %(default)s)")  # fmt: skip
     p.add_argument("--cases", default=",".join(CASE_NAMES), help="comma-separated case names")
     _executor_args(p)
     return p
@@ -569,16 +572,23 @@ def _names(text: str, allowed: tuple[str, ...], what: str) -> list[str]:
 
 
 def run_robustness(args: argparse.Namespace) -> int:
-    from ..control.baselines import CONTROLLER_TYPES
     from ..sim.plants import last_link
     from ..studies.executors import guarded
     from ..studies.inputs import InputFiles
-    from ..studies.robustness import CASE_NAMES, RobustnessResult, make_specs, markdown, plot, run_cell
+    from ..studies.robustness import (
+        CASE_NAMES,
+        RobustnessResult,
+        controller_labels,
+        make_specs,
+        markdown,
+        plot,
+        run_cell,  # fmt: skip
+    )
 
     if not (args.duration > 0 and args.duration < float("inf")):
         raise GIDError(f"--duration: expected a time > 0 [s], got {args.duration}")
     executor = _executor(args, _Progress())
-    controllers = _names(args.controllers, CONTROLLER_TYPES, "--controllers")
+    controllers = _names(args.controllers, controller_labels(), "--controllers")
     case_names = _names(args.cases, CASE_NAMES, "--cases")
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
     args.urdf = _urdf(args)
@@ -590,7 +600,8 @@ def run_robustness(args: argparse.Namespace) -> int:
     spec.make_plant()
     specs = make_specs(str(Path(args.urdf).resolve()), str(Path(args.config).resolve()), last_link(robot),
                        args.duration, engine, controllers, case_names, args.set,
-                       InputFiles.read(args.urdf, args.config, cfg.plant_urdf))  # fmt: skip
+                       InputFiles.read(args.urdf, args.config, cfg.plant_urdf), cfg.rated_payload,
+                       robot.effort_limits().tolist())  # fmt: skip
     out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_robustness")
     with RunDir(out) as rundir:
         outcomes = executor.map(guarded(run_cell), specs)

@@ -27,8 +27,9 @@ from ..errors import ConfigError, ConfigWarning, ExpressionError, ParameterError
 from ..limits import MAX_CONFIG_BYTES, MAX_YAML_NODES
 from ..reference.expression import Expression, depends_on_t, parse
 from ..reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
+from . import compensation_config
 from .defaults import default_initial, default_reference
-from .plants import ENGINES, Payload, PlantSpec
+from .plants import ENGINES, Payload, PlantSpec, Push
 from .sampled import LoopOptions
 from .simulate import SimulationOptions
 
@@ -41,15 +42,15 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
 
 #: every section and its keys
 SCHEMA: dict[str, tuple[str, ...]] = {
-    "robot": ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs"),
+    "robot": ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs", "rated_payload"),
     "reference": ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v})),
     "initial": ("q", "u"),
     "controller": ("type", "a1", "a2", "Q", "gamma", "p", "beta", "delta", *READINGS, "guard", "rho_0", "kappa",
-                   "epsilon", "kp", "kd", "watchdog_force_factor", "watchdog_error_bound"),
+                   "epsilon", "kp", "kd", "watchdog_force_factor", "watchdog_error_bound", *compensation_config.KEYS),
     "simulation": ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step",
                    "mode", "control_rate", "plant_dt"),
     "plant": ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity",
-              "joint_limits"),
+              "joint_limits", "com_shift", "push"),
     "loop": ("noise_q", "noise_u", "seed", "delay", "saturation"),
     "design": ("q_lower", "q_upper", "velocity_bound", "samples", "seed"),
 }
@@ -58,7 +59,9 @@ REQUIRED = ("controller",)
 
 
 #: the keys of a payload mapping (plant.payload)
-PAYLOAD_KEYS = ("link", "mass", "offset")
+PAYLOAD_KEYS = ("link", "mass", "offset", "at")
+#: the keys of a push mapping (plant.push)
+PUSH_KEYS = ("link", "force", "start", "duration")
 
 
 @dataclass
@@ -145,6 +148,12 @@ class Config:
         return [Path(x) if Path(x).is_absolute() else self.base_dir / x for x in v]
 
     @property
+    def rated_payload(self) -> float | None:
+        """robot.rated_payload [kg]: the payload the arm is rated for (the robustness matrix's payload_rated case)."""
+        v = self.section("robot").get("rated_payload")
+        return None if v is None else self._number(v, "robot.rated_payload", positive=True, unit="[kg]")
+
+    @property
     def plant_urdf(self) -> Path | None:
         p = self.section("robot").get("plant_urdf")
         return None if p is None else (self.base_dir / p if not Path(p).is_absolute() else Path(p))
@@ -215,6 +224,7 @@ class Config:
         self.gravity  # noqa: B018
         self.nonphysical_inertia  # noqa: B018
         self.package_dirs  # noqa: B018
+        self.rated_payload  # noqa: B018
         plant = self.section("robot").get("plant_urdf")
         if plant is not None and not isinstance(plant, str):
             raise self.error("robot.plant_urdf", "a path to a URDF file", plant)
@@ -222,6 +232,7 @@ class Config:
         self.watchdog()
         opt = self.options()
         self.controller_type  # noqa: B018
+        self.compensation(opt)
         spec = self.plant_spec(None)
         self.loop_options(None)
         if opt.mode == "continuous":
@@ -234,6 +245,11 @@ class Config:
             for k in ("viscous_friction", "coulomb_friction"):
                 if k in self.section("plant"):
                     raise self.error(f"plant.{k}", "simulation.mode: sampled (friction is a plant of the sampled loop)")
+            if "push" in self.section("plant"):
+                raise self.error("plant.push", "simulation.mode: sampled (a push is a plant of the sampled loop)")
+            if spec.payload is not None and spec.payload.at is not None:
+                raise self.error("plant.payload.at", "simulation.mode: sampled (a pick-up is a plant of the sampled "
+                                 "loop)")  # fmt: skip
 
     def parameters(self, n: int | None) -> GIDParameters:
         """Controller parameters; Q is checked for size once n is known.
@@ -352,7 +368,24 @@ class Config:
                 raise self.error("plant.payload.link", "a URDF link name", pay["link"])
             mass = self._number(pay["mass"], "plant.payload.mass", positive=True, unit="[kg]")
             offset = tuple(self._vector(pay.get("offset", [0, 0, 0]), "plant.payload.offset", 3, unit="[m]"))
-            kw["payload"] = Payload(pay["link"], mass, offset)
+            at = None if pay.get("at") is None else self._number(pay["at"], "plant.payload.at", nonneg=True,
+                                                                  unit="[s]")  # fmt: skip
+            kw["payload"] = Payload(pay["link"], mass, offset, at)
+        if "com_shift" in p:
+            kw["com_shift"] = self._number(p["com_shift"], "plant.com_shift", nonneg=True, unit="[m]")
+        push = p.get("push")
+        if push is not None:
+            what = "a mapping with link (a URDF link name), force [N] (3 numbers, world frame), start and duration [s]"
+            if not isinstance(push, Mapping) or not all(k in push for k in PUSH_KEYS):
+                raise self.error("plant.push", what, push)
+            for k in push:
+                if k not in PUSH_KEYS:
+                    raise self.error(f"plant.push.{k}", f"a key of a push ({', '.join(PUSH_KEYS)})")
+            if not isinstance(push["link"], str):
+                raise self.error("plant.push.link", "a URDF link name", push["link"])
+            kw["push"] = Push(push["link"], tuple(self._vector(push["force"], "plant.push.force", 3, unit="[N]")),
+                              self._number(push["start"], "plant.push.start", nonneg=True, unit="[s]"),
+                              self._number(push["duration"], "plant.push.duration", nonneg=True, unit="[s]"))
         return PlantSpec(**kw)
 
     def loop_options(self, robot: RobotModel | None) -> LoopOptions:
@@ -517,16 +550,23 @@ class Config:
         except ParameterError as exc:
             raise self.error("controller", str(exc)) from None
         opt = self.options()
+        controller = compensation_config.wrap(controller, self.compensation(opt), params.a1, params.a2)
         spec = self.plant_spec(robot)
         base = plant if plant is not None else robot
         from .plants import link_names, perturbed_model
 
-        if spec.payload is not None and spec.payload.link not in link_names(base):
-            raise self.error("plant.payload.link", f"a link of {base.source} ({', '.join(link_names(base))})",
-                             spec.payload.link)  # fmt: skip
-        continuous_plant = perturbed_model(base, spec) if (spec.mass_scale != 1.0 or spec.payload) else plant
+        for key, part in (("plant.payload.link", spec.payload), ("plant.push.link", spec.push)):
+            if part is not None and part.link not in link_names(base):
+                raise self.error(key, f"a link of {base.source} ({', '.join(link_names(base))})", part.link)
+        perturbed = spec.mass_scale != 1.0 or spec.payload is not None or spec.com_shift
+        continuous_plant = perturbed_model(base, spec) if perturbed else plant
         return Run(controller, q0, np.array(u0), opt, continuous_plant, spec, self.loop_options(robot),
                    locked_joints=self.locked_joints, plant_base=plant)  # fmt: skip
+
+    def compensation(self, opt: SimulationOptions | None = None) -> compensation_config.CompensationSpec:
+        """controller.compensation and its gains (:mod:`gid_pin.sim.compensation_config`)."""
+        opt = opt or self.options()
+        return compensation_config.parse(self, opt.mode == "sampled")
 
     def watchdog(self) -> Watchdog:
         """The watchdog of step() from controller.watchdog_force_factor / watchdog_error_bound (inf disables)."""

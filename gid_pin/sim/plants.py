@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -37,17 +37,48 @@ class PlantError(GIDError):
 
 @dataclass(frozen=True)
 class Payload:
-    """A point mass [kg] at ``offset`` [m] in the frame of the URDF link ``link``."""
+    """A point mass [kg] at ``offset`` [m] in the frame of the URDF link ``link``, from the start or picked up at
+    time ``at`` [s]."""
 
     link: str
     mass: float
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    at: float | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.mass) and self.mass > 0):
             raise ParameterError(f"payload mass: expected a number > 0 [kg], got {self.mass!r}")
         if len(self.offset) != 3 or not all(math.isfinite(x) for x in self.offset):
             raise ParameterError(f"payload offset: expected 3 finite numbers [m], got {self.offset!r}")
+        if self.at is not None and not (math.isfinite(self.at) and self.at >= 0):
+            raise ParameterError(f"payload at: expected a time >= 0 [s], got {self.at!r}")
+
+
+@dataclass(frozen=True)
+class Push:
+    """A force ``force`` [N] (world frame) on the URDF link ``link``, at the centre of mass of the body that carries
+    it, from ``start`` for ``duration`` [s]: an external push."""
+
+    link: str
+    force: tuple[float, float, float]
+    start: float
+    duration: float
+
+    def __post_init__(self) -> None:
+        if len(self.force) != 3 or not all(math.isfinite(x) for x in self.force):
+            raise ParameterError(f"push force: expected 3 finite numbers [N], got {self.force!r}")
+        for name in ("start", "duration"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ParameterError(f"push {name}: expected a time >= 0 [s], got {v!r}")
+
+    def active(self, t: float) -> bool:
+        """Is the push on at time t (over [start, start + duration))?"""
+        return self.start <= t < self.start + self.duration
+
+
+#: the direction, in each moving body's joint frame, along which ``com_shift`` moves its centre of mass
+COM_SHIFT_DIRECTION = np.ones(3) / math.sqrt(3.0)
 
 
 #: the tiny rotational inertia [kg m^2] a point payload carries, so every engine accepts it
@@ -69,6 +100,10 @@ class PlantSpec:
         coulomb_velocity: the velocity [rad/s or m/s] of the tanh smoothing of the Pinocchio plant.
         joint_limits: MuJoCo only: keep the URDF's joint limits as MuJoCo limit constraints
             (off by default: the controller's model has none).
+        com_shift: every moving body's centre of mass (with all that is welded to it, a payload
+            included) moved by this distance [m] along :data:`COM_SHIFT_DIRECTION` of its joint frame,
+            its rotational inertia about it kept.
+        push: an external force on a link over a time window, or None.
     """
 
     engine: str = "pinocchio"
@@ -79,6 +114,8 @@ class PlantSpec:
     coulomb: tuple[float, ...] | None = None
     coulomb_velocity: float = 1e-2
     joint_limits: bool = False
+    com_shift: float = 0.0
+    push: Push | None = None
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
@@ -93,6 +130,8 @@ class PlantSpec:
                 raise ParameterError(f"{name} friction: expected numbers >= 0, got {v!r}")
         if not (math.isfinite(self.coulomb_velocity) and self.coulomb_velocity > 0):
             raise ParameterError(f"coulomb_velocity: expected a number > 0, got {self.coulomb_velocity!r}")
+        if not (math.isfinite(self.com_shift) and self.com_shift >= 0):
+            raise ParameterError(f"com_shift: expected a distance >= 0 [m], got {self.com_shift!r}")
         if self.joint_limits and self.engine != "mujoco":
             raise ParameterError("plant.joint_limits: only the mujoco engine enforces joint limits")
 
@@ -109,28 +148,38 @@ def _frictions(robot: RobotModel, spec: PlantSpec) -> tuple[np.ndarray, np.ndarr
     return b, c
 
 
-def perturbed_model(robot: RobotModel, spec: PlantSpec) -> RobotModel:
-    """A copy of ``robot`` with the spec's masses scaled and its payload attached (Pinocchio side)."""
+def perturbed_model(robot: RobotModel, spec: PlantSpec, with_payload: bool = True) -> RobotModel:
+    """A copy of ``robot`` with the spec's masses scaled, centres of mass shifted and its payload attached
+    (Pinocchio side; ``with_payload=False``: the model before a pick-up)."""
     model = robot.model.copy()
     if spec.mass_scale != 1.0:
         for i in range(1, model.njoints):
             Y = model.inertias[i]
             model.inertias[i] = pin.Inertia(Y.mass * spec.mass_scale, Y.lever, Y.inertia * spec.mass_scale)
-    if spec.payload is not None:
+    if spec.payload is not None and spec.payload.link not in link_names(robot):
+        links = ", ".join(link_names(robot))
+        raise PlantError(f"payload link {spec.payload.link!r} is not a link of {robot.source}; links: {links}")
+    if spec.push is not None and spec.push.link not in link_names(robot):
+        links = ", ".join(link_names(robot))
+        raise PlantError(f"push link {spec.push.link!r} is not a link of {robot.source}; links: {links}")
+    if spec.payload is not None and with_payload:
         p = spec.payload
-        if p.link not in link_names(robot):
-            links = ", ".join(link_names(robot))
-            raise PlantError(f"payload link {p.link!r} is not a link of {robot.source}; links: {links}")
         frame = model.frames[model.getFrameId(p.link)]
         # the point mass in the parent joint's frame: placement of the link times the offset
         lever = frame.placement.act(np.asarray(p.offset, dtype=float))
         model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + pin.Inertia(
             p.mass, lever, PAYLOAD_INERTIA * np.eye(3)
         )
+    if spec.com_shift:  # after the payload: a body's centre of mass with all that is welded to it, as MuJoCo fuses it
+        for i in range(1, model.njoints):
+            Y = model.inertias[i]
+            model.inertias[i] = pin.Inertia(Y.mass, Y.lever + spec.com_shift * COM_SHIFT_DIRECTION, Y.inertia)
     suffix = []
     if spec.mass_scale != 1.0:
         suffix.append(f"masses x{spec.mass_scale:g}")
-    if spec.payload is not None:
+    if spec.com_shift:
+        suffix.append(f"centres of mass moved {spec.com_shift:g} m")
+    if spec.payload is not None and with_payload:
         suffix.append(f"{spec.payload.mass:g} kg at {spec.payload.link}")
     source = robot.source + (f" ({', '.join(suffix)})" if suffix else "")
     out = RobotModel(model, source, robot.package_dirs)
@@ -145,42 +194,93 @@ class PinocchioPlant:
 
     def __init__(self, robot: RobotModel, spec: PlantSpec = PlantSpec()):
         self.spec = spec
-        self.robot = perturbed_model(robot, spec)
+        self.robot = perturbed_model(robot, spec)  #: the plant's model (with its payload, once picked up)
+        pickup = spec.payload is not None and spec.payload.at is not None
+        #: the model before the pick-up, and the time of it (None: the payload is there from the start)
+        self._before = perturbed_model(robot, spec, with_payload=False) if pickup else None
         self.viscous, self.coulomb = _frictions(self.robot, spec)
         self._has_friction = bool(self.viscous.any() or self.coulomb.any())
+        self._push = _PushForces(self.robot, spec.push) if spec.push is not None else None
         self.q = self.robot.neutral.copy()
         self.u = np.zeros(self.robot.nv)
+        self.t = 0.0  #: the plant's time [s]
+
+    @property
+    def time_dependent(self) -> bool:
+        """Does the plant change with time (a pick-up, a push)? Then only the Python loop runs it."""
+        return self._before is not None or self._push is not None
 
     def reset(self, q: np.ndarray, u: np.ndarray) -> None:
         self.q = np.array(q, dtype=float)
         self.u = np.array(u, dtype=float)
+        self.t = 0.0
+
+    def model_at(self, t: float) -> RobotModel:
+        """The plant's model at time t: before the pick-up, or with the payload."""
+        if self._before is not None and t < self.spec.payload.at:
+            return self._before
+        return self.robot
 
     def friction(self, u: np.ndarray) -> np.ndarray:
         """Joint friction force [N m or N]: -b u - c tanh(u / coulomb_velocity)."""
         return -self.viscous * u - self.coulomb * np.tanh(u / self.spec.coulomb_velocity)
 
-    def acceleration(self, q: np.ndarray, u: np.ndarray, F: np.ndarray) -> np.ndarray:
+    def acceleration(self, q: np.ndarray, u: np.ndarray, F: np.ndarray, t: float | None = None) -> np.ndarray:
+        """u_dot at (q, u) with F applied (and the friction, the push and the payload of time t, when given)."""
         if self._has_friction:
             F = F + self.friction(u)
-        return self.robot.forward_dynamics(q, u, F)
+        if t is None:
+            return self.robot.forward_dynamics(q, u, F)
+        robot = self.model_at(t)
+        if self._push is not None and self._push.push.active(t):
+            return self._push.acceleration(robot, q, u, F)
+        return robot.forward_dynamics(q, u, F)
 
     def advance(self, F: np.ndarray, duration: float) -> None:
-        """Integrate over ``duration`` [s] with F held, in RK4 steps of at most plant_dt."""
+        """Integrate over ``duration`` [s] with F held, in RK4 steps of at most plant_dt.
+
+        A push or a pick-up changes the plant between the steps of RK4, at the step's start time: the
+        events fall on the plant's step grid."""
         n = max(1, math.ceil(duration / self.spec.plant_dt - 1e-9))
         h = duration / n
-        integrate, acc = self.robot.integrate, self.acceleration
+        integrate = self.robot.integrate
+        timed = self.time_dependent
         q, u = self.q, self.u
-        for _ in range(n):
-            a1 = acc(q, u, F)
+        for j in range(n):
+            t = self.t + j * h if timed else None
+            acc = self.acceleration
+            a1 = acc(q, u, F, t)
             u2 = u + h / 2 * a1
-            a2 = acc(integrate(q, h / 2 * u), u2, F)
+            a2 = acc(integrate(q, h / 2 * u), u2, F, t)
             u3 = u + h / 2 * a2
-            a3 = acc(integrate(q, h / 2 * u2), u3, F)
+            a3 = acc(integrate(q, h / 2 * u2), u3, F, t)
             u4 = u + h * a3
-            a4 = acc(integrate(q, h * u3), u4, F)
+            a4 = acc(integrate(q, h * u3), u4, F, t)
             q = integrate(q, h / 6 * (u + 2 * u2 + 2 * u3 + u4))
             u = u + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
         self.q, self.u = q, u
+        self.t += duration
+
+
+class _PushForces:
+    """A push as Pinocchio's external forces: the world force at the carrying body's centre of mass, in the local
+    frame of its joint, for ABA."""
+
+    def __init__(self, robot: RobotModel, push: Push):
+        self.push = push
+        frame = robot.model.frames[robot.model.getFrameId(push.link)]
+        self.joint = frame.parentJoint
+        self.force = np.asarray(push.force, dtype=float)
+
+    def acceleration(self, robot: RobotModel, q: np.ndarray, u: np.ndarray, F: np.ndarray) -> np.ndarray:
+        model, data = robot.model, robot.data
+        pin.forwardKinematics(model, data, q)
+        f_local = data.oMi[self.joint].rotation.T @ self.force
+        c = model.inertias[self.joint].lever  # the body's centre of mass, in the joint frame
+        fext = pin.StdVec_Force()
+        for i in range(model.njoints):
+            fext.append(pin.Force(f_local, np.cross(c, f_local)) if i == self.joint else pin.Force.Zero())
+        return pin.aba(model, data, q, u, F, fext).copy()
 
 
 # ------------------------------------------------------------------------------------------ MuJoCo
@@ -296,9 +396,46 @@ class MuJoCoPlant:
     def __init__(self, robot: RobotModel, urdf: str | Path, locked_joints: dict[str, float] | None = None,
                  spec: PlantSpec = PlantSpec(engine="mujoco"), check_states: int = 4):  # fmt: skip
         mujoco = _import_mujoco()
+        self._mj = mujoco
         self.spec = spec
         self.robot = perturbed_model(robot, spec)  # what the MuJoCo model must agree with
-        text = mujoco_urdf(urdf, dict(locked_joints or {}), spec)
+        locked = dict(locked_joints or {})
+        self.model = self._compile(urdf, locked, spec)
+        self.data = mujoco.MjData(self.model)
+        self._map_joints()
+        self.check_against_pinocchio(check_states)
+        # a payload picked up at time `at`: a second model without it, run until then (same joints, same state)
+        self._before = None
+        if spec.payload is not None and spec.payload.at is not None:
+            empty = replace(spec, payload=None)
+            m0 = self._compile(urdf, locked, empty)
+            phases = (self.model, self.data, self.robot)
+            self.model, self.data, self.robot = m0, mujoco.MjData(m0), perturbed_model(robot, spec, with_payload=False)
+            self.check_against_pinocchio(check_states)
+            if list(m0.jnt_qposadr) != list(phases[0].jnt_qposadr):  # the payload is a fixed body: same joints
+                raise PlantError(f"{urdf}: MuJoCo's model with the payload has another joint layout")
+            self._before = (self.model, self.data)
+            self._after = phases[:2]
+            self.model, self.data, self.robot = phases
+        self._push_body = None
+        if spec.push is not None:
+            frame = self.robot.model.frames[self.robot.model.getFrameId(spec.push.link)]
+            joint = self.robot.model.names[frame.parentJoint]
+            self._push_body = int(self.model.jnt_bodyid[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT,
+                                                                           joint)])  # fmt: skip
+        self.q = self.robot.neutral.copy()
+        self.u = np.zeros(self.robot.nv)
+        self.t = 0.0
+
+    @property
+    def time_dependent(self) -> bool:
+        return self._before is not None or self._push_body is not None
+
+    def _compile(self, urdf, locked: dict[str, float], spec: PlantSpec):
+        """The MjModel of the plant: the URDF as :func:`mujoco_urdf` writes it, RK4, no contacts, the spec's
+        friction, and the centres of mass moved by ``com_shift`` (in each joint's body frame)."""
+        mujoco = self._mj
+        text = mujoco_urdf(urdf, locked, spec)
         try:
             m = mujoco.MjModel.from_xml_string(text)
         except ValueError as exc:
@@ -310,15 +447,21 @@ class MuJoCoPlant:
         if not spec.joint_limits:
             m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_LIMIT)
         m.opt.gravity[:] = np.array(self.robot.model.gravity.linear)
-        self._mj, self.model = mujoco, m
-        self.data = mujoco.MjData(m)
-        self._map_joints()
-        b, c = _frictions(self.robot, PlantSpec(viscous=spec.viscous, coulomb=spec.coulomb))
-        m.dof_damping[self._dof] = b
-        m.dof_frictionloss[self._dof] = c
-        self.check_against_pinocchio(check_states)
-        self.q = self.robot.neutral.copy()
-        self.u = np.zeros(self.robot.nv)
+        names = self.robot.joint_names
+        mj_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in range(m.njnt)]
+        if sorted(mj_names) == sorted(names):
+            dof = np.array([m.jnt_dofadr[mj_names.index(n)] for n in names])
+            b, c = _frictions(self.robot, PlantSpec(viscous=spec.viscous, coulomb=spec.coulomb))
+            m.dof_damping[dof] = b
+            m.dof_frictionloss[dof] = c
+            if spec.com_shift:
+                # a body's frame is its joint's (URDF: the child link's frame): the shift of Pinocchio's inertias
+                for n in names:
+                    body = m.jnt_bodyid[mj_names.index(n)]
+                    m.body_ipos[body] = m.body_ipos[body] + spec.com_shift * COM_SHIFT_DIRECTION
+                    # MuJoCo skips the inertial offset of a body compiled with it at its frame's origin
+                    m.body_sameframe[body] = 0
+        return m
 
     def _map_joints(self) -> None:
         mujoco, m = self._mj, self.model
@@ -375,20 +518,41 @@ class MuJoCoPlant:
         return worst
 
     def reset(self, q: np.ndarray, u: np.ndarray) -> None:
+        if self._before is not None:
+            self.model, self.data = self._before
         self._mj.mj_resetData(self.model, self.data)
         self.q, self.u = np.array(q, dtype=float), np.array(u, dtype=float)
         self._to_mujoco(self.q, self.u)
+        self.t = 0.0
 
     def advance(self, F: np.ndarray, duration: float) -> None:
-        """Integrate over ``duration`` [s] with F held, in MuJoCo steps of plant_dt."""
-        mujoco, m, d = self._mj, self.model, self.data
+        """Integrate over ``duration`` [s] with F held, in MuJoCo steps of plant_dt.
+
+        A pick-up swaps in the model with the payload, the state carried over, at the first step that starts at or
+        after its time; a push is MuJoCo's ``xfrc_applied`` (a world force at the body's centre of mass) on the
+        steps that start inside its window."""
+        mujoco = self._mj
         n = max(1, math.ceil(duration / self.spec.plant_dt - 1e-9))
-        m.opt.timestep = duration / n
-        d.qfrc_applied[:] = 0.0
-        d.qfrc_applied[self._dof] = F
-        for _ in range(n):
+        h = duration / n
+        push = self.spec.push
+        for j in range(n):
+            t = self.t + j * h
+            if self._before is not None and self.model is self._before[0] and t >= self.spec.payload.at:
+                qpos, qvel = np.array(self.data.qpos), np.array(self.data.qvel)
+                self.model, self.data = self._after
+                mujoco.mj_resetData(self.model, self.data)
+                self.data.qpos[:], self.data.qvel[:] = qpos, qvel
+            m, d = self.model, self.data
+            m.opt.timestep = h
+            d.qfrc_applied[:] = 0.0
+            d.qfrc_applied[self._dof] = F
+            if self._push_body is not None:
+                d.xfrc_applied[:] = 0.0
+                if push.active(t):
+                    d.xfrc_applied[self._push_body, :3] = push.force
             mujoco.mj_step(m, d)
         self.q, self.u = self._from_mujoco()
+        self.t += duration
 
 
 def make_plant(robot: RobotModel, urdf: str | Path, locked_joints: dict[str, float] | None, spec: PlantSpec):
@@ -413,5 +577,6 @@ def last_link(robot: RobotModel) -> str:
     return bodies[0].name
 
 
-__all__ = ["ENGINES", "MUJOCO_TOLERANCE", "MuJoCoPlant", "Payload", "PinocchioPlant", "PlantError", "PlantSpec",
-           "last_link", "link_names", "make_plant", "mujoco_urdf", "perturbed_model"]  # fmt: skip
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "MuJoCoPlant", "Payload", "PinocchioPlant",
+           "PlantError", "PlantSpec", "Push", "last_link", "link_names", "make_plant", "mujoco_urdf",
+           "perturbed_model"]  # fmt: skip

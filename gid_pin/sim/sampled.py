@@ -109,7 +109,8 @@ def simulate_sampled(
     from . import compiled
     from .plants import PinocchioPlant
 
-    if compiled.supported(controller) and isinstance(plant, PinocchioPlant):  # the same loop in C++
+    # the same loop in C++ (a plant that changes with time, a pick-up or a push, runs here)
+    if compiled.supported(controller) and isinstance(plant, PinocchioPlant) and not plant.time_dependent:
         with threadpool_limits(limits=1, user_api="blas"):
             return compiled.simulate_sampled(controller, plant, q0, u0, options, loop, progress)
     log = _Log(robot)

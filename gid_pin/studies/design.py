@@ -155,6 +155,65 @@ def sampled_data_index(Q: np.ndarray, control_rate: float) -> float:
     return float(np.linalg.eigvalsh(Q)[-1]) / (2.0 * control_rate)
 
 
+#: the phase margin [deg] the rate bound of the servo bandwidth keeps (see :func:`bandwidth_for_rate`)
+PHASE_MARGIN_DEG = 45.0
+
+
+def bandwidth_for_rate(control_rate: float, delay: int = 0) -> float:
+    """The largest servo bandwidth omega [1/s] a sampled loop at ``control_rate`` [Hz] with ``delay`` ticks allows.
+
+    Near the goal every controller of the family acts as e'' = -omega^2 e - 2 omega e' (computed torque
+    exactly; GID under the feedforward guard with a2/2 = omega^2 along e_q).  Its open loop
+    (2 omega s + omega^2) / s^2 crosses over at omega_c = omega sqrt(2 + sqrt 5) with a phase margin of
+    atan(2 omega_c / omega) = 76.3 deg.  The zero-order hold and the delay add a dead time
+    tau = (delay + 1/2) dt, which takes omega_c tau [rad] off that margin.  Keeping
+    :data:`PHASE_MARGIN_DEG`: omega <= (76.3 deg - 45 deg) / (sqrt(2 + sqrt 5) tau).
+    """
+    dt = 1.0 / control_rate
+    tau = (delay + 0.5) * dt
+    k = math.sqrt(2.0 + math.sqrt(5.0))
+    margin0 = math.atan(2.0 * k)
+    return (margin0 - math.radians(PHASE_MARGIN_DEG)) / (k * tau)
+
+
+def bandwidth_for_effort(robot: RobotModel, reference: Reference, q0: np.ndarray, u0: np.ndarray,
+                         upper: float) -> float:  # fmt: skip
+    """The largest omega <= upper [1/s] whose first command fits the URDF's effort limits.
+
+    The command at t0 of the linear design, F = G(q0) + C(q0, u0) u0 + M(q0) (q_r_ddot - 2 omega e_qd - omega^2
+    e_q), is what computed torque sends, and what GID sends too under the feedforward guard up to the
+    servo-constraint's shaping; |F_j| <= effort_j for every joint is solved for omega by bisection (inf where
+    no joint has a limit, 0 where even omega = 0 does not fit).
+    """
+    effort = robot.effort_limits()
+    if not np.isfinite(effort).any():
+        return math.inf
+    ref = reference(0.0)
+    e_q = robot.difference(robot.configuration(ref.q), q0)
+    e_qd = u0 - ref.qd
+    M = robot.mass_matrix(q0)
+    G = robot.gravity(q0)
+    nle = robot.coriolis(q0, u0, G) + G
+
+    def fits(w: float) -> bool:
+        F = nle + M @ (ref.qdd - 2.0 * w * e_qd - w * w * e_q)
+        return bool(np.all(np.abs(F) <= effort))
+
+    if not fits(0.0):
+        return 0.0
+    if fits(upper):
+        return upper
+    lo, hi = 0.0, upper
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+    return lo
+
+
+#: the largest K_O dt the observer's forward-Euler residual accepts without ringing (see the observer's docstring)
+OBSERVER_INDEX_MAX = 1.0
+
+
 @dataclass
 class DesignReport:
     """Everything the design procedure computed; ``to_dict`` is design.json."""
@@ -183,6 +242,13 @@ class DesignReport:
     sampled_index: float = 0.0  #: dt lambda_max(Q) / 2 with dt = 1 / control_rate
     sampled_ok: bool = True  #: sampled_index <= SAMPLED_INDEX_MAX
     Q_max_for_rate: float = 0.0  #: the largest c of Q = c I that keeps sampled_index <= SAMPLED_INDEX_MAX
+    guard: str = "feedforward"  #: the controller's guard: (81) and (83) are judged only where it applies them
+    delay: int = 0  #: [ticks] the loop's delay the bandwidth is judged for
+    omega: float = 0.0  #: the servo bandwidth of (10) [1/s] (the magnitude of its slowest root)
+    omega_max_rate: float = 0.0  #: the largest omega the rate and the delay allow (:func:`bandwidth_for_rate`)
+    omega_max_effort: float = 0.0  #: the largest omega whose first command fits the effort limits
+    observer_gain: float | None = None  #: K_O [1/s] of the compensation's observer, if it has one
+    observer_index: float | None = None  #: K_O dt
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -201,9 +267,15 @@ def design_report(
     samples: int = 2000,
     seed: int = 0,
     control_rate: float = 1000.0,
+    delay: int = 0,
+    observer_gain: float | None = None,
 ) -> DesignReport:
-    """Run steps 2, 4, 5 and 7 of section 11 for a controller and an initial state, and the
-    sampled-data limit of :func:`sampled_data_index` at ``control_rate`` [Hz]."""
+    """Run steps 2, 4, 5 and 7 of section 11 for a controller and an initial state, the sampled-data limit of
+    :func:`sampled_data_index` at ``control_rate`` [Hz], the servo bandwidths the rate, the ``delay`` [ticks] and
+    the effort limits allow, and the observer's K_O dt where ``observer_gain`` is given."""
+    from ..control.guards import servo_bandwidth
+
+    controller = getattr(controller, "inner", controller)  # a compensation wraps the GID controller
     robot, prm = controller.robot, controller.params
     roots, overdamped = servo_constraint_roots(prm.a1, prm.a2)
     q_box = position_box(robot, q_lower, q_upper)
@@ -246,6 +318,13 @@ def design_report(
         sampled_index=sampled_data_index(prm.Q, control_rate),
         sampled_ok=bool(sampled_data_index(prm.Q, control_rate) <= SAMPLED_INDEX_MAX),
         Q_max_for_rate=2.0 * SAMPLED_INDEX_MAX * control_rate,
+        guard=prm.guard,
+        delay=int(delay),
+        omega=servo_bandwidth(prm.a1, prm.a2),
+        omega_max_rate=(w_rate := bandwidth_for_rate(control_rate, delay)),
+        omega_max_effort=bandwidth_for_effort(robot, controller.reference, q0, u0, w_rate),
+        observer_gain=observer_gain,
+        observer_index=None if observer_gain is None else observer_gain / control_rate,
     )
 
 
@@ -259,6 +338,11 @@ def format_report(r: DesignReport, joint_names: list[str]) -> str:
         f"{complex(z).real:.4g}{complex(z).imag:+.4g}j" if abs(complex(z).imag) > 0 else f"{complex(z).real:.4g}"
         for z in r.roots
     )
+    # (81) and (83) bound the nullspace gain against C_m of the drift M^-1 (C + G): under the feedforward guards
+    # the law acts on the error dynamics e_q'' = tau', which has no drift and no C_m (guards.py), so neither applies
+    applies = r.guard not in ("feedforward", "handoff")
+    why = (f"does not apply under guard {r.guard} (the law acts on the error dynamics, which have no C_m; "
+           "docs/robustness.md)")  # fmt: skip
     lines = [
         f"step 2  servo-constraint (10): s^2 + {r.a1:g} s + {r.a2:g}, roots {roots}: "
         + ("overdamped" if r.overdamped else "WARNING: not overdamped (a1^2 <= 4 a2), phi may oscillate"),
@@ -267,19 +351,28 @@ def format_report(r: DesignReport, joint_names: list[str]) -> str:
         f"step 4  (83): sup sigma_max(C_m) = {r.sup_sigma.value:.6g} "
         f"at q = {vec(r.sup_sigma.q)}, u_r = {vec(r.sup_sigma.u_r)}",
         f"        gamma_min = 2 sup = {r.gamma_min:.6g}; configured gamma = {r.gamma:g}: "
-        + ("satisfies (83)" if r.gamma_ok else "does NOT satisfy (83)"),
+        + (("satisfies (83)" if r.gamma_ok else "does NOT satisfy (83)") if applies else why),
         f"step 5  inf lambda_min(M) = {r.inf_lambda_M.value:.6g} at q = {vec(r.inf_lambda_M.q)}",
         f"        (81): lambda_min(Q) = {r.lambda_min_Q:.6g} vs 2 gamma / lambda_min(M) = {r.Q_threshold:.6g}: "
-        + ("satisfied" if r.Q_ok else f"NOT satisfied; Q = c I needs c > {r.Q_threshold:.6g}"),
-        f"        with gamma = gamma_min, Q = c I needs c > {r.Q_threshold_at_gamma_min:.6g}",
+        + (("satisfied" if r.Q_ok else f"NOT satisfied; Q = c I needs c > {r.Q_threshold:.6g}") if applies else why),
+        *([f"        with gamma = gamma_min, Q = c I needs c > {r.Q_threshold_at_gamma_min:.6g}"] if applies else []),
         f"step 7  (84)-(85): |e_u(t0)| = {r.e_u0_norm:.4g}, |e_u_gamma| = {r.e_u_gamma_norm:.4g}: "
         + ("e_u(t0) is in D" if r.in_domain else "e_u(t0) is NOT in the estimated domain D"),
         f"rate    sampled loop at {r.control_rate:g} Hz: dt lambda_max(Q) / 2 = {r.sampled_index:.3g} "
         + (f"<= {SAMPLED_INDEX_MAX:g}: fine" if r.sampled_ok else
            f"> {SAMPLED_INDEX_MAX:g}: the nullspace gain rings or diverges at this rate; "
            f"use Q = c I with c <= {r.Q_max_for_rate:.4g}"),  # fmt: skip
+        f"gains   servo bandwidth omega = {r.omega:.4g} 1/s; the rate with {r.delay} tick(s) of delay allows "
+        f"omega <= {r.omega_max_rate:.4g} ({PHASE_MARGIN_DEG:g} deg of phase margin), the effort limits "
+        f"omega <= {r.omega_max_effort:.4g} (the first command): "
+        + ("fine" if r.omega <= min(r.omega_max_rate, r.omega_max_effort) else "WARNING: above the bound"),
     ]
-    if r.Q_threshold > r.Q_max_for_rate:
+    if r.observer_gain is not None:
+        lines.append(f"        observer K_O dt = {r.observer_index:.3g}: "
+                     + (f"<= {OBSERVER_INDEX_MAX:g}: fine" if r.observer_index <= OBSERVER_INDEX_MAX else
+                        f"> {OBSERVER_INDEX_MAX:g}: the residual rings (> 2: diverges); lower "
+                        "controller.observer_gain"))  # fmt: skip
+    if applies and r.Q_threshold > r.Q_max_for_rate:
         lines.append(f"        (81) asks c > {r.Q_threshold:.4g} but the rate allows c <= {r.Q_max_for_rate:.4g}: "
                      "they cannot both hold; a sampled loop needs the rate's bound (see docs/design.md)")  # fmt: skip
     return "\n".join(lines)

@@ -1,16 +1,19 @@
 """The robustness matrix: controllers x cases of a sampled loop, side by side.
 
 Every run is the config's own, in ``simulation.mode: sampled``, with ``--set`` overrides
-for the case and the controller (``controller.type``), so any one cell of the matrix can
-be rerun with ``gid-sim`` and the same ``--set`` keys.  The runs are independent and go
-through an :class:`gid_pin.studies.executors.Executor` (this process, the local cores, or Dask); a
-cell carries its URDF and config bytes, and a cell that raises is an unbounded outcome with
-its message.
+for the case and the controller (``controller.type``, and ``controller.compensation`` for a label
+such as ``computed_torque+none``), so any one cell of the matrix can be rerun with ``gid-sim`` and
+the same ``--set`` keys.  The runs are independent and go through an
+:class:`gid_pin.studies.executors.Executor` (this process, the local cores, or Dask); a cell
+carries its URDF and config bytes, and a cell that raises is an unbounded outcome with its message.
 
-The cases (:data:`CASES`): nominal at 1 kHz, 500 Hz and 2 kHz; sensor noise
-sigma_q = 1e-4 rad, sigma_u = 1e-3 rad/s; plant masses x1.2 and x0.8; a 1 kg payload at the
-last link; torque saturation at the URDF's effort limits; one tick of delay.  All but the
-rate cases run at 1 kHz.
+The cases (:func:`cases`), all at 1 kHz but the rate cases: nominal at 1 kHz, 500 Hz and 2 kHz;
+sensor noise sigma_q = 1e-4 rad, sigma_u = 1e-3 rad/s; plant masses x1.2 and x0.8; a 1 kg payload
+at the last link, and the arm's rated payload there (``robot.rated_payload``); joint friction
+(viscous 0.5 % and Coulomb 1 % of each joint's effort limit, per rad/s and in N m); every body's
+centre of mass moved by 1 cm; a 20 N push on the last link for 0.2 s at t = 5 s; the rated payload
+(or 1 kg) picked up at t = 10 s; torque saturation at the URDF's effort limits; one tick of delay;
+and a realistic case of noise, masses x1.2, that friction and one tick of delay together.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from ..control.baselines import CONTROLLER_TYPES
+from ..control.compensation import COMPENSATIONS
 from ..errors import GIDError
 from ..sim.config import load_config, load_model
 from .inputs import InputFiles
@@ -31,6 +35,16 @@ from .inputs import InputFiles
 REPORT_TIMES = (1.0, 5.0, 10.0, 20.0, 30.0)
 #: the window at the end of a run over which RMS and max of |e_q| are taken [s]
 TAIL = 10.0
+#: the push case: a force [N] (world frame) on the last link, from PUSH_START for PUSH_DURATION [s]
+PUSH_FORCE, PUSH_START, PUSH_DURATION = (20.0, 0.0, 0.0), 5.0, 0.2
+#: the pick-up case's time [s]
+PICKUP_AT = 10.0
+#: the error below which a run counts as back on its reference after the push [rad or m]
+RECOVERED = 1e-2
+#: the friction case, per joint: viscous [N m s/rad] and Coulomb [N m] as fractions of the joint's effort limit
+VISCOUS_FRACTION, COULOMB_FRACTION = 0.005, 0.01
+#: the centre-of-mass case's shift [m]
+COM_SHIFT = 0.01
 
 
 @dataclass(frozen=True)
@@ -40,31 +54,77 @@ class Case:
     overrides: tuple[str, ...]
 
 
-def cases(payload_link: str) -> list[Case]:
-    """The matrix's cases; the payload goes to ``payload_link``."""
+def _flow(values) -> str:
+    return "[" + ", ".join(f"{v:.6g}" for v in values) + "]"
+
+
+def cases(payload_link: str, rated_payload: float | None = None,
+          effort: Sequence[float] | None = None) -> list[Case]:  # fmt: skip
+    """The matrix's cases; the payloads and the push go to ``payload_link``.
+
+    ``rated_payload`` [kg] (robot.rated_payload): the rated-payload case, and the pick-up's mass (else 1 kg; without
+    it the rated case is left out).  ``effort``: the URDF's effort limits, which size the friction case (left out,
+    with the realistic case, where a joint has none).
+    """
     r = "simulation.control_rate="
-    return [
+    out = [
         Case("nominal_1kHz", "nominal, 1 kHz", (r + "1000",)),
         Case("nominal_500Hz", "nominal, 500 Hz", (r + "500",)),
         Case("nominal_2kHz", "nominal, 2 kHz", (r + "2000",)),
-        Case(
-            "noise",
-            "sensor noise sigma_q 1e-4, sigma_u 1e-3",
-            (r + "1000", "loop.noise_q=1e-4", "loop.noise_u=1e-3", "loop.seed=1"),
-        ),  # fmt: skip
+        Case("noise", "sensor noise sigma_q 1e-4, sigma_u 1e-3",
+             (r + "1000", "loop.noise_q=1e-4", "loop.noise_u=1e-3", "loop.seed=1")),  # fmt: skip
         Case("mass_x1.2", "plant masses x1.2", (r + "1000", "plant.mass_scale=1.2")),
         Case("mass_x0.8", "plant masses x0.8", (r + "1000", "plant.mass_scale=0.8")),
-        Case(
-            "payload_1kg",
-            f"1 kg payload at {payload_link}",
-            (r + "1000", f"plant.payload={{link: {payload_link}, mass: 1.0}}"),
-        ),
+        Case("payload_1kg", f"1 kg payload at {payload_link}",
+             (r + "1000", f"plant.payload={{link: {payload_link}, mass: 1.0}}")),  # fmt: skip
+    ]
+    if rated_payload is not None:
+        out.append(Case("payload_rated", f"the rated {rated_payload:g} kg payload at {payload_link}",
+                        (r + "1000", f"plant.payload={{link: {payload_link}, mass: {rated_payload:g}}}")))  # fmt: skip
+    friction: tuple[str, ...] = ()
+    if effort is not None and all(math.isfinite(e) for e in effort):
+        friction = (f"plant.viscous_friction={_flow(VISCOUS_FRACTION * np.asarray(effort))}",
+                    f"plant.coulomb_friction={_flow(COULOMB_FRACTION * np.asarray(effort))}")  # fmt: skip
+        out.append(Case("friction", "joint friction: viscous 0.5 %, Coulomb 1 % of the effort limits",
+                        (r + "1000", *friction)))  # fmt: skip
+    out.append(Case("com_shift", "every centre of mass moved 1 cm", (r + "1000", f"plant.com_shift={COM_SHIFT:g}")))
+    push = f"{{link: {payload_link}, force: {_flow(PUSH_FORCE)}, start: {PUSH_START:g}, duration: {PUSH_DURATION:g}}}"
+    out.append(Case("push", f"{PUSH_FORCE[0]:g} N push on {payload_link}, {PUSH_DURATION:g} s at {PUSH_START:g} s",
+                    (r + "1000", f"plant.push={push}")))  # fmt: skip
+    mass = rated_payload if rated_payload is not None else 1.0
+    out.append(Case("pickup", f"{mass:g} kg picked up at {PICKUP_AT:g} s",
+                    (r + "1000", f"plant.payload={{link: {payload_link}, mass: {mass:g}, at: {PICKUP_AT:g}}}")))
+    out += [
         Case("saturation", "torque saturated at the effort limits", (r + "1000", "loop.saturation=true")),
         Case("delay_1", "one tick of delay", (r + "1000", "loop.delay=1")),
     ]
+    if friction:
+        out.append(Case("realistic", "noise, masses x1.2, friction and one tick of delay",
+                        (r + "1000", "loop.noise_q=1e-4", "loop.noise_u=1e-3", "loop.seed=1", "plant.mass_scale=1.2",
+                         *friction, "loop.delay=1")))  # fmt: skip
+    return out
 
 
-CASE_NAMES = tuple(c.name for c in cases("link"))
+CASE_NAMES = tuple(c.name for c in cases("link", 1.0, [1.0]))
+#: the model-error cases (the issue "Model error"'s targets)
+MODEL_ERROR_CASES = ("mass_x1.2", "mass_x0.8", "payload_1kg", "payload_rated", "friction", "com_shift", "pickup",
+                     "realistic")
+#: the matrix's default controllers: ``TYPE`` runs the config's compensation, ``TYPE+NAME`` that one
+DEFAULT_CONTROLLERS = ("gid", "gid+none", "computed_torque", "computed_torque+none", "pd_gravity")
+
+
+def controller_labels() -> tuple[str, ...]:
+    """Every controller label the matrix accepts: each type, alone or with each compensation."""
+    return tuple([*CONTROLLER_TYPES, *(f"{t}+{c}" for t in CONTROLLER_TYPES for c in COMPENSATIONS)])
+
+
+def label_overrides(label: str) -> list[str]:
+    """The --set keys of a controller label (``computed_torque+none``: that type, with no compensation)."""
+    kind, _, comp = label.partition("+")
+    out = [f"controller.type={kind}"]
+    if comp:
+        out.append(f"controller.compensation={comp}")
+    return out
 
 
 @dataclass(frozen=True)
@@ -96,7 +156,7 @@ def _nothing_ran(spec: RobustnessSpec, message: str, effort: list[float]) -> Rob
     nan = [float("nan")] * len(effort)
     return RobustnessOutcome(spec.index, spec.controller, spec.case, False, 0.0, message, 0.0,
                              {f"{t:g}": None for t in REPORT_TIMES}, None, None, nan, nan, effort,
-                             float("nan"), float("nan"), float("nan"))  # fmt: skip
+                             float("nan"), float("nan"), float("nan"), None)  # fmt: skip
 
 
 @dataclass
@@ -117,6 +177,8 @@ class RobustnessOutcome:
     chatter: float  #: tick-to-tick RMS of |F_k+1 - F_k|
     step_time_mean_s: float
     step_time_p99_s: float
+    #: the push case: how long after the push ended |e_q| was last above RECOVERED [s] (0: never; None: no push)
+    recovery_s: float | None = None
     t: list[float] = field(default_factory=list, repr=False)  #: the |e_q| curve, subsampled
     e_q_norm: list[float] = field(default_factory=list, repr=False)
 
@@ -124,7 +186,7 @@ class RobustnessOutcome:
 def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
     """Simulate one cell (the worker function; top level so it pickles)."""
     urdf, config, overrides = spec.inputs()
-    overrides = [*overrides, f"controller.type={spec.controller}", f"simulation.duration={spec.duration}"]
+    overrides = [*overrides, *label_overrides(spec.controller), f"simulation.duration={spec.duration}"]
     cfg = load_config(config, overrides)
     robot = load_model(urdf, cfg)
     run = cfg.build(robot, load_model(str(cfg.plant_urdf), cfg) if cfg.plant_urdf is not None else None)
@@ -142,6 +204,13 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
     tail = res.t >= res.final_time - TAIL - 1e-9
     st = res.loop_stats
     every = max(1, len(res.t) // 600)
+    recovery = None
+    push = run.plant_spec.push
+    if push is not None and bounded:
+        end = push.start + push.duration
+        window = (res.t >= push.start) & (res.t <= end + 5.0)
+        above = res.t[window & (e >= RECOVERED)]
+        recovery = max(0.0, float(above[-1]) - end) if above.size else 0.0
     return RobustnessOutcome(
         index=spec.index, controller=spec.controller, case=spec.case, bounded=bounded,
         failure_time=None if bounded else res.final_time, message="" if bounded else res.message,
@@ -150,21 +219,25 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
         tail_max=float(np.max(e[tail])) if bounded else None,
         peak_force=np.max(np.abs(res.F), axis=0).tolist(), peak_command=st.peak_command.tolist(),
         effort_limit=effort, chatter=st.chatter, step_time_mean_s=st.step_time_mean_s,
-        step_time_p99_s=st.step_time_p99_s, t=res.t[::every].tolist(), e_q_norm=e[::every].tolist(),
+        step_time_p99_s=st.step_time_p99_s, recovery_s=recovery, t=res.t[::every].tolist(),
+        e_q_norm=e[::every].tolist(),
     )  # fmt: skip
 
 
 def make_specs(urdf: str, config: str, payload_link: str, duration: float, engine: str | None = None,
-               controllers: Sequence[str] = CONTROLLER_TYPES, case_names: Sequence[str] | None = None,
-               overrides: Sequence[str] = (), files: InputFiles | None = None) -> list[RobustnessSpec]:  # fmt: skip
-    """The cells: every controller in every case, in the sampled mode (engine: plant.engine, if given).
+               controllers: Sequence[str] = DEFAULT_CONTROLLERS, case_names: Sequence[str] | None = None,
+               overrides: Sequence[str] = (), files: InputFiles | None = None, rated_payload: float | None = None,
+               effort: Sequence[float] | None = None) -> list[RobustnessSpec]:  # fmt: skip
+    """The cells: every controller (a label of :func:`controller_labels`) in every case, in the sampled mode
+    (engine: plant.engine, if given).
 
     files: the bytes the cells load (:class:`gid_pin.studies.inputs.InputFiles`), default: read urdf and config.
+    rated_payload, effort: what sizes the rated-payload, pick-up and friction cases (:func:`cases`).
     """
     base = [*overrides, "simulation.mode=sampled"]
     if engine is not None:
         base.append(f"plant.engine={engine}")
-    chosen = [c for c in cases(payload_link) if case_names is None or c.name in case_names]
+    chosen = [c for c in cases(payload_link, rated_payload, effort) if case_names is None or c.name in case_names]
     specs = []
     for ctrl in controllers:
         for case in chosen:
@@ -222,8 +295,8 @@ def markdown(result: RobustnessResult) -> str:
         f"Robustness of {result.robot}: {result.duration:g} s per run, {result.engine} plant.",
         "",
         "| controller | case | result | ‖e_q‖ 1 s | 5 s | 10 s | 20 s | 30 s | last 10 s RMS | last 10 s max "
-        "| peak F / limit (worst joint) | chatter | step() µs mean / p99 |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| peak F / limit (worst joint) | chatter | back below 1e-2 after the push [s] | step() µs mean / p99 |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for o in result.outcomes:
         res = "bounded" if o.bounded else f"**failed at {o.failure_time:.3f} s** ({failure_cause(o.message)})"
@@ -231,8 +304,9 @@ def markdown(result: RobustnessResult) -> str:
         ratio = f"{max(ratios):.2f}" if ratios and all(math.isfinite(r) for r in ratios) else "-"
         at = " | ".join(_g(o.e_q_at.get(f"{t:g}")) for t in REPORT_TIMES)
         timing = f"{o.step_time_mean_s * 1e6:.0f} / {o.step_time_p99_s * 1e6:.0f}"
+        recovery = "-" if o.recovery_s is None else f"{o.recovery_s:.2f}"
         lines.append(f"| {o.controller} | {o.case} | {res} | {at} | {_g(o.tail_rms)} | {_g(o.tail_max)} | {ratio} "
-                     f"| {_g(o.chatter)} | {timing} |")  # fmt: skip
+                     f"| {_g(o.chatter)} | {recovery} | {timing} |")  # fmt: skip
     lines.append("")
     counts = ", ".join(f"{k} {b}/{n}" for k, (b, n) in result.bounded_counts().items())
     lines.append(f"Bounded runs: {counts}.")
@@ -240,32 +314,46 @@ def markdown(result: RobustnessResult) -> str:
 
 
 def plot(result: RobustnessResult, path) -> None:
-    """PNG: |e_q|(t) per case on a log scale, one panel per controller."""
+    """PNG: |e_q|(t) per case on a log scale, one panel per controller, one legend for all of them.
+
+    Each case has its own colour and line style, so cases whose curves coincide (the nominal ones,
+    often) stay distinguishable; a cross marks where a run failed."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     controllers = list(dict.fromkeys(o.controller for o in result.outcomes))
-    fig, axes = plt.subplots(1, len(controllers), figsize=(5.2 * len(controllers), 4.2), sharey=True, squeeze=False)
+    ncol = min(3, len(controllers))
+    nrow = math.ceil(len(controllers) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 3.9 * nrow + 0.9), sharey=True, squeeze=False)
     names = list(dict.fromkeys(o.case for o in result.outcomes))
-    colours = {c: f"C{i % 10}" for i, c in enumerate(names)}
-    for ax, ctrl in zip(axes[0], controllers, strict=True):
+    styles = ("-", "--", "-.", ":")
+    look = {c: (f"C{i % 10}", styles[(i // 10 + i) % len(styles)]) for i, c in enumerate(names)}
+    for k, ax in enumerate(axes.flat):
+        if k >= len(controllers):
+            ax.set_visible(False)
+            continue
+        ctrl = controllers[k]
         for o in (o for o in result.outcomes if o.controller == ctrl):
             e = np.maximum(np.asarray(o.e_q_norm, dtype=float), 1e-16)
-            ax.semilogy(o.t, e, color=colours[o.case], lw=1.0, label=o.case)
+            colour, style = look[o.case]
+            ax.semilogy(o.t, e, color=colour, ls=style, lw=1.1, label=o.case)
             if not o.bounded and o.t:
-                ax.plot(o.t[-1], e[-1], "x", color=colours[o.case], ms=8)
+                ax.plot(o.t[-1], e[-1], "x", color=colour, ms=8)
         ax.set_title(ctrl)
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3, which="both")
-    axes[0][0].set_ylabel("|e_q| [rad, m]")
-    axes[0][-1].legend(loc="best", fontsize=7)
+    for row in axes:
+        row[0].set_ylabel("|e_q| [rad, m]")
+    handles = [plt.Line2D([], [], color=look[c][0], ls=look[c][1], lw=1.4) for c in names]
+    fig.legend(handles, names, loc="lower center", ncol=min(8, len(names)), fontsize=8, frameon=False)
     fig.suptitle(f"{result.robot}: sampled loop, {result.engine} plant (x: the run failed there)")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.09 if len(names) > 8 else 0.05, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-__all__ = ["CASE_NAMES", "Case", "REPORT_TIMES", "RobustnessOutcome", "RobustnessResult", "RobustnessSpec", "TAIL",
-           "cases", "failure_cause", "make_specs", "markdown", "plot", "run_cell"]  # fmt: skip
+__all__ = ["CASE_NAMES", "Case", "DEFAULT_CONTROLLERS", "MODEL_ERROR_CASES", "REPORT_TIMES", "RobustnessOutcome",
+           "RobustnessResult", "RobustnessSpec", "TAIL", "cases", "controller_labels", "failure_cause",
+           "label_overrides", "make_specs", "markdown", "plot", "run_cell"]  # fmt: skip

@@ -1,0 +1,27 @@
+"""Compensation: what the controller's model misses, estimated and cancelled, around any controller of the family.
+
+A compensation wraps a controller (:class:`Compensated`) behind the same ``reset`` / ``step`` /
+``__call__`` / ``last`` protocol, so ``gid``, ``computed_torque`` and ``pd_gravity`` get exactly the
+same correction and a comparison stays fair.  What it adds to the controller's F:
+
+- :class:`ModelFriction`: the URDF's declared ``<dynamics damping friction>``, which the plants
+  apply and the rigid-body model (1) leaves out: F += b u + c tanh(u / v_c).
+- :class:`MomentumObserver` (``observer``): the generalized-momentum disturbance observer; its
+  residual r tracks the torque the model misses, and F -= r.
+- :class:`IntegralAction` (``integral``): integral action on the error dynamics, with anti-windup.
+
+Each mechanism is one module with its derivation in the docstring; a new one is one file with
+``reset``, ``correction`` and ``sent`` (:class:`Mechanism`) and a line in :data:`MECHANISMS`.
+"""
+
+from .base import Compensated, Mechanism, ModelTerms
+from .friction import ModelFriction
+from .integral import IntegralAction
+from .observer import MomentumObserver
+
+#: controller.compensation: the mechanisms a config can select, by name (``none``: the controller alone)
+MECHANISMS = {"observer": MomentumObserver, "integral": IntegralAction}
+COMPENSATIONS = ("none", *MECHANISMS)
+
+__all__ = ["COMPENSATIONS", "Compensated", "IntegralAction", "MECHANISMS", "Mechanism", "ModelFriction",
+           "ModelTerms", "MomentumObserver"]  # fmt: skip

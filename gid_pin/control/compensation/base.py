@@ -1,0 +1,133 @@
+"""The wrapper that adds a compensation to any controller of the family, and the mechanisms' protocol."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+import pinocchio as pin
+
+from ...dynamics.model import RobotModel
+from ...errors import GIDError
+from ..control_step import ControlStep
+from .friction import ModelFriction
+
+
+class ModelTerms:
+    """M(q), C(q, u) and G(q) of the controller's model at one tick, each computed once, when first asked for."""
+
+    def __init__(self, robot: RobotModel, q: np.ndarray, u: np.ndarray):
+        self.robot, self.q, self.u = robot, q, u
+        self._M = self._C = self._G = None
+
+    @property
+    def M(self) -> np.ndarray:
+        """The inertia matrix of (1), CRBA [kg m^2]."""
+        if self._M is None:
+            self._M = self.robot.mass_matrix(self.q)
+        return self._M
+
+    @property
+    def C(self) -> np.ndarray:
+        """The Coriolis matrix C(q, u) with C u the Coriolis and centrifugal forces of (1) and M_dot = C + C^T
+        (Pinocchio's ``computeCoriolisMatrix``)."""
+        if self._C is None:
+            r = self.robot
+            self._C = np.array(pin.computeCoriolisMatrix(r.model, r.data, self.q, self.u))
+        return self._C
+
+    @property
+    def G(self) -> np.ndarray:
+        """Gravity G(q) of (1) [N m]."""
+        if self._G is None:
+            self._G = self.robot.gravity(self.q)
+        return self._G
+
+
+class Mechanism(Protocol):
+    """One estimator of what the model misses, run once per tick by :class:`Compensated`.
+
+    ``correction`` returns the torque [N m or N] it adds to the controller's F at this tick; ``sent``
+    is told the rigid-body torque that was then commanded (the total minus the model friction), which
+    an estimator of the plant's input needs; ``estimate`` is what it reports (its state) for the log.
+    """
+
+    name: str
+
+    def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None: ...
+
+    def correction(self, t: float, terms: ModelTerms, step: ControlStep, dt: float) -> np.ndarray: ...
+
+    def sent(self, tau: np.ndarray) -> None: ...
+
+    def current(self) -> np.ndarray: ...
+
+
+class Compensated:
+    """A controller of the family, with the URDF's friction and the mechanisms' corrections added to its F.
+
+    F = F_controller(t, q, u) + f(u) + sum of the mechanisms' corrections, with f the
+    :class:`ModelFriction` (or none).  ``reset``, ``step``, ``__call__``, ``last`` and
+    ``reference_velocity`` are the wrapped controller's, so the sampled loop, the plots and the
+    robustness matrix use it as they use the controller.  A compensation is a discrete-time
+    estimator, run once per tick: it belongs to the sampled mode (``__call__`` evaluates the law
+    with the mechanisms' current corrections, without advancing them).
+    """
+
+    def __init__(self, controller, mechanisms=(), friction: ModelFriction | None = None):
+        self.inner = controller
+        self.robot, self.reference = controller.robot, controller.reference
+        self.mechanisms = tuple(mechanisms)
+        self.friction = friction
+        self.watchdog = getattr(controller, "watchdog", None)
+        self._effort = self.robot.effort_limits()
+        self.last: ControlStep | None = None
+
+    @property
+    def name(self) -> str:
+        parts = [m.name for m in self.mechanisms] + (["friction"] if self.friction is not None else [])
+        return f"{getattr(self.inner, 'name', 'GID')} + {' + '.join(parts) or 'nothing'}"
+
+    @property
+    def reference_velocity(self) -> np.ndarray:
+        return self.inner.reference_velocity
+
+    def initial_reference_velocity(self, t0: float = 0.0) -> np.ndarray:
+        return self.inner.initial_reference_velocity(t0)
+
+    def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
+        self.inner.reset(t0, q0, u0)  # checks t0, q0, u0
+        for m in self.mechanisms:
+            m.reset(t0, np.asarray(q0, dtype=float), np.asarray(u0, dtype=float))
+        self.last = None
+
+    def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """One tick: the controller's F (its checks and watchdog first), plus friction and the corrections."""
+        F = self.inner.step(t, q, u, dt)
+        q, u = np.asarray(q, dtype=float), np.asarray(u, dtype=float)
+        step = self.inner.last
+        terms = ModelTerms(self.robot, q, u)
+        f = self.friction(u) if self.friction is not None else None
+        total = F if f is None else F + f
+        for m in self.mechanisms:
+            total = total + m.correction(t, terms, step, dt)
+        if not np.isfinite(total).all():
+            raise GIDError(f"the compensation gave non-finite forces at t = {t:.6g} s; the loop has diverged")
+        if self.watchdog is not None:
+            self.watchdog.check(t, total, step.e_q, self._effort, lambda: self.robot.joint_names,
+                                self.watchdog.bound(self._effort))  # fmt: skip
+        rigid = total if f is None else total - f
+        for m in self.mechanisms:
+            m.sent(rigid)
+        self.last = step._replace(F=total)
+        return total
+
+    def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state) -> ControlStep:
+        s = self.inner(t, q, u, u_r_state)
+        F = s.F if self.friction is None else s.F + self.friction(np.asarray(u, dtype=float))
+        for m in self.mechanisms:
+            F = F + m.current()
+        return s._replace(F=F)
+
+
+__all__ = ["Compensated", "Mechanism", "ModelTerms"]

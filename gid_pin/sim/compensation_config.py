@@ -1,0 +1,109 @@
+"""The config keys of a compensation (``controller.compensation`` and its gains), and the wrapped controller.
+
+A small parser of its own (STYLE.md: a config section that grows a family gets one), called by
+:class:`gid_pin.sim.config.Config` with its error reporting.  What the keys mean is in
+:mod:`gid_pin.control.compensation`; the defaults were chosen by the robustness matrix
+(docs/robustness.md, "Model error").
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+from ..control.compensation import (
+    COMPENSATIONS,
+    Compensated,
+    IntegralAction,
+    ModelFriction,
+    MomentumObserver,  # fmt: skip
+)
+from ..control.guards import servo_bandwidth
+from ..errors import ConfigWarning
+
+#: the controller keys this module reads
+KEYS = ("compensation", "observer_gain", "observer_filter", "integral_gain", "model_friction", "coulomb_velocity")
+#: the sampled mode's default mechanism (the continuous mode has none: it simulates the controller's own model)
+DEFAULT_SAMPLED = ("observer",)
+#: K_O [1/s] of the momentum observer, and the bandwidth [1/s] of its output low pass
+DEFAULT_OBSERVER_GAIN = 100.0
+DEFAULT_OBSERVER_FILTER = 200.0
+
+
+@dataclass(frozen=True)
+class CompensationSpec:
+    """What a config asks of the compensation."""
+
+    mechanisms: tuple[str, ...] = ()  #: names from :data:`~gid_pin.control.compensation.MECHANISMS`, in order
+    observer_gain: float = DEFAULT_OBSERVER_GAIN  #: K_O [1/s]
+    observer_filter: float | None = DEFAULT_OBSERVER_FILTER  #: the output low pass [1/s] (None: none)
+    integral_gain: float | None = None  #: K_I [1/s^3]; None: omega^3 / 16 of the servo-constraint
+    model_friction: bool = True  #: the URDF's <dynamics damping friction> in the controller's model
+    coulomb_velocity: float = 1e-2  #: the tanh smoothing of the model's Coulomb friction [rad/s or m/s]
+
+    @property
+    def active(self) -> bool:
+        return bool(self.mechanisms) or self.model_friction
+
+
+def parse(cfg, sampled: bool) -> CompensationSpec:
+    """The controller section's compensation keys of ``cfg`` (a :class:`gid_pin.sim.config.Config`)."""
+    c = cfg.section("controller")
+    key = "controller."
+    raw = c.get("compensation")
+    if raw is None:
+        names = DEFAULT_SAMPLED if sampled else ()
+    else:
+        items = raw if isinstance(raw, list) else [raw]
+        if not items or not all(isinstance(x, str) and x in COMPENSATIONS for x in items):
+            raise cfg.error(key + "compensation", f"one of {', '.join(COMPENSATIONS)}, or a list of them", raw)
+        if len(set(items)) != len(items) or ("none" in items and len(items) > 1):
+            raise cfg.error(key + "compensation", "each mechanism once, and none alone", raw)
+        names = tuple(x for x in items if x != "none")
+        if names and not sampled:  # the continuous mode simulates the controller's own model: nothing to estimate
+            warnings.warn(f"{cfg.file}: controller.compensation: {', '.join(names)} acts in the sampled mode only "
+                          "(a discrete-time estimator run once per tick); this continuous run has none",
+                          ConfigWarning, stacklevel=3)  # fmt: skip
+            names = ()
+    kw = {}
+    for name, unit in (("observer_gain", "[1/s]"), ("observer_filter", "[1/s]"), ("integral_gain", "[1/s^3]"),
+                       ("coulomb_velocity", "[rad/s or m/s]")):  # fmt: skip
+        if name in c:
+            v = c[name]
+            if name == "observer_filter" and (v is None or v == "none"):
+                kw[name] = None
+                continue
+            kw[name] = cfg._number(v, key + name, positive=True, unit=unit)
+    if "model_friction" in c:
+        v = c["model_friction"]
+        if not isinstance(v, bool):
+            raise cfg.error(key + "model_friction", "true or false", v)
+        kw["model_friction"] = v
+    kw["model_friction"] = kw.get("model_friction", True) and sampled  # the continuous mode's plant has no friction
+    return CompensationSpec(names, **kw)
+
+
+def integral_gain(spec: CompensationSpec, a1: float, a2: float) -> float:
+    """K_I: the spec's, or omega^3 / 16 (a margin inside the Routh bound 2 omega^3 that the GID loop needs)."""
+    if spec.integral_gain is not None:
+        return spec.integral_gain
+    return servo_bandwidth(a1, a2) ** 3 / 16.0
+
+
+def wrap(controller, spec: CompensationSpec, a1: float, a2: float):
+    """The controller with the spec's friction and mechanisms (:class:`Compensated`), or itself with neither."""
+    robot = controller.robot
+    friction = ModelFriction.of(robot, spec.coulomb_velocity) if spec.model_friction else None
+    mechanisms = []
+    for name in spec.mechanisms:
+        if name == "observer":
+            mechanisms.append(MomentumObserver(robot, spec.observer_gain, spec.observer_filter))
+        elif name == "integral":
+            mechanisms.append(IntegralAction(robot, integral_gain(spec, a1, a2)))
+    if not mechanisms and friction is None:
+        return controller
+    return Compensated(controller, mechanisms, friction)
+
+
+__all__ = ["CompensationSpec", "DEFAULT_OBSERVER_FILTER", "DEFAULT_OBSERVER_GAIN", "DEFAULT_SAMPLED", "KEYS",
+           "integral_gain", "parse", "wrap"]  # fmt: skip

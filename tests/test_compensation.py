@@ -1,0 +1,206 @@
+"""Compensation (gid_pin/control/compensation): the observer's residual, the integral action, the URDF's friction,
+and the wrapper that gives every controller of the family the same correction."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+import gid_pin as gp
+from gid_pin.control.compensation import Compensated, IntegralAction, ModelFriction, ModelTerms, MomentumObserver
+from gid_pin.sim.config import load_config, load_model
+from gid_pin.sim.plants import PinocchioPlant, PlantSpec
+
+UR5 = gp.find_robot("ur5").urdf
+UR5_CONFIG = ROOT / "configs" / "ur5.yaml"
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return gp.load_urdf(UR5)
+
+
+def test_the_momentum_identity_the_observer_rests_on(ur5):
+    """p = M(q) u obeys p_dot = tau + C^T(q, u) u - G(q) along the arm's motion (Pinocchio's C, M_dot = C + C^T):
+    a central difference of p along an ABA trajectory against the right-hand side."""
+    rng = np.random.default_rng(3)
+    q, u, tau = ur5.configuration(rng.uniform(-1, 1, 6)), rng.uniform(-1, 1, 6), rng.uniform(-20, 20, 6)
+    h = 1e-6
+
+    def state(t):  # (q, u) at t, integrated from t = 0 in small RK4 steps with tau held
+        qq, uu, n = q, u, 200
+        s = t / n
+        for _ in range(n):
+            a1 = ur5.forward_dynamics(qq, uu, tau)
+            a2 = ur5.forward_dynamics(ur5.integrate(qq, s / 2 * uu), uu + s / 2 * a1, tau)
+            a3 = ur5.forward_dynamics(ur5.integrate(qq, s / 2 * (uu + s / 2 * a1)), uu + s / 2 * a2, tau)
+            a4 = ur5.forward_dynamics(ur5.integrate(qq, s * (uu + s / 2 * a2)), uu + s * a3, tau)
+            qq = ur5.integrate(qq, s / 6 * (uu + 2 * (uu + s / 2 * a1) + 2 * (uu + s / 2 * a2) + (uu + s * a3)))
+            uu = uu + s / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        return qq, uu
+
+    qp, up = state(h)
+    p = lambda qq, uu: ur5.mass_matrix(qq) @ uu  # noqa: E731
+    p_dot = (p(qp, up) - p(q, u)) / h
+    terms = ModelTerms(ur5, q, u)
+    rhs = tau + terms.C.T @ u - terms.G
+    np.testing.assert_allclose(p_dot, rhs, atol=1e-4 * np.abs(rhs).max())
+
+
+class _Plain:
+    """A test controller: gravity plus M(q) times a PD about a fixed posture, with the protocol's reset/step/last."""
+
+    def __init__(self, robot, q_goal):
+        self.robot, self.q_goal = robot, q_goal
+        self.reference = gp.Sinusoid(robot.coordinates(q_goal), [0.0] * robot.nv, [0.0] * robot.nv,
+                                     [0.0] * robot.nv)  # fmt: skip
+        self.watchdog, self.last = None, None
+
+    def reset(self, t0, q0, u0):
+        self.last = None
+
+    def step(self, t, q, u, dt):
+        e = self.robot.difference(self.q_goal, q)
+        F = self.robot.gravity(q) - self.robot.mass_matrix(q) @ (400.0 * e + 40.0 * u)
+        self.last = gp.ControlStep(F / 1.0, F, u * 0, u * 0, e, u, float(e @ e), 0.0, 2 * e, e, 0.0,
+                                   np.zeros((6, 6)), False, self.q_goal, u * 0)  # fmt: skip
+        return F
+
+    @property
+    def reference_velocity(self):
+        return np.zeros(self.robot.nv)
+
+
+def test_the_observer_residual_converges_to_a_torque_the_model_does_not_know(ur5):
+    """On a model of its own, a constant torque tau_d added at the plant's input: r -> tau_d at the rate K_O
+    (the compensation is not applied, so only the estimate is measured)."""
+    q0 = ur5.configuration([0.1, -1.0, 1.5, -1.5, -1.5, 0.1])
+    ctrl = _Plain(ur5, q0)
+    obs = MomentumObserver(ur5, gain=50.0)
+    tau_d = np.array([3.0, -8.0, 5.0, 1.0, -0.5, 0.2])
+    plant = PinocchioPlant(ur5, PlantSpec(plant_dt=2.5e-4))
+    q, u = ur5.configuration([0.0, -1.1, 1.4, -1.6, -1.4, 0.0]), np.zeros(6)  # moving: the arm settles
+    plant.reset(q, u)
+    obs.reset(0.0, q, u)
+    dt = 1e-3
+    history = []
+    for k in range(1500):
+        F = ctrl.step(k * dt, q, u, dt)
+        obs.correction(k * dt, ModelTerms(ur5, q, u), ctrl.last, dt)
+        obs.sent(F)
+        plant.advance(F + tau_d, dt)
+        q, u = plant.q, plant.u
+        history.append(obs.r.copy())
+    r = np.array(history)
+    err = np.abs(r - tau_d).max(axis=1)
+    assert err[-1] < 1e-3 * np.abs(tau_d).max(), err[-1]  # converged (measured 2e-9 relative)
+    # a first-order filter of bandwidth K_O: after 1/K_O = 20 ms about 1/e of the step is left
+    assert 0.2 < err[19] / np.abs(tau_d).max() < 0.5, err[19]
+
+
+def test_the_integral_action_removes_a_constant_torque_and_freezes_while_saturated(ur5):
+    robot = ur5
+    q0 = robot.configuration([0.1, -1.0, 1.5, -1.5, -1.5, 0.1])
+    ctrl = _Plain(robot, q0)
+    ia = IntegralAction(robot, gain=2000.0)
+    tau_d = np.array([3.0, -8.0, 5.0, 1.0, -0.5, 0.2])
+    plant = PinocchioPlant(robot, PlantSpec(plant_dt=1e-3))
+    q, u = q0, np.zeros(6)
+    plant.reset(q, u)
+    ia.reset(0.0, q, u)
+    for k in range(6000):
+        F = ctrl.step(k * 1e-3, q, u, 1e-3) + ia.correction(k * 1e-3, ModelTerms(robot, q, u), ctrl.last, 1e-3)
+        ia.sent(F)
+        plant.advance(F + tau_d, 1e-3)
+        q, u = plant.q, plant.u
+    e = np.linalg.norm(robot.difference(q0, q))
+    assert e < 1e-6, e  # the PD alone leaves about |M^-1 tau_d| / 400
+    z = ia.z.copy()
+    ia._effort = np.full(6, 1e-9)  # every joint "saturated": the integral stops
+    ia.correction(6.0, ModelTerms(robot, q, u), ctrl.last._replace(e_q=np.ones(6)), 1e-3)
+    ia.sent(np.ones(6))
+    np.testing.assert_array_equal(ia.z, z)
+
+
+def test_the_urdfs_friction_is_read_into_the_model():
+    panda = gp.find_robot("panda").urdf
+    assert 'damping="0.003"' in panda.read_text()
+    robot = gp.load_urdf(panda, {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
+    f = ModelFriction.of(robot)
+    np.testing.assert_allclose(f.viscous, 0.003)
+    np.testing.assert_allclose(f(np.zeros(7)), 0.0)
+    u = np.array([0.5, -0.5, 1.0, 0.0, 2.0, -3.0, 0.1])
+    np.testing.assert_allclose(f(u), f.viscous * u + f.coulomb * np.tanh(u / 0.01))
+    assert ModelFriction.of(gp.load_urdf(ROOT / "urdf" / "rp.urdf")) is None  # the paper's arm declares none
+    assert ModelFriction.of(gp.load_urdf(UR5)) is None  # example-robot-data's UR5 too
+
+
+def test_a_declared_damping_is_tracked_with_the_friction_in_the_model(tmp_path):
+    """pybullet's KUKA iiwa declares damping 0.5 (issue "Model error": 0.49 rad off with the default config).
+    Here the UR5 with <dynamics damping="0.5"/> on every joint: with the friction in the model the error is that of
+    the undamped arm; without it, far larger."""
+    urdf = tmp_path / "ur5_damped.urdf"
+    text, n = re.subn(r'<dynamics damping="[^"]*"', '<dynamics damping="0.5"', UR5.read_text())
+    assert n == 6
+    urdf.write_text(text)
+    errors = {}
+    for mf in ("true", "false"):
+        cfg = load_config(UR5_CONFIG, ["simulation.mode=sampled", "simulation.duration=6", "simulation.plant_dt=1e-3",
+                                       "controller.compensation=none", f"controller.model_friction={mf}"])  # fmt: skip
+        out = cfg.build(load_model(urdf, cfg)).simulate()
+        errors[mf] = float(np.max(out.e_q_norm[out.t >= 4.0]))
+    assert errors["true"] < 1e-3 and errors["false"] > 5 * errors["true"], errors  # measured 2.9e-4 and 8.5e-2
+
+
+def _run(*overrides, duration=6.0):
+    cfg = load_config(UR5_CONFIG, ["simulation.mode=sampled", f"simulation.duration={duration}",
+                                   "simulation.plant_dt=1e-3", *overrides])  # fmt: skip
+    robot = load_model(UR5, cfg)
+    return cfg.build(robot)
+
+
+def test_switched_off_the_controller_is_todays_bit_for_bit(ur5):
+    """compensation none and no model friction: the run's controller is the bare GID controller itself, and a
+    Compensated with nothing in it returns its F unchanged."""
+    run = _run("controller.compensation=none", "controller.model_friction=false")
+    assert isinstance(run.controller, gp.GIDController)
+    wrapped = Compensated(_run("controller.compensation=none", "controller.model_friction=false").controller)
+    bare = run.controller
+    q, u = run.q0, run.u0
+    bare.reset(0.0, q, u)
+    wrapped.reset(0.0, q, u)
+    for k in range(5):
+        F1 = bare.step(k * 1e-3, q, u + 0.01 * k, 1e-3)
+        F2 = wrapped.step(k * 1e-3, q, u + 0.01 * k, 1e-3)
+        assert np.array_equal(F1, F2)
+
+
+@pytest.mark.parametrize("kind", ["gid", "computed_torque"])
+def test_with_masses_x1_2_the_observer_tracks_where_the_controller_alone_does_not(kind):
+    """A sampled loop at 1 kHz, plant masses x1.2: the error at the end of 6 s with the observer, and without."""
+    res = {}
+    for comp in ("observer", "none"):
+        run = _run(f"controller.type={kind}", f"controller.compensation={comp}", "plant.mass_scale=1.2")
+        out = run.simulate()
+        assert out.status == "ok", out.message
+        res[comp] = float(np.max(out.e_q_norm[out.t >= 4.0]))
+    assert res["observer"] < 2e-3, res  # measured: gid 6.1e-4 (none 0.10), computed torque 3.6e-4 (none 0.08)
+    assert res["none"] > 10 * res["observer"], res
+
+
+def test_the_compensation_keys_reach_the_mechanisms():
+    run = _run("controller.compensation=[observer, integral]", "controller.observer_gain=70",
+               "controller.observer_filter=none", "controller.integral_gain=12")  # fmt: skip
+    obs, ia = run.controller.mechanisms
+    assert isinstance(obs, MomentumObserver) and obs.gain == 70 and obs.filter is None
+    assert isinstance(ia, IntegralAction) and ia.gain == 12
+    run = _run("controller.compensation=integral")
+    assert run.controller.mechanisms[0].gain == pytest.approx(10.0**3 / 16)  # omega = 10: omega^3 / 16
+    cont = load_config(UR5_CONFIG, ["simulation.mode=continuous"])
+    from gid_pin.errors import ConfigWarning
+
+    with pytest.warns(ConfigWarning, match="sampled mode only"):
+        assert not cont.compensation().mechanisms
