@@ -333,6 +333,10 @@ def test_a_hostile_config_text(arena, capsys, case):
     attack(arena, capsys, rp_args(arena, None, config_text(arena, text)), 2, match)
 
 
+#: the sampled mode (the compensation and the plant's new cases act there)
+SAMPLED = {"simulation__mode": "sampled"}
+PUSH = {"link": "arm2", "force": [20, 0, 0], "start": 0.01, "duration": 0.01}
+
 VALUE_CASES = {
     "a1_div0": ({"controller__a1": "1/0"}, r"controller.a1: .*division by zero"),
     "a1_overflow": ({"controller__a1": "10^400"}, r"controller.a1: .*overflow"),
@@ -373,6 +377,50 @@ VALUE_CASES = {
     "gravity_text": ({"robot__gravity": [0, 0, "x"]}, r"robot.gravity\[2\]"),
     "nonphysical_bad": ({"robot__nonphysical_inertia": "maybe"}, r"robot.nonphysical_inertia: expected one of"),
     "engine_list": ({"plant__engine": ["mujoco"]}, r"plant.engine: expected one of"),
+    # compensation ("Model error")
+    "compensation_unknown": ({**SAMPLED, "controller__compensation": "magic"}, r"controller.compensation: expected "
+                             r"one of none, observer, integral"),
+    "compensation_twice": ({**SAMPLED, "controller__compensation": ["observer", "observer"]}, r"each mechanism once"),
+    "compensation_none_and": ({**SAMPLED, "controller__compensation": ["none", "observer"]}, r"none alone"),
+    "compensation_number": ({**SAMPLED, "controller__compensation": 3}, r"controller.compensation: expected"),
+    "compensation_empty": ({**SAMPLED, "controller__compensation": []}, r"controller.compensation: expected"),
+    "observer_gain_zero": ({**SAMPLED, "controller__observer_gain": 0}, r"controller.observer_gain: expected a "
+                           r"number > 0 \[1/s\]"),
+    "observer_gain_text": ({**SAMPLED, "controller__observer_gain": "fast"}, r"controller.observer_gain"),
+    "observer_gain_nan": ({**SAMPLED, "controller__observer_gain": ".nan"}, r"controller.observer_gain"),
+    "observer_filter_negative": ({**SAMPLED, "controller__observer_filter": -5}, r"controller.observer_filter"),
+    "integral_gain_inf": ({**SAMPLED, "controller__integral_gain": ".inf"}, r"controller.integral_gain"),
+    "model_friction_text": ({**SAMPLED, "controller__model_friction": "yes"}, r"controller.model_friction: expected "
+                            r"true or false"),
+    "coulomb_velocity_zero": ({**SAMPLED, "controller__coulomb_velocity": 0}, r"controller.coulomb_velocity"),
+    # the plant's new cases
+    "com_shift_negative": ({**SAMPLED, "plant__com_shift": -0.01}, r"plant.com_shift: expected a number >= 0"),
+    "com_shift_text": ({**SAMPLED, "plant__com_shift": "far"}, r"plant.com_shift"),
+    "push_not_mapping": ({**SAMPLED, "plant__push": "hard"}, r"plant.push: expected a mapping with link"),
+    "push_missing_key": ({**SAMPLED, "plant__push": {"link": "arm2", "force": [1, 0, 0]}}, r"plant.push: expected"),
+    "push_unknown_key": ({**SAMPLED, "plant__push": {**PUSH, "torque": 1}}, r"plant.push.torque: expected a key"),
+    "push_force_short": ({**SAMPLED, "plant__push": {**PUSH, "force": [1, 2]}}, r"plant.push.force: expected a list "
+                         r"of 3 numbers"),
+    "push_force_nan": ({**SAMPLED, "plant__push": {**PUSH, "force": [".nan", 0, 0]}}, r"plant.push.force\[0\]"),
+    "push_duration_negative": ({**SAMPLED, "plant__push": {**PUSH, "duration": -1}}, r"plant.push.duration"),
+    "push_link_unknown": ({**SAMPLED, "plant__push": {**PUSH, "link": "arm9"}}, r"plant.push.link: expected a link"),
+    "push_link_number": ({**SAMPLED, "plant__push": {**PUSH, "link": 3}}, r"plant.push.link: expected a URDF link"),
+    "push_continuous": ({"plant__push": PUSH}, r"plant.push: expected simulation.mode: sampled"),
+    "payload_at_negative": ({**SAMPLED, "plant__payload": {"link": "arm2", "mass": 1, "at": -1}},
+                            r"plant.payload.at: expected a number >= 0"),
+    "payload_at_continuous": ({"plant__payload": {"link": "arm2", "mass": 1, "at": 3}}, r"plant.payload.at: expected "
+                              r"simulation.mode: sampled"),
+    "rated_payload_negative": ({"robot__rated_payload": -3}, r"robot.rated_payload: expected a number > 0"),
+    "rated_payload_text": ({"robot__rated_payload": "heavy"}, r"robot.rated_payload"),
+    # package directories (issue "Hostile input, round 2")
+    "package_dirs_text": ({"robot__package_dirs": "meshes"}, r"robot.package_dirs: expected a list of directories"),
+    "package_dirs_missing": ({"robot__package_dirs": ["nowhere"]}, r"robot.package_dirs\[0\]: expected an existing "
+                             r"directory"),
+    "package_dirs_root": ({"robot__package_dirs": ["/"]}, r"robot.package_dirs\[0\]: expected a package's "
+                          r"directory, not /"),
+    "package_dirs_tmp": ({"robot__package_dirs": ["/tmp"]}, r"robot.package_dirs\[0\]: expected a package's"),
+    "package_dirs_home": ({"robot__package_dirs": [str(Path.home())]}, r"robot.package_dirs\[0\]: expected a "
+                          r"package's"),
 }
 
 
@@ -426,6 +474,11 @@ OPTION_CASES = {
     "out_file": (["--out", "{arena}/rp.yaml"], r"--out .*: expected a directory, got an existing file"),
     "unknown_option": (["--turbo"], r"unrecognized arguments: --turbo \(see gid-sim --help\)"),
     "fps_text": (["--fps", "fast"], r"argument --fps: invalid float value"),
+    "package_dir_missing": (["--package-dir", "{arena}/nowhere"], r"--package-dir .*: expected an existing "
+                            r"directory"),
+    "package_dir_root": (["--package-dir", "/"], r"--package-dir '/': expected a package's directory, not /"),
+    "package_dir_tmp": (["--package-dir", "/tmp"], r"--package-dir '/tmp': expected a package's directory"),
+    "package_dir_file": (["--package-dir", "{arena}/rp.yaml"], r"--package-dir .*: expected an existing directory"),
 }
 
 
@@ -480,6 +533,11 @@ SUBCOMMAND_CASES = {
     "sweep_scheduler_alone": (["sweep", "--scheduler", "tcp://127.0.0.1:1"], r"--scheduler: only with --executor dask"),
     "sweep_executor_unknown": (["sweep", "--executor", "spark"], r"argument --executor: invalid choice"),
     "robustness_serial_and_dask": (["robustness", "--serial", "--executor", "dask"], r"--serial: contradicts"),
+    "robustness_label_unknown": (["robustness", "--controllers", "gid+magic"], r"--controllers: expected"),
+    "robustness_label_empty": (["robustness", "--controllers", "gid+"], r"--controllers: expected"),
+    "robustness_label_type": (["robustness", "--controllers", "mpc+observer"], r"--controllers: expected"),
+    "design_observer_gain": (["design", "--set", "simulation.mode=sampled", "--set", "controller.observer_gain=-1"],
+                             r"controller.observer_gain"),
 }
 
 
@@ -750,13 +808,25 @@ API_CASES = {
     "package_dir_home": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, package_dirs=[Path.home()]),
     "package_dir_tmp": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, package_dirs=["/tmp"]),
     "package_dir_missing": lambda rp: __import__("gid_pin").load_urdf(RP_URDF, package_dirs=["/nowhere/at/all"]),
+    "observer_gain_negative": lambda rp: __import__("gid_pin").MomentumObserver(rp, -1.0),
+    "observer_gain_text": lambda rp: __import__("gid_pin").MomentumObserver(rp, "fast"),
+    "observer_filter_nan": lambda rp: __import__("gid_pin").MomentumObserver(rp, 10.0, float("nan")),
+    "integral_gain_zero": lambda rp: __import__("gid_pin").IntegralAction(rp, 0.0),
+    "push_force_nan": lambda rp: __import__("gid_pin").Push("arm2", (float("nan"), 0.0, 0.0), 0.0, 1.0),
+    "push_force_short": lambda rp: __import__("gid_pin").Push("arm2", (1.0, 0.0), 0.0, 1.0),
+    "push_start_negative": lambda rp: __import__("gid_pin").Push("arm2", (1.0, 0.0, 0.0), -1.0, 1.0),
+    "payload_at_negative": lambda rp: __import__("gid_pin").Payload("arm2", 1.0, at=-1.0),
+    "payload_at_inf": lambda rp: __import__("gid_pin").Payload("arm2", 1.0, at=float("inf")),
+    "com_shift_nan": lambda rp: __import__("gid_pin").PlantSpec(com_shift=float("nan")),
+    "com_shift_negative": lambda rp: __import__("gid_pin").PlantSpec(com_shift=-0.01),
 }
 
 
 #: step() of every controller of the family with a state that is not finite: a ParameterError naming the argument
 NONFINITE_STEPS = {
     f"{kind}_{arg}_{bad}": (kind, arg, bad)
-    for kind in ("gid", "gid_numba", "gid_reference", "computed_torque", "pd_gravity")
+    for kind in ("gid", "gid_numba", "gid_reference", "computed_torque", "pd_gravity", "gid_observer",
+                 "computed_torque_observer")
     for arg in ("q", "u")
     for bad in ("nan", "inf")
 }
@@ -766,6 +836,10 @@ def _family(rp, kind: str):
     from gid_pin import ComputedTorqueController, GIDController, PaperRPReference, PDGravityController
 
     ref = PaperRPReference(1.0)
+    if kind.endswith("_observer"):  # a compensation around the controller: its step checks first
+        from gid_pin import Compensated, MomentumObserver
+
+        return Compensated(_family(rp, kind.removesuffix("_observer")), [MomentumObserver(rp, 50.0, 100.0)])
     if kind.startswith("gid"):
         impl = {"gid": "fast", "gid_numba": "numba", "gid_reference": "reference"}[kind]
         return GIDController(rp, ref, gid_params(), implementation=impl)
