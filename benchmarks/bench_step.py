@@ -121,6 +121,17 @@ def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: fl
         fast.step(t, q, u, 1e-3)
 
     row["step"] = per_call(public_step, budget / 4)
+    # the same step() with the default compensation (the URDF's friction and the momentum observer, one C++ call)
+    inner = gp.GIDController(robot, ref, params, watchdog=gp.Watchdog(force_factor=math.inf, error_bound=math.inf))
+    comp = gp.Compensated(inner, [gp.MomentumObserver(robot, 100.0, 200.0)], gp.ModelFriction.of(robot))
+    comp.reset(0.0, q, u)
+
+    def compensated_step():
+        inner._u_r = u_r
+        comp.step(t, q, u, 1e-3)
+
+    row["step_comp"] = per_call(compensated_step, budget / 4)
+    row["comp_native"] = comp._core is not None
     row["gid_reference"] = per_call(lambda: slow(t, q, u, u_r), budget / 8)
     if n <= kron_max_n:
         kron = gp.GIDController(robot, ref, gp.GIDParameters(Q=60 * np.eye(n), a1=6.0, a2=8.0, sylvester="kronecker"))
@@ -228,6 +239,12 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['sampled']:.0f} | {r['sampled_1ms']:.0f} |")  # fmt: skip
     if not all(r["native"] for r in rows):
         print(f"\n(the compiled core is not in use: {native.reason()}; the C++ columns are empty)")
+    print("\n| model | n | step() [us] | step() with the default compensation [us] | ratio |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        how = "" if r["comp_native"] else " (Python)"
+        print(f"| {r['model']} | {r['n']} | {us(r['step'])} | {us(r['step_comp'])}{how} | "
+              f"{r['step_comp'] / r['step']:.2f} |")  # fmt: skip
     if drows:
         pr = next(r for r in rows if r["model"] == "panda")
         print("\n| Panda, 10 s tracking | real-time factor | GID RK4 / this |")

@@ -4,7 +4,7 @@
 # (docs/robustness.md, "Model error"): servo bandwidth omega = 10 1/s, the roots of (10) at -10 and
 # -20 (a1 = 30, a2 = 200), Q = 40 I (Q/2 = 2 omega); `gid-sim design` puts the bound of the 1 kHz rate
 # at omega <= 532 and of the effort limits, for this start, at omega <= 14.1. The controller's model
-# gets the URDF's friction, and the momentum observer (K_O = 100 1/s) estimates what it still misses.
+# gets the URDF's friction, and the momentum observer (K_O = 150 1/s) estimates what it still misses.
 # The default before the model-error issue: --set controller.compensation=none (with a1 = 6, a2 = 8,
 # Q = 8: omega = 2). The law as printed needs Q = 400 I for (81): --set controller.guard=none
 # --set controller.Q=400 --set controller.compensation=none.
@@ -29,8 +29,8 @@ controller:
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
   compensation: observer   # the generalized-momentum disturbance observer ("Model error")
-  observer_gain: 100       # K_O [1/s]; K_O dt = 0.1 at 1 kHz
-  observer_filter: 200     # [1/s] the low pass on its residual (sensor noise)
+  observer_gain: 150       # K_O [1/s]; K_O dt = 0.15 at 1 kHz (chosen by the matrix: docs/robustness.md)
+  observer_filter: 300     # [1/s] the low pass on its residual (sensor noise)
   model_friction: true     # the URDF's <dynamics damping friction> in the model
 simulation:
   duration: 10.0

@@ -4,8 +4,9 @@
 
 Runs from any directory, also with gid_pin installed from a wheel: the URDF and the config
 come from :func:`gid_pin.examples_dir` (a source checkout's ``urdf/`` and ``configs/``, or the
-wheel's copy of them).  The same run as ``gid-sim --robot rp --config rp``.  Measured: the
-40 s run ends at |e_q(T)| = 7.875e-05 (the README's quick start).
+wheel's copy of them).  The same run as ``gid-sim --robot rp --config rp``: the paper's law as
+printed (Q = 60 I of (126), guard none, the continuous mode).  Measured: the 40 s run ends at
+|e_q(T)| = 3.541e-05 (the README's quick start).
 """
 
 from __future__ import annotations

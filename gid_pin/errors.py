@@ -27,7 +27,7 @@ class ConfigError(GIDError):
         got: what it holds (its repr), or None.
     """
 
-    def __init__(self, file: str, key: str, expected: str, got: object = None):
+    def __init__(self, file: str, key: str, expected: str, got: object = None, hint: str = ""):
         self.file, self.key, self.expected, self.got = file, key, expected, got
         if key and not _KEY.fullmatch(key):  # a key that is not a name may be a line of some other file
             key = "a key that is not a name"
@@ -35,6 +35,8 @@ class ConfigError(GIDError):
         msg = f"{where}: expected {expected}"
         if got is not None:
             msg += f", got {echo(got)}"  # quoted only when short and plain: never a file's content
+        if hint:
+            msg += f"; {hint}"
         super().__init__(msg)
 
 

@@ -13,5 +13,7 @@ def test_benchmark_smoke_run_prints_the_tables(capsys):
     out = capsys.readouterr().out
     assert "BLAS 1 thread" in out and "pinocchio" in out
     rows = [line for line in out.splitlines() if line.startswith("| rp |") or line.startswith("| chain2 |")]
-    assert len(rows) == 2 and all(len(r.split("|")) == 19 for r in rows)  # 17 columns
+    main_rows = [r for r in rows if len(r.split("|")) == 19]  # the table of 17 columns
+    comp_rows = [r for r in rows if len(r.split("|")) == 7]  # step() with and without the compensation
+    assert len(main_rows) == 2 and len(comp_rows) == 2 and len(rows) == 4
     assert "| 7 |" in out  # the gain table

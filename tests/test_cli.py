@@ -122,13 +122,30 @@ def test_set_overrides_a_config_key(tmp_path):
 
 @pytest.mark.parametrize(
     "item, needle",
-    [("controller.a1=-1", "controller.a1: expected a finite number > 0"), ("a1=7", "section.key=value"),
-     ("controller.bogus=1", "controller.bogus")],
+    [("controller.a1=-1", "--set controller.a1=-1: expected a finite number > 0, got -1"),
+     ("a1=7", "section.key=value"),
+     ("controller.bogus=1", "--set controller.bogus=1: expected a known key of controller"),
+     ("controller.gaurd=none", "did you mean 'guard'?"),
+     ("controller.Q=-2", "--set controller.Q=-2: expected a number > 0"),
+     ("controller.Q=x", "a constant expression like 2*pi (unknown name 'x' in 'x'; known names: pi, e, sin")],
 )  # fmt: skip
-def test_bad_set_is_a_config_error(tmp_path, capsys, item, needle):
+def test_bad_set_is_a_config_error_that_names_the_set(tmp_path, capsys, item, needle):
+    """A bad --set is located at the --set, not in the file (which holds another value)."""
     cfg = short_config(tmp_path, duration=0.01)
     assert main(["--urdf", str(RP_URDF), "--config", str(cfg), "--set", item]) == 2
-    assert needle in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1, err
+
+
+def _located(items: list[str], needle: str) -> str:
+    """Where the error of needle ("KEY: expected ...") is reported: the --set that gave KEY, or KEY in the file."""
+    key, _, rest = needle.partition(": ")
+    for item in items:
+        dotted = item.partition("=")[0]
+        if key == dotted or key.startswith((dotted + ".", dotted + "[")):
+            sub = key[len(dotted) :].lstrip(".")
+            return f"--set {item}: " + (f"at {sub}: " if sub else "") + rest
+    return needle
 
 
 def test_plant_urdf_from_the_config(tmp_path):
@@ -256,7 +273,7 @@ def test_new_keys_validate_like_the_old_ones(tmp_path, capsys, items, needle):
         argv += ["--set", item]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("gid-sim: error: ") and needle in err, err
+    assert err.count("\n") == 1 and err.startswith("gid-sim: error: ") and _located(items, needle) in err, err
     assert not out.exists()
 
 

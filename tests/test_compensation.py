@@ -48,6 +48,9 @@ def test_the_momentum_identity_the_observer_rests_on(ur5):
     terms = ModelTerms(ur5, q, u)
     rhs = tau + terms.C.T @ u - terms.G
     np.testing.assert_allclose(p_dot, rhs, atol=1e-4 * np.abs(rhs).max())
+    # the form the observer sums: C^T u - G = M_dot u - n, n = C u + G (nonLinearEffects), M_dot u by differences
+    M_dot_u = (ur5.mass_matrix(ur5.integrate(q, h * u)) - ur5.mass_matrix(ur5.integrate(q, -h * u))) / (2 * h) @ u
+    np.testing.assert_allclose(terms.C.T @ u - terms.G, M_dot_u - terms.nle, atol=1e-6 * np.abs(terms.G).max())
 
 
 class _Plain:
@@ -204,3 +207,34 @@ def test_the_compensation_keys_reach_the_mechanisms():
 
     with pytest.warns(ConfigWarning, match="sampled mode only"):
         assert not cont.compensation().mechanisms
+
+
+def test_the_compiled_observer_gives_the_python_mechanisms_numbers():
+    """Friction + observer in one C++ call (gid_pin._native.Observer) against the Python mechanisms, tick by tick
+    along a sampled run of the Panda (whose URDF declares damping)."""
+    from gid_pin.control import native
+
+    if not native.available():
+        pytest.skip(native.reason())
+    cfg = load_config(ROOT / "configs" / "panda.yaml",
+                      ["simulation.mode=sampled", "simulation.duration=0.3", "simulation.plant_dt=1e-3",
+                       "plant.mass_scale=1.2"])  # fmt: skip
+    robot = load_model(gp.find_robot("panda").urdf, cfg)
+    fast, slow = cfg.build(robot).controller, cfg.build(robot).controller
+    slow = Compensated(slow.inner, slow.mechanisms, slow.friction, implementation="python")
+    assert fast._core is not None and slow._core is None and fast.friction is not None
+    run = cfg.build(robot)
+    plant = run.make_plant()
+    q, u = run.q0, run.u0
+    plant.reset(q, u)
+    for c in (fast, slow):
+        c.reset(0.0, q, u)
+    worst = 0.0
+    for k in range(300):
+        F1, F2 = fast.step(k * 1e-3, q, u, 1e-3), slow.step(k * 1e-3, q, u, 1e-3)
+        worst = max(worst, float(np.max(np.abs(F1 - F2)) / max(1.0, np.max(np.abs(F2)))))
+        plant.advance(F2, 1e-3)
+        q, u = plant.q, plant.u
+    assert worst < 1e-12, worst
+    np.testing.assert_allclose(fast(0.3, q, u, fast.reference_velocity).F, slow(0.3, q, u, slow.reference_velocity).F,
+                               rtol=1e-12, atol=1e-12)  # fmt: skip

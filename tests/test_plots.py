@@ -40,3 +40,21 @@ def test_units_follow_the_joint_kind(rp_run, rp_robot, tmp_path, monkeypatch):
     )
     write_plots(rp_run, tmp_path, joint_kinds(rp_robot))
     assert "theta [rad]" in labels and "d [m]" in labels and "d [m/s]" in labels and "F [N]" in labels
+
+
+def test_the_force_plot_draws_the_effort_limits_and_every_time_axis_has_its_numbers(rp_run, tmp_path, monkeypatch):
+    """Dashed lines at +-limit per joint; in a 2-column grid of 7 joints, joint 6 (above an empty cell) keeps the
+    numbers of its time axis."""
+    import matplotlib.axes
+
+    from gid_pin.viz.plots import _joint_grid
+
+    lines = []
+    orig = matplotlib.axes.Axes.axhline
+    monkeypatch.setattr(matplotlib.axes.Axes, "axhline",
+                        lambda self, y=0, *a, **k: lines.append(y) or orig(self, y, *a, **k))  # fmt: skip
+    write_plots(rp_run, tmp_path, ["revolute", "prismatic"], np.array([1000.0, np.inf]))
+    assert 1000.0 in lines and -1000.0 in lines and not any(abs(y) == np.inf for y in lines)
+    fig, axes = _joint_grid(7, "seven joints")
+    shown = [ax.xaxis.get_tick_params(which="major").get("labelbottom", True) for ax in axes]
+    assert shown == [False, False, False, False, False, True, True], shown

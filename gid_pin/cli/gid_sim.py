@@ -328,13 +328,14 @@ def run(args: argparse.Namespace) -> int:
         res = spec.simulate(progress=_Progress())
         try:
             summ = write_run(res, rundir.path, {**_owner(args), "overrides": list(args.set),
-                                                "compile_time_s": compile_s, "files": files})  # fmt: skip
+                                                "compile_time_s": compile_s, "files": files},
+                             robot.effort_limits())  # fmt: skip
             lines: list[str] = []
             if not args.no_plots:
                 from ..sim.defaults import joint_kinds
                 from ..viz.plots import write_plots
 
-                write_plots(res, rundir.path, joint_kinds(robot))
+                write_plots(res, rundir.path, joint_kinds(robot), robot.effort_limits())
                 lines.append(f"wrote             {', '.join(str(out / p) for p in PLOT_FILES)}")
         except OSError as exc:
             raise write_error(out, exc) from None
@@ -354,6 +355,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"rms |e_q|         {summ['rms_error']:.3e}")
         forces = ", ".join(f"{j} {v:.4g}" for j, v in summ["max_abs_force"].items())
         print(f"max |F|           {forces}")
+        if summ["effort_exceeded"]:
+            over = ", ".join(f"{j} {r * summ['effort_limit'][j]:.4g} > {summ['effort_limit'][j]:.4g} ({r:.2f} x)"
+                             for j, r in summ["effort_exceeded"].items())  # fmt: skip
+            print(f"WARNING           |F| exceeded the URDF's effort limit [N m or N]: {over}")
         if "loop" in summ:
             lp = summ["loop"]
             rate, engine = spec.options.control_rate, spec.plant_spec.engine
@@ -692,8 +697,14 @@ def run_robots(args: argparse.Namespace) -> int:
         except GIDError as exc:
             why = str(exc).removeprefix(f"{entry.urdf}: ")
             print(f"{name:28s} {'-':>3s}  does not load as is: {why}")
+    from ..dynamics.robots import free_flyer_names, urdf_of
     from ..shipped import config_names, urdf_names
 
+    left = free_flyer_names()
+    print(f"left out of --robot: {len(left)} models to which example-robot-data's loader gives a free-flyer base "
+          "(the law needs a fixed one); their URDFs load fixed to the world with --urdf:")  # fmt: skip
+    for name in left:
+        print(f"  {name:26s} --urdf {urdf_of(name)}")
     print(f"shipped with gid_pin: --robot {', '.join(urdf_names())} (the paper's RP arm); "
           f"--config {', '.join(config_names())}")  # fmt: skip
     return 0

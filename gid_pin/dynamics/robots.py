@@ -21,10 +21,14 @@ from ..errors import GIDError
 class UnknownRobot(GIDError):
     """A robot name that example-robot-data does not ship as a fixed-base URDF model."""
 
-    def __init__(self, name: str, valid: list[str]):
+    def __init__(self, name: str, valid: list[str], hint: str = ""):
+        import difflib
+
         self.name, self.valid = name, list(valid)
-        super().__init__(f"--robot {name!r}: not a fixed-base URDF model of example-robot-data; valid names: "
-                         + ", ".join(valid))  # fmt: skip
+        close = difflib.get_close_matches(name, self.valid, n=1, cutoff=0.6)
+        mean = f"did you mean {close[0]!r}? " if close else ""
+        super().__init__(f"--robot {name!r}: not a fixed-base URDF model of example-robot-data; {mean}{hint}"
+                         "valid names: " + ", ".join(valid))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -47,13 +51,33 @@ def robot_names() -> list[str]:
     return [name for name, cls in _loaders().items() if not cls.free_flyer and cls.urdf_filename]
 
 
+def free_flyer_names() -> list[str]:
+    """Names of the example-robot-data models whose loader gives them a free-flyer base (left out of --robot): their
+    URDF, given with --urdf, loads fixed to the world (the law needs a fixed base)."""
+    return [name for name, cls in _loaders().items() if cls.free_flyer and cls.urdf_filename]
+
+
+def urdf_of(name: str) -> Path:
+    """The URDF file of any example-robot-data model with one (fixed-base or not)."""
+    from example_robot_data.robots_loader import getModelPath
+
+    cls = _loaders()[name]
+    sub = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
+    return Path(normpath(join(cls.model_path or getModelPath(sub), sub)))
+
+
 def find_robot(name: str) -> RobotEntry:
-    """The URDF and package directories of the model ``name``; :class:`UnknownRobot` lists the valid names."""
+    """The URDF and package directories of the model ``name``; :class:`UnknownRobot` lists the valid names, and for
+    a free-flyer model of example-robot-data says how to load its URDF with --urdf."""
     from example_robot_data.robots_loader import getModelPath
 
     names = robot_names()
     if name not in names:
-        raise UnknownRobot(name, names)
+        hint = ""
+        if name in free_flyer_names():
+            hint = (f"example-robot-data's loader gives {name} a free-flyer base; its URDF loads fixed to the world "
+                    f"with --urdf {urdf_of(name)}; ")  # fmt: skip
+        raise UnknownRobot(name, names, hint)
     cls = _loaders()[name]
     sub = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
     model_path = cls.model_path or getModelPath(sub)
@@ -153,5 +177,5 @@ def package_dirs_for(urdf: str | Path, named: Collection[str | os.PathLike] = ()
     return tuple(dict.fromkeys(dirs))
 
 
-__all__ = ["RobotEntry", "UnknownRobot", "erd_package_dir", "find_robot", "load_with_locks", "package_dirs_for",
-           "robot_names", "ros_packages_above", "too_wide"]
+__all__ = ["RobotEntry", "UnknownRobot", "erd_package_dir", "find_robot", "free_flyer_names", "load_with_locks",
+           "package_dirs_for", "robot_names", "ros_packages_above", "too_wide", "urdf_of"]

@@ -57,8 +57,9 @@ def _tokenize(text: str) -> list[str]:
 
 
 class _Parser:
-    def __init__(self, text: str):
+    def __init__(self, text: str, constant: bool = False):
         self.text = text
+        self.constant = constant  #: a constant: no t
         self.toks = _tokenize(text)
         self.i = 0
         self.depth = 0
@@ -126,7 +127,7 @@ class _Parser:
             return node
         if tok[0].isdigit() or tok[0] == ".":
             return ("num", float(tok))
-        if tok == "t":
+        if tok == "t" and not self.constant:
             return ("t",)
         if tok in CONSTANTS:
             return ("num", CONSTANTS[tok])
@@ -135,17 +136,19 @@ class _Parser:
             arg = self.expr()
             self.take(")")
             return ("fn", tok, arg)
-        valid = ", ".join(["t", *CONSTANTS, *FUNCTIONS])
+        if tok == "t":
+            raise ExpressionError(f"t in {self.text!r}: a constant cannot depend on the time")
+        valid = ", ".join([*([] if self.constant else ["t"]), *CONSTANTS, *FUNCTIONS])
         raise ExpressionError(f"unknown name {tok!r} in {self.text!r}; known names: {valid}")
 
 
-def parse(text: str) -> Node:
-    """Parse ``text`` into an expression tree; raises :class:`ExpressionError`."""
+def parse(text: str, constant: bool = False) -> Node:
+    """Parse ``text`` into an expression tree (``constant``: without t); raises :class:`ExpressionError`."""
     if not isinstance(text, str):
         raise ExpressionError(f"expected an expression in t as text, got {echo(text)}")
     if len(text) > MAX_EXPRESSION_LENGTH:
         raise ExpressionError(f"expression of {len(text)} characters; at most {MAX_EXPRESSION_LENGTH} are accepted")
-    return _Parser(text).parse()
+    return _Parser(text, constant).parse()
 
 
 def tree_size(node: Node, limit: int = MAX_EXPRESSION_NODES) -> int:

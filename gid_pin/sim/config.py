@@ -24,7 +24,7 @@ from ..control.watchdog import Watchdog
 from ..dynamics.model import RobotModel
 from ..dynamics.urdf_check import NONPHYSICAL_INERTIA
 from ..errors import ConfigError, ConfigWarning, ExpressionError, ParameterError
-from ..limits import MAX_CONFIG_BYTES, MAX_YAML_NODES
+from ..limits import MAX_CONFIG_BYTES, MAX_YAML_NODES, echo
 from ..reference.expression import Expression, depends_on_t, parse
 from ..reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
 from . import compensation_config
@@ -62,6 +62,16 @@ REQUIRED = ("controller",)
 PAYLOAD_KEYS = ("link", "mass", "offset", "at")
 #: the keys of a push mapping (plant.push)
 PUSH_KEYS = ("link", "force", "start", "duration")
+
+
+def did_you_mean(name: object, valid) -> str:
+    """'did you mean X?' for the closest valid name (difflib), or ''."""
+    import difflib
+
+    if not isinstance(name, str):
+        return ""
+    close = difflib.get_close_matches(name, list(valid), n=1, cutoff=0.6)
+    return f"did you mean {close[0]!r}?" if close else ""
 
 
 @dataclass
@@ -111,8 +121,18 @@ class Config:
     base_dir: Path = field(default_factory=Path.cwd)
 
     # --------------------------------------------------------------- helpers
-    def error(self, key: str, expected: str, got: object = None) -> ConfigError:
-        return ConfigError(self.file, key, expected, got)
+    #: --set overrides by their dotted key: "section.key" -> the "section.key=value" text given
+    overrides: dict[str, str] = field(default_factory=dict)
+
+    def error(self, key: str, expected: str, got: object = None, hint: str = "") -> ConfigError:
+        """The error for ``key``, located where its value came from: a ``--set`` override, or the file."""
+        for dotted, item in self.overrides.items():
+            if key == dotted or key.startswith((dotted + ".", dotted + "[")):
+                rest = key[len(dotted) :].lstrip(".")
+                # the user's own command line, quoted as typed (short and printable), else described
+                said = item if len(item) <= 200 and item.isprintable() else echo(item)
+                return ConfigError(f"--set {said}", f"at {rest}" if rest else "", expected, got, hint)
+        return ConfigError(self.file, key, expected, got, hint)
 
     def section(self, name: str) -> dict[str, Any]:
         """The mapping of a section ({} where it is absent)."""
@@ -164,13 +184,13 @@ class Config:
         if isinstance(v, bool):
             raise self.error(key, what, v)
         if isinstance(v, str):
+            example = "2*pi" if positive else "pi/2" if nonneg else "-pi/2"  # one the key accepts
             try:
-                tree = parse(v)
-                if depends_on_t(tree):
-                    raise self.error(key, what + " (a constant, not a function of t)", v)
+                tree = parse(v, constant=True)
+                assert not depends_on_t(tree)
                 x = Expression(v)(0.0)
             except ExpressionError as exc:
-                raise self.error(key, f"{what} or a constant expression like -pi/2 ({exc})") from None
+                raise self.error(key, f"{what} or a constant expression like {example} ({exc})") from None
         elif isinstance(v, (int, float)):
             x = float(v)
         else:
@@ -204,7 +224,7 @@ class Config:
             raise self.error("", "a YAML mapping with sections " + ", ".join(SCHEMA), type(self.data).__name__)
         for name in self.data:
             if name not in SCHEMA:
-                raise self.error(str(name), f"a known section ({', '.join(SCHEMA)})")
+                raise self.error(str(name), f"a known section ({', '.join(SCHEMA)})", hint=did_you_mean(name, SCHEMA))
         for name in REQUIRED:
             if name not in self.data:
                 raise self.error(name, "this section to be present")
@@ -216,7 +236,8 @@ class Config:
                 raise self.error(name, "a mapping of keys", sec)
             for k in sec:
                 if k not in keys:
-                    raise self.error(f"{name}.{k}", f"a known key of {name} ({', '.join(keys)})")
+                    raise self.error(f"{name}.{k}", f"a known key of {name} ({', '.join(keys)})",
+                                     hint=did_you_mean(k, keys))  # fmt: skip
         locked = self.section("robot").get("locked_joints")
         if locked is not None and not isinstance(locked, Mapping):
             raise self.error("robot.locked_joints", "a mapping joint name -> coordinate [rad or m]", locked)
@@ -593,17 +614,19 @@ def load_model(urdf: str | Path, cfg: Config) -> RobotModel:
         return load_urdf(urdf, cfg.locked_joints, cfg.gravity, package_dirs=cfg.package_dirs,
                          nonphysical_inertia=cfg.nonphysical_inertia)  # fmt: skip
     except JointNotFound as exc:
-        raise ConfigError(
-            cfg.file, "robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name
-        ) from None
+        raise cfg.error("robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name,
+                        did_you_mean(exc.name, exc.valid)) from None  # fmt: skip
     except ParameterError as exc:
         if exc.key is None or not exc.key.startswith("package_dirs"):
             raise
-        raise ConfigError(cfg.file, f"robot.{exc.key}", exc.expected or "", exc.got) from None
+        raise cfg.error(f"robot.{exc.key}", exc.expected or "", exc.got) from None
 
 
-def apply_overrides(data: Any, overrides: list[str], file: str) -> dict[str, Any]:
-    """Apply ``section.key=value`` overrides (value read as YAML, e.g. ``controller.Q=[[60,0],[0,60]]``)."""
+def apply_overrides(data: Any, overrides: list[str], file: str, given: dict[str, str] | None = None) -> dict[str, Any]:
+    """Apply ``section.key=value`` overrides (value read as YAML, e.g. ``controller.Q=[[60,0],[0,60]]``).
+
+    ``given``, when passed, receives each override's dotted key and text (so an error can name the --set it
+    came from)."""
     if not isinstance(data, dict):
         return data
     for item in overrides:
@@ -616,9 +639,13 @@ def apply_overrides(data: Any, overrides: list[str], file: str) -> dict[str, Any
         except yaml.YAMLError:
             raise ConfigError(file, key, "a YAML value after '='", text) from None
         section = data.setdefault(parts[0], {})
+        if section is None:
+            section = data[parts[0]] = {}
         if not isinstance(section, dict):
             raise ConfigError(file, parts[0], "a mapping of keys", section)
         section[parts[1]] = value
+        if given is not None:
+            given[f"{parts[0].strip()}.{parts[1].strip()}"] = item.strip()
     return data
 
 
@@ -713,8 +740,9 @@ def load_config(path: str | Path, overrides: list[str] | None = None) -> Config:
     if data is not None and not isinstance(data, Mapping):  # not a config at all: say nothing of its content
         raise ConfigError(str(path), "", f"a YAML mapping with sections {', '.join(SCHEMA)}, not a YAML "
                           f"{type(data).__name__}")  # fmt: skip
-    data = apply_overrides(data if data is not None else {}, overrides or [], str(path))
-    cfg = Config(data, str(path), path.stem, path.parent)
+    given: dict[str, str] = {}
+    data = apply_overrides(data if data is not None else {}, overrides or [], str(path), given)
+    cfg = Config(data, str(path), path.stem, path.parent, given)
     cfg.validate_structure()
     return cfg
 

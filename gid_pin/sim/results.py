@@ -34,11 +34,23 @@ def trajectory_rows(res: SimulationResult) -> np.ndarray:
     return np.column_stack([res.t, per_joint, res.phi, res.e_u_norm, res.realisation])
 
 
-def summary(res: SimulationResult) -> dict[str, Any]:
+def effort_exceeded(res: SimulationResult, effort: np.ndarray) -> dict[str, float]:
+    """The joints whose largest |F| (applied, or commanded before a saturation) exceeded the URDF's effort limit:
+    joint -> that |F| over the limit."""
+    peak = np.max(np.abs(res.F), axis=0) if len(res.t) else np.zeros(len(res.joint_names))
+    if res.loop_stats is not None:
+        peak = np.maximum(peak, res.loop_stats.peak_command)
+    return {j: float(peak[i] / effort[i]) for i, j in enumerate(res.joint_names)
+            if np.isfinite(effort[i]) and peak[i] > effort[i]}  # fmt: skip
+
+
+def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str, Any]:
     """The run's summary (the keys of summary.json).
 
     final_error_norm = |e_q(T)|, final_velocity_error_norm = |u(T) - q_r_dot(T)| (tracking
     velocity error), rms_error = sqrt(mean over logged rows of |e_q|^2), max_abs_force per joint.
+    With the URDF's ``effort`` limits: effort_limit per joint, and effort_exceeded, the joints whose
+    largest |F| passed it (that |F| over the limit; {} when none did).
     """
     e_q = res.e_q_norm
     out = {
@@ -62,6 +74,10 @@ def summary(res: SimulationResult) -> dict[str, Any]:
             "step_time_p99_s": float(st.step_time_p99_s),
             "peak_command": {j: float(st.peak_command[i]) for i, j in enumerate(res.joint_names)},
         }
+    if effort is not None:
+        out["effort_limit"] = {j: (float(e) if np.isfinite(e) else None) for j, e in zip(res.joint_names, effort,
+                                                                                         strict=True)}  # fmt: skip
+        out["effort_exceeded"] = effort_exceeded(res, effort)
     return out
 
 
@@ -77,8 +93,9 @@ def atomic_write(path: Path, text: str) -> None:
             raise
 
 
-def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Write trajectory.csv and summary.json into out_dir; returns the summary.
+def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None,
+              effort: np.ndarray | None = None) -> dict[str, Any]:  # fmt: skip
+    """Write trajectory.csv and summary.json into out_dir; returns the summary (``effort``: see :func:`summary`).
 
     Each file is written to a temporary name and renamed, so a file is either whole or absent.
     """
@@ -90,7 +107,7 @@ def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str
     for row in trajectory_rows(res):
         w.writerow([repr(float(x)) for x in row])
     atomic_write(out / "trajectory.csv", buf.getvalue())
-    summ = summary(res)
+    summ = summary(res, effort)
     if extra:
         summ.update(extra)
     write_json(out / "summary.json", summ)

@@ -35,8 +35,10 @@ def _joint_grid(n: int, title: str):
     flat = axes.ravel()
     for ax in flat[n:]:
         ax.set_visible(False)
-    for ax in flat[max(n - cols, 0) : n]:
-        ax.set_xlabel("t [s]")
+    for k in range(n):
+        if k + cols >= n:  # nothing drawn below it: its time axis carries the numbers (sharex hides them otherwise)
+            flat[k].set_xlabel("t [s]")
+            flat[k].xaxis.set_tick_params(labelbottom=True)
     return fig, flat[:n]
 
 
@@ -47,10 +49,12 @@ def _finish(fig, path: Path) -> Path:
     return path
 
 
-def write_plots(res: SimulationResult, out_dir: str | Path, kinds: list[str] | None = None) -> list[Path]:
+def write_plots(res: SimulationResult, out_dir: str | Path, kinds: list[str] | None = None,
+                effort: np.ndarray | None = None) -> list[Path]:  # fmt: skip
     """Write the figures of :data:`PLOT_FILES` into out_dir; returns their paths.
 
     kinds: ``revolute`` or ``prismatic`` per joint (for the units); default revolute.
+    effort: the URDF's effort limits per joint, drawn as dashed lines at +-limit on the force plot (inf: none).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -79,6 +83,9 @@ def write_plots(res: SimulationResult, out_dir: str | Path, kinds: list[str] | N
     fig, axes = _joint_grid(n, "Control forces F = M tau_s")
     for i, ax in enumerate(axes):
         ax.plot(t, res.F[:, i], color="C3", label=f"F {res.joint_names[i]}")
+        if effort is not None and np.isfinite(effort[i]):
+            ax.axhline(effort[i], color="0.3", ls="--", lw=0.9, label=f"effort limit {effort[i]:g}")
+            ax.axhline(-effort[i], color="0.3", ls="--", lw=0.9)
         ax.set_ylabel(f"F [{UNITS[kinds[i]]['F']}]")
         ax.legend(loc="best", fontsize=8)
     paths.append(_finish(fig, out / "forces.png"))

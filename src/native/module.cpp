@@ -11,6 +11,7 @@
 
 #include "law.hpp"
 #include "loops.hpp"
+#include "observer.hpp"
 #include "pinocchio_calls.hpp"
 #include "reference.hpp"
 
@@ -255,6 +256,44 @@ NB_MODULE(_native, m) {
             return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
           },
           "q"_a, "u"_a, "F"_a, "reps"_a, "Seconds per ABA call, in C++.");
+
+  nb::class_<gid::Observer>(m, "Observer")
+      .def(
+          "__init__",
+          [](gid::Observer* self, const std::string& text, double gain, double filter, const VectorXd& viscous,
+             const VectorXd& coulomb, double coulomb_velocity) {
+            pinocchio::Model model = load_model(text);
+            if (viscous.size() != model.nv || coulomb.size() != model.nv)
+              throw std::invalid_argument("gid_pin._native.Observer: friction needs one value per joint");
+            new (self) gid::Observer(model, gain, filter, viscous, coulomb, coulomb_velocity);
+          },
+          "model_text"_a, "gain"_a, "filter"_a, "viscous"_a, "coulomb"_a, "coulomb_velocity"_a)
+      .def(
+          "reset",
+          [](gid::Observer& o, Vec q0, Vec u0) {
+            if (q0.size() != o.nq() || u0.size() != o.nv())
+              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u nv");
+            o.reset(q0, u0);
+          },
+          "q0"_a, "u0"_a)
+      .def(
+          "step",
+          [](gid::Observer& o, Vec q, Vec u, double dt, Vec F, Vec bound, Arr out) {
+            if (q.size() != o.nq() || u.size() != o.nv() || F.size() != o.nv() || bound.size() != o.nv() ||
+                static_cast<long>(out.size()) != o.nv())
+              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u, F, bound and out nv");
+            VectorXd F_out(o.nv());
+            int status = o.step(q, u, dt, F, F_out);
+            std::copy(F_out.data(), F_out.data() + o.nv(), out.data());
+            for (long i = 0; i < o.nv() && status == 0; ++i)
+              if (!(std::abs(F_out[i]) <= bound[i])) status = 2;
+            return status;
+          },
+          "q"_a, "u"_a, "dt"_a, "F"_a, "bound"_a, "out"_a,
+          "One tick: out = F + f(u) - r_f (the friction and the observer's filtered residual); 0, 1 where out is not "
+          "finite, 2 where |out_i| > bound_i.")
+      .def_prop_ro("r", [](const gid::Observer& o) { return VectorXd(o.r()); })
+      .def_prop_ro("r_f", [](const gid::Observer& o) { return VectorXd(o.r_f()); });
 
   nb::class_<Plant>(m, "Plant")
       .def(nb::init<const std::string&, const VectorXd&, const VectorXd&, double, double>(), "model_text"_a,

@@ -3,7 +3,9 @@
 #include <stdexcept>
 
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/serialization.hpp>
 
 namespace gid {
@@ -22,6 +24,17 @@ void aba(const pinocchio::Model& model, pinocchio::Data& data, const Eigen::Vect
          const Eigen::VectorXd& F, Eigen::VectorXd& acc) {
   using Ref = Eigen::Ref<const Eigen::VectorXd>;  // the argument type of the instantiation in libpinocchio
   acc = pinocchio::aba(model, data, Ref(q), Ref(u), Ref(F));
+}
+
+void mass_matrix(const pinocchio::Model& model, pinocchio::Data& data, const Eigen::VectorXd& q, Eigen::MatrixXd& M) {
+  using Ref = Eigen::Ref<const Eigen::VectorXd>;
+  M = pinocchio::crba(model, data, Ref(q));
+  M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+}
+
+void nonlinear_effects(const pinocchio::Model& model, pinocchio::Data& data, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& u, Eigen::VectorXd& n) {
+  n = pinocchio::nonLinearEffects(model, data, q, u);
 }
 
 void integrate(const pinocchio::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v,

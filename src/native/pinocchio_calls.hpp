@@ -22,6 +22,13 @@ pinocchio::Model load_model(const std::string& text);
 void aba(const pinocchio::Model& model, pinocchio::Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& u,
          const Eigen::VectorXd& F, Eigen::VectorXd& acc);
 
+// M(q) from CRBA, both triangles filled, written into M.
+void mass_matrix(const pinocchio::Model& model, pinocchio::Data& data, const Eigen::VectorXd& q, Eigen::MatrixXd& M);
+
+// n = C(q, u) u + G(q): RNEA at zero acceleration (nonLinearEffects).
+void nonlinear_effects(const pinocchio::Model& model, pinocchio::Data& data, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& u, Eigen::VectorXd& n);
+
 // q_out = integrate(q, v) (Pinocchio's integrate: a configuration moved along the tangent vector v).
 void integrate(const pinocchio::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                Eigen::VectorXd& q_out);

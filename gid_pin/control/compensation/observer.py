@@ -24,13 +24,23 @@ error dynamics with that residual torque, about (D / K_O) / (M omega^2).  Where 
 the acceleration (a mass error: tau_d = (M - M_true) u_dot + ...), r and u_dot form a loop of
 gain (M_true - M) / M_true per unit, stable for any plant heavier than half the model.
 
-In a sampled loop (one tick dt, tau held), the integral is the sum over the ticks of (tau + C^T u
-- G + r) dt, forward Euler: r_k = (1 - K_O dt) r_k-1 + K_O dt tau_d.  So the rate bounds the gain:
-K_O dt < 2 for a stable r, K_O dt < 1 for an r that does not oscillate (``gid-sim design`` checks
-it).  The price: sensor noise of sigma_u on u reaches r as about K_O M sigma_u per tick.
+In a sampled loop (one tick dt, tau held) the integral is a sum over the ticks.  C^T u - G is not
+formed itself: with M_dot = C + C^T it is M_dot u - n, n = C u + G the nonlinear effects (RNEA at
+zero acceleration), and over a tick int M_dot u dt = (M_k - M_k-1) (u_k + u_k-1) / 2 to second
+order.  So
 
-Cost per tick: CRBA, ``computeCoriolisMatrix`` and gravity (three Pinocchio calls) and a few
-vector operations.
+    I_k = I_k-1 + (tau_k-1 - n_k-1 + r_k-1) dt + (M_k - M_k-1) (u_k + u_k-1) / 2,
+    r_k = K_O (M_k u_k - p_0 - I_k),
+
+two Pinocchio calls a tick (CRBA and ``nonLinearEffects``, half the cost of forming the Coriolis
+matrix).  tau_k-1 is exact (held over the tick); the rest is forward Euler in r:
+r_k = (1 - K_O dt) r_k-1 + K_O dt tau_d.  So the rate bounds the gain: K_O dt < 2 for a stable r,
+K_O dt < 1 for an r that does not oscillate (``gid-sim design`` checks it).  The price: sensor
+noise of sigma_u on u reaches r as about K_O M sigma_u per tick, which the optional low pass on r
+(``observer_filter``, bandwidth K_f) cuts to K_f dt of that, for a lag of 1/K_f more.
+
+Cost per tick: CRBA and ``nonLinearEffects`` and a few vector operations (in C++, with the URDF's
+friction, in one call where the compiled core is in use: ``gid_pin._native.Observer``).
 """
 
 from __future__ import annotations
@@ -43,7 +53,8 @@ from ..control_step import ControlStep
 
 
 class MomentumObserver:
-    """r = K_O [p - p(t0) - sum (tau + C^T u - G + r) dt], p = M(q) u; the correction is -r."""
+    """r = K_O [M u - p(t0) - I], I the sum over the ticks of (tau - n + r) dt + (M_k - M_k-1) u_bar; the correction
+    is -r, or -r_f, r through a first-order low pass of bandwidth ``filter_bandwidth`` [1/s]."""
 
     name = "observer"
 
@@ -56,23 +67,27 @@ class MomentumObserver:
         self.r_f = np.zeros(robot.nv)  #: r through the output low pass (what is applied)
         self._p0 = np.zeros(robot.nv)
         self._integral = np.zeros(robot.nv)
-        self._beta = np.zeros(robot.nv)
-        self._pending: tuple[np.ndarray, float] | None = None  # (tau + beta + r, dt) of the last tick
+        self._M_prev = self._u_prev = self._n = None
+        self._pending: tuple[np.ndarray, float] | None = None  # (tau - n + r, dt) of the last tick
 
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
-        self._p0 = self.robot.mass_matrix(q0) @ u0
+        M0 = self.robot.mass_matrix(q0)
+        self._p0 = M0 @ u0
         self._integral = np.zeros(self.robot.nv)
         self.r = np.zeros(self.robot.nv)
         self.r_f = np.zeros(self.robot.nv)
+        self._M_prev, self._u_prev = M0, np.array(u0, dtype=float)
         self._pending = None
 
     def correction(self, t: float, terms, step: ControlStep, dt: float) -> np.ndarray:
-        """-r at this tick: the last tick's (tau + C^T u - G + r) dt joins the integral, then r from p = M u."""
+        """-r_f at this tick: the last tick's (tau - n + r) dt and (M_k - M_k-1) u_bar join the integral, then r."""
+        M, u = terms.M, terms.u
         if self._pending is not None:
             rate, h = self._pending
-            self._integral += rate * h
-        self.r = self.gain * (terms.M @ terms.u - self._p0 - self._integral)
-        self._beta = terms.C.T @ terms.u - terms.G  # C^T u - G at this tick, for the next integral step
+            self._integral = self._integral + rate * h + (M - self._M_prev) @ (0.5 * (u + self._u_prev))
+        self.r = self.gain * (M @ u - self._p0 - self._integral)
+        self._n = terms.nle  # C u + G at this tick, for the next integral step
+        self._M_prev, self._u_prev = M, u
         self._dt = dt
         if self.filter is None:
             self.r_f = self.r
@@ -82,7 +97,7 @@ class MomentumObserver:
 
     def sent(self, tau: np.ndarray) -> None:
         """The rigid-body torque commanded this tick, held until the next one."""
-        self._pending = (tau + self._beta + self.r, self._dt)
+        self._pending = (tau - self._n + self.r, self._dt)
 
     def current(self) -> np.ndarray:
         return -self.r_f

@@ -1,0 +1,45 @@
+// The compensation of gid_pin/control/compensation in C++: the URDF's friction in the model and the
+// generalized-momentum observer (observer.py), in one call per tick, with the same arithmetic order
+// as the Python mechanisms.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <pinocchio/multibody.hpp>
+
+namespace gid {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+class Observer {
+ public:
+  // gain: K_O [1/s]; filter: the bandwidth of the low pass on r [1/s] (<= 0: none); viscous, coulomb and
+  // coulomb_velocity: ModelFriction (all zero: no friction term).
+  Observer(const pinocchio::Model& model, double gain, double filter, const VectorXd& viscous,
+           const VectorXd& coulomb, double coulomb_velocity);
+
+  void reset(const VectorXd& q0, const VectorXd& u0);
+
+  // One tick: F_out = F_in + f(u) - r_f, and what the next tick integrates.  Returns 0, or 1 where F_out
+  // is not finite (nothing of the state is kept then).
+  int step(const VectorXd& q, const VectorXd& u, double dt, const VectorXd& F_in, VectorXd& F_out);
+
+  const VectorXd& r() const { return r_; }
+  const VectorXd& r_f() const { return rf_; }
+  int nv() const { return model_.nv; }
+  int nq() const { return model_.nq; }
+
+ private:
+  pinocchio::Model model_;
+  pinocchio::Data data_;
+  double gain_, filter_, cv_;
+  VectorXd viscous_, coulomb_;
+  bool friction_;
+  VectorXd p0_, integral_, r_, rf_, n_, pending_, f_, u_prev_;
+  MatrixXd M_, M_prev_;
+  double pending_dt_ = 0.0;
+  bool has_pending_ = false;
+};
+
+}  // namespace gid
