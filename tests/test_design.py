@@ -99,3 +99,51 @@ def test_design_reports_the_rate_limit(capsys, tmp_path):
                  "--set", "controller.Q=60"]) == 0  # fmt: skip
     out = capsys.readouterr().out
     assert "sampled loop at 100 Hz: dt lambda_max(Q) / 2 = 0.3 > 0.25" in out and "c <= 50" in out
+
+
+def test_the_rate_bound_of_the_servo_bandwidth_keeps_its_phase_margin():
+    """At omega = bandwidth_for_rate the loop (2 omega s + omega^2) / s^2 with the dead time (d + 1/2) dt of the
+    hold and the delay has exactly 45 deg of phase margin (measured on its frequency response)."""
+    from gid_pin.studies.design import PHASE_MARGIN_DEG, bandwidth_for_rate
+
+    for rate, delay in ((1000.0, 0), (1000.0, 1), (500.0, 2)):
+        w = bandwidth_for_rate(rate, delay)
+        tau = (delay + 0.5) / rate
+        s = 1j * np.logspace(-1, 5, 200_001)
+        L = (2 * w * s + w * w) / s**2 * np.exp(-s * tau)
+        k = int(np.argmin(np.abs(np.abs(L) - 1.0)))
+        margin = 180.0 + np.degrees(np.angle(L[k]))
+        assert margin == pytest.approx(PHASE_MARGIN_DEG, abs=0.05), (rate, delay, margin)
+    assert bandwidth_for_rate(1000.0, 0) == pytest.approx(531.6, abs=0.1)
+    assert bandwidth_for_rate(1000.0, 1) == pytest.approx(531.6 / 3, abs=0.1)
+
+
+def test_the_effort_bound_is_where_the_first_command_meets_the_limits(rp_robot):
+    import gid_pin as gp
+    from gid_pin.studies.design import bandwidth_for_effort
+
+    ref = gp.PaperRPReference(1.0)
+    w = bandwidth_for_effort(rp_robot, ref, rp_robot.configuration(Q0), U0, 500.0)
+    assert w == pytest.approx(1.74, abs=0.01)  # the paper's start: 2.4 rad off its reference
+    r = ref(0.0)
+    e, ed = rp_robot.difference(rp_robot.configuration(r.q), rp_robot.configuration(Q0)), U0 - r.qd
+    q0 = rp_robot.configuration(Q0)
+    G = rp_robot.gravity(q0)
+
+    def peak(om):
+        F = rp_robot.coriolis(q0, U0, G) + G + rp_robot.mass_matrix(q0) @ (r.qdd - 2 * om * ed - om * om * e)
+        return float(np.max(np.abs(F) / rp_robot.effort_limits()))
+
+    assert peak(w) <= 1.0 < peak(1.01 * w)
+
+
+@pytest.mark.parametrize("guard, applies", [("feedforward", False), ("none", True)])
+def test_design_judges_81_and_83_only_where_the_guard_applies_them(capsys, tmp_path, guard, applies):
+    from gid_pin.cli import main
+
+    assert main(["design", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(tmp_path),
+                 "--set", "design.samples=50", "--set", f"controller.guard={guard}"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    lines = [ln for ln in out.splitlines() if "(81)" in ln or "(83)" in ln]
+    assert lines and all(("does not apply under guard feedforward" in ln) != applies for ln in lines[1:]), out
+    assert "gains   servo bandwidth omega = 0.6277 1/s" in out and "the effort limits omega <= 1.74" in out
