@@ -70,3 +70,21 @@ def test_ci_runs_the_readme_test_command():
 def test_readme_quick_start_uses_the_shipped_files():
     assert "gid-sim --urdf urdf/rp.urdf --config configs/rp.yaml" in README
     assert (ROOT / "urdf" / "rp.urdf").is_file() and (ROOT / "configs" / "rp.yaml").is_file()
+
+
+def test_the_documented_output_paths_are_the_programs():
+    """Each output path the docs name as an example is what the function that makes it returns."""
+    from gid_pin.cli.gid_sim import default_out
+    from gid_pin.dynamics.robots import find_robot
+    from gid_pin.sim.config import load_config
+
+    cases = [
+        (default_out(load_config(ROOT / "configs" / "default.yaml"), str(find_robot("ur10").urdf)), "docs/index.md"),
+        (default_out(load_config(ROOT / "configs" / "ur5.yaml"), str(find_robot("ur5").urdf), "_robustness"),
+         "docs/robustness.md"),
+        (default_out(load_config(ROOT / "configs" / "rp.yaml"), str(ROOT / "urdf" / "rp.urdf")), "README.md"),
+    ]  # fmt: skip
+    for path, page in cases:
+        text = (ROOT / page).read_text()
+        assert f"`{path}`" in text or f"{path}/trajectory.csv" in text, (path, page)
+    assert [str(p) for p, _ in cases] == ["runs/default-ur10_robot", "runs/ur5-ur5_robot_robustness", "runs/rp"]

@@ -65,6 +65,11 @@ def test_robustness_writes_json_table_and_plot(tmp_path, capsys):
 
     lines = runpy.run_path(str(ROOT / "examples" / "guard_table.py"))["rows"](out / "robustness.json")
     assert len(lines) == 2 and lines[0].startswith("| rp | gid, guard feedforward (the config's) | 2/2 |"), lines
+    mod = runpy.run_path(str(ROOT / "examples" / "model_error_table.py"))
+    robot, by = mod["load"](out / "robustness.json")
+    rows = mod["table"](robot, by)
+    assert rows[0] == "| rp: case | gid | computed_torque |" and rows[2].startswith("| nominal_1kHz | ")
+    assert any(r.startswith("| largest peak") for r in rows)
 
 
 @pytest.mark.parametrize(

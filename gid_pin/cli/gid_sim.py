@@ -90,8 +90,8 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", required=True,
                    help="YAML config (see docs/config.md), or a shipped one by name: "
                    "rp, panda, ur5, default")
-    p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<robot> when "
-                   "the URDF's name differs)")  # fmt: skip
+    p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<URDF file name> "
+                   "when the URDF file's name differs)")  # fmt: skip
     p.add_argument(
         "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", help="override a config key (repeatable)"
     )
@@ -120,7 +120,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", required=True,
                    help="YAML config (see docs/config.md), or a shipped one by name: "
                    "rp, panda, ur5, default")
-    p.add_argument("--out", help="output directory (default runs/<config name>)")
+    p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<URDF file name> "
+                   "when the URDF file's name differs, e.g. runs/default-ur10_robot)")  # fmt: skip
     p.add_argument(
         "--set",
         action="append",
@@ -288,7 +289,7 @@ def default_out(cfg, urdf: str, suffix: str = "") -> Path:
     """runs/<config name><suffix>, or runs/<config name>-<URDF name><suffix> when the URDF's name differs.
 
     So ``--urdf urdf/rp.urdf --config configs/rp.yaml`` writes runs/rp, and two robots run with
-    configs/default.yaml write runs/default-ur10 and runs/default-z1, not over each other.
+    configs/default.yaml write runs/default-ur10_robot and runs/default-z1, not over each other.
     """
     stem = Path(urdf).stem
     name = cfg.name if stem == cfg.name else f"{cfg.name}-{stem}"
