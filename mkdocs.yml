@@ -1,4 +1,5 @@
-# The docs site: mkdocs build --strict (CI runs it through tests/test_docs.py, warnings are errors)
+# The docs site: zensical build --strict (Zensical reads this file; CI runs it through tests/test_docs.py,
+# warnings are errors)
 site_name: gid_pin
 site_description: The asymptotic generalized inverse dynamics (GID) tracking controller on any URDF arm, on Pinocchio
 docs_dir: docs

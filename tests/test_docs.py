@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 import sys
@@ -35,13 +34,18 @@ def test_the_committed_config_reference_is_the_generated_one():
 
 
 def test_the_docs_site_builds_without_a_warning(tmp_path):
-    """mkdocs --strict: a broken link, a missing page or a docstring griffe cannot read fails the build."""
-    env = dict(os.environ, NO_MKDOCS_2_WARNING="1")
-    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
-                         cwd=ROOT, env=env, capture_output=True, text=True)  # fmt: skip
-    assert out.returncode == 0, out.stderr[-3000:]
+    """zensical build --strict (the site's generator, from mkdocs.yml): a broken link, a missing page or a docstring
+    mkdocstrings cannot collect aborts the build."""
+    import shutil
+
+    # Zensical builds into the config's own project (no --site-dir): the project is copied, the site lands in tmp_path
+    shutil.copytree(ROOT / "docs", tmp_path / "docs")
+    shutil.copy(ROOT / "mkdocs.yml", tmp_path / "mkdocs.yml")
+    out = subprocess.run([sys.executable, "-m", "zensical", "build", "--strict", "-f", str(tmp_path / "mkdocs.yml")],
+                         cwd=ROOT, capture_output=True, text=True)  # fmt: skip
+    assert out.returncode == 0, (out.stdout + out.stderr)[-3000:]
     config_page = (tmp_path / "site" / "config" / "index.html").read_text()
-    assert "controller.watchdog_error_bound" in config_page  # the generated table is on the page
+    assert "controller.watchdog_error_bound" in config_page  # the committed table is on the page
     assert "gid_pin.control.law.dsgi" in (tmp_path / "site" / "api" / "index.html").read_text()
 
 
