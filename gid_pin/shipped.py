@@ -46,10 +46,11 @@ def config_path(text: str) -> str:
 
     A bare name (no directory, no suffix) that is not a file here is looked up among
     :func:`config_names` (ConfigError when it is none of them); anything else is returned
-    unchanged, for the config loader to check.
+    unchanged, for the config loader to check.  A directory of that name here (``runs/ur5``'s
+    parent holds ``ur5/`` after a run) does not hide the shipped config.
     """
     p = Path(text)
-    if p.exists() or p.suffix or len(p.parts) != 1:
+    if p.is_file() or p.suffix or len(p.parts) != 1:
         return text
     shipped = examples_dir() / "configs" / f"{text}.yaml"
     if text in config_names() and shipped.is_file():

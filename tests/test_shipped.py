@@ -26,6 +26,8 @@ def test_config_path_resolves_bare_names_and_leaves_paths_alone(tmp_path, monkey
     assert config_path("rp") == str(ROOT / "configs" / "rp.yaml")
     assert config_path("configs/rp.yaml") == "configs/rp.yaml"  # a path: the loader checks it
     assert config_path("mine.yaml") == "mine.yaml"
+    (tmp_path / "ur5").mkdir()  # a run's output directory of that name: not a config
+    assert config_path("ur5") == str(ROOT / "configs" / "ur5.yaml")
     (tmp_path / "rp").write_text("simulation: {duration: 1}\n")
     assert config_path("rp") == "rp"  # a file by that name here wins
     with pytest.raises(ConfigError, match=r"'nosuch': expected an existing YAML file or a shipped config "
