@@ -587,7 +587,10 @@ class Config:
     def compensation(self, opt: SimulationOptions | None = None) -> compensation_config.CompensationSpec:
         """controller.compensation and its gains (:mod:`gid_pin.sim.compensation_config`)."""
         opt = opt or self.options()
-        return compensation_config.parse(self, opt.mode == "sampled")
+        cache = self.__dict__.setdefault("_compensation", {})  # parsed once per mode: its warning is said once
+        if opt.mode not in cache:
+            cache[opt.mode] = compensation_config.parse(self, opt.mode == "sampled")
+        return cache[opt.mode]
 
     def watchdog(self) -> Watchdog:
         """The watchdog of step() from controller.watchdog_force_factor / watchdog_error_bound (inf disables)."""
