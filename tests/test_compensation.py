@@ -202,11 +202,13 @@ def test_the_compensation_keys_reach_the_mechanisms():
     assert isinstance(ia, IntegralAction) and ia.gain == 12
     run = _run("controller.compensation=integral")
     assert run.controller.mechanisms[0].gain == pytest.approx(10.0**3 / 16)  # omega = 10: omega^3 / 16
-    cont = load_config(UR5_CONFIG, ["simulation.mode=continuous"])
     from gid_pin.errors import ConfigWarning
 
-    with pytest.warns(ConfigWarning, match="sampled mode only"):
+    with pytest.warns(ConfigWarning, match="sampled mode only") as said:
+        cont = load_config(UR5_CONFIG, ["simulation.mode=continuous"])
         assert not cont.compensation().mechanisms
+        cont.build(load_model(UR5, cont))
+    assert len(said) == 1  # said once, however often the config is read
 
 
 def test_the_compiled_observer_gives_the_python_mechanisms_numbers():
