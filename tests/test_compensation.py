@@ -240,3 +240,64 @@ def test_the_compiled_observer_gives_the_python_mechanisms_numbers():
     assert worst < 1e-12, worst
     np.testing.assert_allclose(fast(0.3, q, u, fast.reference_velocity).F, slow(0.3, q, u, slow.reference_velocity).F,
                                rtol=1e-12, atol=1e-12)  # fmt: skip
+
+
+def test_the_regressor_observer_explains_the_residual_of_a_known_parameter_change(ur5):
+    """Phi delta = H[Y delta]: with the plant's last body 1 kg heavier (a point 5 cm off), Phi (theta0 - theta*)
+    equals the observer's residual along the run (no estimate is applied: adaptation ~ 0)."""
+    from gid_pin.control.compensation import AdaptivePayload
+    from gid_pin.sim.plants import Payload, perturbed_model
+
+    spec = PlantSpec(plant_dt=1e-3, payload=Payload("wrist_3_link", 1.0, (0.0, 0.0, 0.05)))
+    plant = PinocchioPlant(ur5, spec)
+    mech = AdaptivePayload(ur5, 150.0, None, 1e-12)
+    j = ur5.model.njoints - 1
+    delta = mech.theta0 - np.array(perturbed_model(ur5, spec).model.inertias[j].toDynamicParameters())
+    run = _run("controller.compensation=none", "controller.model_friction=false")
+    ctrl = Compensated(run.controller, [mech], implementation="python")
+    q, u = run.q0, run.u0
+    plant.reset(q, u)
+    ctrl.reset(0.0, q, u)
+    worst = 0.0
+    for k in range(1500):
+        F = ctrl.step(k * 1e-3, q, u, 1e-3)
+        if k > 50:
+            r = mech.observer.r
+            worst = max(worst, float(np.abs(r - mech.Phi @ delta).max() / np.abs(r).max()))
+        plant.advance(F, 1e-3)
+        q, u = plant.q, plant.u
+    # the two sums are the same first-order recursion, one driven by the applied torque through the plant and one by
+    # the regressor: they agree to first order in the tick (measured 2.1e-3 of |r| at 1 ms)
+    assert worst < 5e-3, worst
+
+
+@pytest.mark.parametrize("mass", [1.0, 5.0])
+def test_the_adaptive_law_recovers_a_known_payload(mass):
+    """UR5, a sampled loop at 1 kHz, a payload the model does not know at the last link (5 cm off its frame): the
+    estimated mass within 5 % by 12 s (the issue asks 10 % by 20 s), and the arm tracks."""
+    run = _run("controller.compensation=adaptive", f"plant.payload={{link: wrist_3_link, mass: {mass}, "
+               "offset: [0, 0, 0.05]}", duration=12.0)  # fmt: skip
+    out = run.simulate()
+    assert out.status == "ok", out.message
+    est = run.controller.report()["adaptive"]
+    assert abs(est["payload_mass_kg"] - mass) < 0.05 * mass, est["payload_mass_kg"]  # measured 0.99 and 4.94 at 10 s
+    assert float(np.max(out.e_q_norm[out.t >= 8.0])) < 3e-3
+    theta = np.array(est["parameters"])
+    import pinocchio as pin
+
+    body = pin.Inertia.FromDynamicParameters(theta)
+    assert body.mass > 0 and np.all(np.linalg.eigvalsh(body.inertia) >= -1e-12)  # physical
+
+
+def test_the_consistent_projection_keeps_a_body_physical():
+    import pinocchio as pin
+
+    from gid_pin.control.compensation.adaptive import consistent
+
+    bad = np.array([-1.0, 0.1, 0.0, 0.0, -0.5, 0.0, 2.0, 0.0, 0.0, 0.1])  # negative mass, indefinite inertia
+    body = pin.Inertia.FromDynamicParameters(consistent(bad))
+    w = np.linalg.eigvalsh(body.inertia)
+    assert body.mass > 0 and np.all(w >= -1e-12) and w[2] <= w[0] + w[1] + 1e-12
+    box = pin.Inertia.FromBox(2.0, 0.3, 0.1, 0.05)  # a physical body (a 2 kg box, 12 cm off its frame) is left alone
+    good = np.array(pin.Inertia(box.mass, np.array([0.1, -0.05, 0.04]), box.inertia).toDynamicParameters())
+    np.testing.assert_allclose(consistent(good), good, atol=1e-12)

@@ -327,9 +327,11 @@ def run(args: argparse.Namespace) -> int:
         args.rundir = rundir
         compile_s = _warm_up(spec)
         res = spec.simulate(progress=_Progress())
+        report = spec.controller.report() if hasattr(spec.controller, "report") else {}
         try:
             summ = write_run(res, rundir.path, {**_owner(args), "overrides": list(args.set),
-                                                "compile_time_s": compile_s, "files": files},
+                                                "compile_time_s": compile_s, "files": files,
+                                                **({"compensation": report} if report else {})},
                              robot.effort_limits())  # fmt: skip
             lines: list[str] = []
             if not args.no_plots:
@@ -356,6 +358,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"rms |e_q|         {summ['rms_error']:.3e}")
         forces = ", ".join(f"{j} {v:.4g}" for j, v in summ["max_abs_force"].items())
         print(f"max |F|           {forces}")
+        adaptive = summ.get("compensation", {}).get("adaptive")
+        if adaptive:
+            print(f"payload estimate  {adaptive['payload_mass_kg']:.4g} kg beyond the model at {adaptive['joint']}'s "
+                  "body (controller.compensation: adaptive)")  # fmt: skip
         if summ["effort_exceeded"]:
             over = ", ".join(f"{j} {r * summ['effort_limit'][j]:.4g} > {summ['effort_limit'][j]:.4g} ({r:.2f} x)"
                              for j, r in summ["effort_exceeded"].items())  # fmt: skip

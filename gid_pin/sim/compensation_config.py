@@ -13,16 +13,20 @@ from dataclasses import dataclass
 
 from ..control.compensation import (
     COMPENSATIONS,
+    AdaptivePayload,
     Compensated,
     IntegralAction,
     ModelFriction,
-    MomentumObserver,  # fmt: skip
+    MomentumObserver,
 )
 from ..control.guards import servo_bandwidth
 from ..errors import ConfigWarning
 
 #: the controller keys this module reads
-KEYS = ("compensation", "observer_gain", "observer_filter", "integral_gain", "model_friction", "coulomb_velocity")
+KEYS = ("compensation", "observer_gain", "observer_filter", "integral_gain", "model_friction", "coulomb_velocity",
+        "adaptation_gain", "adapted_parameters")
+#: gamma [1/s] of the adaptive estimate (normalised gradient)
+DEFAULT_ADAPTATION_GAIN = 20.0
 #: the sampled mode's default mechanism (the continuous mode has none: it simulates the controller's own model)
 DEFAULT_SAMPLED = ("observer",)
 #: K_O [1/s] of the momentum observer, and the bandwidth [1/s] of its output low pass
@@ -38,6 +42,8 @@ class CompensationSpec:
     observer_gain: float = DEFAULT_OBSERVER_GAIN  #: K_O [1/s]
     observer_filter: float | None = DEFAULT_OBSERVER_FILTER  #: the output low pass [1/s] (None: none)
     integral_gain: float | None = None  #: K_I [1/s^3]; None: omega^3 / 16 of the servo-constraint
+    adaptation_gain: float = DEFAULT_ADAPTATION_GAIN  #: gamma [1/s] of ``adaptive``
+    adapted_parameters: str = "mass"  #: ``mass`` (a point payload) or ``all`` (the body's ten parameters)
     model_friction: bool = True  #: the URDF's <dynamics damping friction> in the controller's model
     coulomb_velocity: float = 1e-2  #: the tanh smoothing of the model's Coulomb friction [rad/s or m/s]
 
@@ -59,6 +65,9 @@ def parse(cfg, sampled: bool) -> CompensationSpec:
             raise cfg.error(key + "compensation", f"one of {', '.join(COMPENSATIONS)}, or a list of them", raw)
         if len(set(items)) != len(items) or ("none" in items and len(items) > 1):
             raise cfg.error(key + "compensation", "each mechanism once, and none alone", raw)
+        if "observer" in items and "adaptive" in items:
+            raise cfg.error(key + "compensation", "observer or adaptive, not both (adaptive runs its own observer)",
+                            raw)  # fmt: skip
         names = tuple(x for x in items if x != "none")
         if names and not sampled:  # the continuous mode simulates the controller's own model: nothing to estimate
             warnings.warn(f"{cfg.file}: controller.compensation: {', '.join(names)} acts in the sampled mode only "
@@ -67,13 +76,18 @@ def parse(cfg, sampled: bool) -> CompensationSpec:
             names = ()
     kw = {}
     for name, unit in (("observer_gain", "[1/s]"), ("observer_filter", "[1/s]"), ("integral_gain", "[1/s^3]"),
-                       ("coulomb_velocity", "[rad/s or m/s]")):  # fmt: skip
+                       ("coulomb_velocity", "[rad/s or m/s]"), ("adaptation_gain", "[1/s]")):  # fmt: skip
         if name in c:
             v = c[name]
             if name == "observer_filter" and (v is None or v == "none"):
                 kw[name] = None
                 continue
             kw[name] = cfg._number(v, key + name, positive=True, unit=unit)
+    if "adapted_parameters" in c:
+        v = c["adapted_parameters"]
+        if v not in ("mass", "all"):
+            raise cfg.error(key + "adapted_parameters", "mass (a point payload) or all (the ten parameters)", v)
+        kw["adapted_parameters"] = v
     if "model_friction" in c:
         v = c["model_friction"]
         if not isinstance(v, bool):
@@ -100,6 +114,9 @@ def wrap(controller, spec: CompensationSpec, a1: float, a2: float):
             mechanisms.append(MomentumObserver(robot, spec.observer_gain, spec.observer_filter))
         elif name == "integral":
             mechanisms.append(IntegralAction(robot, integral_gain(spec, a1, a2)))
+        elif name == "adaptive":
+            mechanisms.append(AdaptivePayload(robot, spec.observer_gain, spec.observer_filter, spec.adaptation_gain,
+                                              estimate=spec.adapted_parameters))  # fmt: skip
     if not mechanisms and friction is None:
         return controller
     return Compensated(controller, mechanisms, friction)

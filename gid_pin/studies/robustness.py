@@ -179,6 +179,8 @@ class RobustnessOutcome:
     step_time_p99_s: float
     #: the push case: how long after the push ended |e_q| was last above RECOVERED [s] (0: never; None: no push)
     recovery_s: float | None = None
+    #: what the compensation estimated by the end of the run (the adaptive payload's mass), or None
+    estimates: dict | None = None
     t: list[float] = field(default_factory=list, repr=False)  #: the |e_q| curve, subsampled
     e_q_norm: list[float] = field(default_factory=list, repr=False)
 
@@ -219,7 +221,9 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
         tail_max=float(np.max(e[tail])) if bounded else None,
         peak_force=np.max(np.abs(res.F), axis=0).tolist(), peak_command=st.peak_command.tolist(),
         effort_limit=effort, chatter=st.chatter, step_time_mean_s=st.step_time_mean_s,
-        step_time_p99_s=st.step_time_p99_s, recovery_s=recovery, t=res.t[::every].tolist(),
+        step_time_p99_s=st.step_time_p99_s, recovery_s=recovery,
+        estimates=(run.controller.report() or None) if hasattr(run.controller, "report") else None,
+        t=res.t[::every].tolist(),
         e_q_norm=e[::every].tolist(),
     )  # fmt: skip
 

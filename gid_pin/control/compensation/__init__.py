@@ -9,19 +9,23 @@ same correction and a comparison stays fair.  What it adds to the controller's F
 - :class:`MomentumObserver` (``observer``): the generalized-momentum disturbance observer; its
   residual r tracks the torque the model misses, and F -= r.
 - :class:`IntegralAction` (``integral``): integral action on the error dynamics, with anti-windup.
+- :class:`AdaptivePayload` (``adaptive``): the observer, and beside it an online estimate of the last
+  body's inertial parameters from the observer's residual (Pinocchio's joint torque regressor): an
+  unknown payload is learnt, reported, and fed forward.
 
 Each mechanism is one module with its derivation in the docstring; a new one is one file with
 ``reset``, ``correction`` and ``sent`` (:class:`Mechanism`) and a line in :data:`MECHANISMS`.
 """
 
+from .adaptive import AdaptivePayload
 from .base import Compensated, Mechanism, ModelTerms
 from .friction import ModelFriction
 from .integral import IntegralAction
 from .observer import MomentumObserver
 
 #: controller.compensation: the mechanisms a config can select, by name (``none``: the controller alone)
-MECHANISMS = {"observer": MomentumObserver, "integral": IntegralAction}
+MECHANISMS = {"observer": MomentumObserver, "integral": IntegralAction, "adaptive": AdaptivePayload}
 COMPENSATIONS = ("none", *MECHANISMS)
 
-__all__ = ["COMPENSATIONS", "Compensated", "IntegralAction", "MECHANISMS", "Mechanism", "ModelFriction",
-           "ModelTerms", "MomentumObserver"]  # fmt: skip
+__all__ = ["AdaptivePayload", "COMPENSATIONS", "Compensated", "IntegralAction", "MECHANISMS", "Mechanism",
+           "ModelFriction", "ModelTerms", "MomentumObserver"]  # fmt: skip

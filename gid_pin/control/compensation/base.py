@@ -174,6 +174,10 @@ class Compensated:
         self.last = step._replace(F=total)
         return total
 
+    def report(self) -> dict:
+        """What the mechanisms estimated, for the run's summary (``{}`` where none reports anything)."""
+        return {m.name: m.report() for m in self.mechanisms if hasattr(m, "report")}
+
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state) -> ControlStep:
         s = self.inner(t, q, u, u_r_state)
         F = s.F if self.friction is None else s.F + self.friction(np.asarray(u, dtype=float))
