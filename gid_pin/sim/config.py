@@ -178,6 +178,17 @@ class Config:
         p = self.section("robot").get("plant_urdf")
         return None if p is None else (self.base_dir / p if not Path(p).is_absolute() else Path(p))
 
+    def _link_mapping(self, v: object, name: str, keys: tuple, required: tuple, what: str) -> None:
+        """Check ``plant.<name>``: a mapping holding the ``required`` keys, no key outside ``keys``, and a
+        ``link`` that is a name (payload and push)."""
+        if not isinstance(v, Mapping) or not all(k in v for k in required):
+            raise self.error(f"plant.{name}", what, v)
+        for k in v:
+            if k not in keys:
+                raise self.error(f"plant.{name}.{k}", f"a key of a {name} ({', '.join(keys)})")
+        if not isinstance(v["link"], str):
+            raise self.error(f"plant.{name}.link", "a URDF link name", v["link"])
+
     def _number(self, v: object, key: str, *, positive: bool = False, nonneg: bool = False, unit: str = "") -> float:
         """A number, or a constant expression such as ``-pi/2`` (parsed, never evaluated as code)."""
         what = "a number" + (" > 0" if positive else " >= 0" if nonneg else "") + (f" {unit}" if unit else "")
@@ -379,14 +390,8 @@ class Config:
             kw["joint_limits"] = p["joint_limits"]
         pay = p.get("payload")
         if pay is not None:
-            what = "a mapping with link (a URDF link name), mass [kg] and optional offset [m] (3 numbers)"
-            if not isinstance(pay, Mapping) or "link" not in pay or "mass" not in pay:
-                raise self.error("plant.payload", what, pay)
-            for k in pay:
-                if k not in PAYLOAD_KEYS:
-                    raise self.error(f"plant.payload.{k}", f"a key of a payload ({', '.join(PAYLOAD_KEYS)})")
-            if not isinstance(pay["link"], str):
-                raise self.error("plant.payload.link", "a URDF link name", pay["link"])
+            self._link_mapping(pay, "payload", PAYLOAD_KEYS, ("link", "mass"),
+                               "a mapping with link (a URDF link name), mass [kg] and optional offset [m] (3 numbers)")
             mass = self._number(pay["mass"], "plant.payload.mass", positive=True, unit="[kg]")
             offset = tuple(self._vector(pay.get("offset", [0, 0, 0]), "plant.payload.offset", 3, unit="[m]"))
             at = None if pay.get("at") is None else self._number(pay["at"], "plant.payload.at", nonneg=True,
@@ -396,14 +401,8 @@ class Config:
             kw["com_shift"] = self._number(p["com_shift"], "plant.com_shift", nonneg=True, unit="[m]")
         push = p.get("push")
         if push is not None:
-            what = "a mapping with link (a URDF link name), force [N] (3 numbers, world frame), start and duration [s]"
-            if not isinstance(push, Mapping) or not all(k in push for k in PUSH_KEYS):
-                raise self.error("plant.push", what, push)
-            for k in push:
-                if k not in PUSH_KEYS:
-                    raise self.error(f"plant.push.{k}", f"a key of a push ({', '.join(PUSH_KEYS)})")
-            if not isinstance(push["link"], str):
-                raise self.error("plant.push.link", "a URDF link name", push["link"])
+            self._link_mapping(push, "push", PUSH_KEYS, PUSH_KEYS, "a mapping with link (a URDF link name), "
+                               "force [N] (3 numbers, world frame), start and duration [s]")
             kw["push"] = Push(push["link"], tuple(self._vector(push["force"], "plant.push.force", 3, unit="[N]")),
                               self._number(push["start"], "plant.push.start", nonneg=True, unit="[s]"),
                               self._number(push["duration"], "plant.push.duration", nonneg=True, unit="[s]"))
