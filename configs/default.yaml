@@ -12,7 +12,7 @@ controller:
   beta: 0.6    # [rad or m]
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
-  compensation: observer   # the generalized-momentum disturbance observer ("Model error")
+  compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
 simulation:
   duration: 10.0   # [s]
   mode: sampled        # step() at control_rate, torque held (zero-order hold), as a real arm runs it;

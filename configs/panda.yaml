@@ -30,7 +30,7 @@ controller:
   beta: 0.6
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
-  compensation: observer   # the generalized-momentum disturbance observer ("Model error")
+  compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
   observer_gain: 150       # K_O [1/s]; K_O dt = 0.15 at 1 kHz (chosen by the matrix: docs/robustness.md)
   observer_filter: 300     # [1/s] the low pass on its residual (sensor noise)
   model_friction: true     # the URDF's <dynamics damping friction> in the model

@@ -20,7 +20,7 @@ controller:
   beta: 0.6
   delta: 0.1
   guard: feedforward  # bounded at e_q = 0
-  compensation: observer   # the generalized-momentum disturbance observer ("Model error")
+  compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
   observer_gain: 100       # K_O [1/s]; K_O dt = 0.1 at 1 kHz
   observer_filter: 200     # [1/s]
 simulation:

@@ -1,13 +1,16 @@
 """The tables of docs/robustness.md, "Model error": every case per controller, and the issue's targets, met or missed.
 
     python examples/model_error_table.py runs/ur5/robustness.json [--old runs/ur5_old/robustness.json]
+        [--beside 'gid, observer alone=runs/ur5_observer/robustness.json']
 
 The file is a ``gid-sim robustness`` output (the default controllers: gid with the config's
 compensation, gid+none, computed_torque with the same compensation, computed_torque+none,
 pd_gravity).  ``--old``: the same arm with the default before the model-error issue (omega = 2,
 no compensation), on the cases it must not lose.  Per case it prints the largest |e_q| over the
 last 10 s (a failed run: when), the chatter under noise, the peak |F| / effort limit and the time
-back below 1e-2 rad after the push; then each target of the issue with its number.
+back below 1e-2 rad after the push; then each target of the issue with its number.  ``--beside
+NAME=FILE[:LABEL]`` adds the ``gid`` (or LABEL) column of another run of the matrix (the same arm,
+other keys) as the column NAME, after the first.
 """
 
 from __future__ import annotations
@@ -111,8 +114,21 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("file", type=Path)
     ap.add_argument("--old", type=Path, help="the same arm with the default before the model-error issue")
+    ap.add_argument("--beside", action="append", default=[], metavar="NAME=FILE[:LABEL]",
+                    help="the gid (or LABEL) column of another matrix of the same arm, as the column NAME")
     args = ap.parse_args(argv)
     robot, by = load(args.file)
+    for item in args.beside:
+        name, sep, path = item.partition("=")
+        if not sep:
+            ap.error(f"--beside {item!r}: expected NAME=FILE")
+        path, _, label = path.partition(":")
+        label = label or "gid"
+        extra = load(Path(path))[1].get(label)
+        if extra is None:
+            ap.error(f"--beside {item!r}: {path} has no {label} column")
+        keys = list(by)
+        by = {keys[0]: by[keys[0]], name: extra, **{k: by[k] for k in keys[1:]}}
     old = load(args.old)[1] if args.old else None
     print("\n".join(table(robot, by)))
     print()

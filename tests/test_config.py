@@ -41,11 +41,11 @@ def test_the_rp_config_builds_the_papers_example(rp_robot):
 
 
 def test_the_rp_sampled_config_is_the_default_controller_on_the_papers_arm(rp_robot):
-    from gid_pin.control.compensation import Compensated, MomentumObserver
+    from gid_pin.control.compensation import Compensated, MomentumObserver, ReversalCoulomb
 
     run = load_and_build(RP_CONFIG.parent / "rp_sampled.yaml", rp_robot)
     assert isinstance(run.controller, Compensated) and run.options.mode == "sampled"
-    assert [type(m) for m in run.controller.mechanisms] == [MomentumObserver]
+    assert [type(m) for m in run.controller.mechanisms] == [MomentumObserver, ReversalCoulomb]
     prm = run.controller.inner.params
     assert prm.guard == "feedforward" and (prm.a1, prm.a2) == (4.5, 4.5)
     np.testing.assert_allclose(rp_robot.coordinates(run.q0), [-np.pi / 2, 2.8])

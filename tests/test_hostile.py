@@ -379,7 +379,7 @@ VALUE_CASES = {
     "engine_list": ({"plant__engine": ["mujoco"]}, r"plant.engine: expected one of"),
     # compensation ("Model error")
     "compensation_unknown": ({**SAMPLED, "controller__compensation": "magic"}, r"controller.compensation: expected "
-                             r"one of none, observer, integral"),
+                             r"one of none, observer, coulomb, integral"),
     "compensation_twice": ({**SAMPLED, "controller__compensation": ["observer", "observer"]}, r"each mechanism once"),
     "compensation_none_and": ({**SAMPLED, "controller__compensation": ["none", "observer"]}, r"none alone"),
     "compensation_number": ({**SAMPLED, "controller__compensation": 3}, r"controller.compensation: expected"),

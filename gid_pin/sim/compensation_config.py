@@ -18,6 +18,7 @@ from ..control.compensation import (
     IntegralAction,
     ModelFriction,
     MomentumObserver,
+    ReversalCoulomb,
 )
 from ..control.guards import servo_bandwidth
 from ..errors import ConfigWarning
@@ -28,7 +29,7 @@ KEYS = ("compensation", "observer_gain", "observer_filter", "integral_gain", "mo
 #: gamma [1/s] of the adaptive estimate (normalised gradient)
 DEFAULT_ADAPTATION_GAIN = 20.0
 #: the sampled mode's default mechanism (the continuous mode has none: it simulates the controller's own model)
-DEFAULT_SAMPLED = ("observer",)
+DEFAULT_SAMPLED = ("observer", "coulomb")
 #: K_O [1/s] of the momentum observer, and the bandwidth [1/s] of its output low pass
 DEFAULT_OBSERVER_GAIN = 100.0
 DEFAULT_OBSERVER_FILTER = 200.0
@@ -67,6 +68,9 @@ def parse(cfg, sampled: bool) -> CompensationSpec:
             raise cfg.error(key + "compensation", "each mechanism once, and none alone", raw)
         if "observer" in items and "adaptive" in items:
             raise cfg.error(key + "compensation", "observer or adaptive, not both (adaptive runs its own observer)",
+                            raw)  # fmt: skip
+        if "coulomb" in items and ("observer" not in items or items.index("coulomb") < items.index("observer")):
+            raise cfg.error(key + "compensation", "coulomb after observer (it learns from the observer's residual)",
                             raw)  # fmt: skip
         names = tuple(x for x in items if x != "none")
         if names and not sampled:  # the continuous mode simulates the controller's own model: nothing to estimate
@@ -112,6 +116,9 @@ def wrap(controller, spec: CompensationSpec, a1: float, a2: float):
     for name in spec.mechanisms:
         if name == "observer":
             mechanisms.append(MomentumObserver(robot, spec.observer_gain, spec.observer_filter))
+        elif name == "coulomb":
+            observer = next(m for m in mechanisms if isinstance(m, MomentumObserver))
+            mechanisms.append(ReversalCoulomb(robot, observer, spec.coulomb_velocity))
         elif name == "integral":
             mechanisms.append(IntegralAction(robot, integral_gain(spec, a1, a2)))
         elif name == "adaptive":

@@ -278,20 +278,34 @@ NB_MODULE(_native, m) {
           "q0"_a, "u0"_a)
       .def(
           "step",
-          [](gid::Observer& o, Vec q, Vec u, double dt, Vec F, Vec bound, Arr out) {
-            if (q.size() != o.nq() || u.size() != o.nv() || F.size() != o.nv() || bound.size() != o.nv() ||
-                static_cast<long>(out.size()) != o.nv())
-              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u, F, bound and out nv");
+          [](gid::Observer& o, double t, Vec q, Vec u, Vec qd_r, double dt, Vec F, Vec bound, Arr out) {
+            if (q.size() != o.nq() || u.size() != o.nv() || qd_r.size() != o.nv() || F.size() != o.nv() ||
+                bound.size() != o.nv() || static_cast<long>(out.size()) != o.nv())
+              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u, qd_r, F, bound and out nv");
             VectorXd F_out(o.nv());
-            int status = o.step(q, u, dt, F, F_out);
+            int status = o.step(t, q, u, qd_r, dt, F, F_out);
             std::copy(F_out.data(), F_out.data() + o.nv(), out.data());
             for (long i = 0; i < o.nv() && status == 0; ++i)
               if (!(std::abs(F_out[i]) <= bound[i])) status = 2;
             return status;
           },
-          "q"_a, "u"_a, "dt"_a, "F"_a, "bound"_a, "out"_a,
-          "One tick: out = F + f(u) - r_f (the friction and the observer's filtered residual); 0, 1 where out is not "
-          "finite, 2 where |out_i| > bound_i.")
+          "t"_a, "q"_a, "u"_a, "qd_r"_a, "dt"_a, "F"_a, "bound"_a, "out"_a,
+          "One tick: out = F + f(u) - r_f (the friction and the observer's filtered residual), plus the learnt "
+          "Coulomb feedforward on qd_r where learn_coulomb was called; 0, 1 where out is not finite, 2 where "
+          "|out_i| > bound_i.")
+      .def(
+          "learn_coulomb",
+          [](gid::Observer& o, Vec limit, double window, double gap_velocity, double z) {
+            if (limit.size() != o.nv()) throw std::invalid_argument("gid_pin._native.Observer: limit has size nv");
+            o.learn_coulomb(limit, window, gap_velocity, z);
+          },
+          "limit"_a, "window"_a, "gap_velocity"_a, "z"_a,
+          "Learn the Coulomb friction at the reversals of qd_r and feed it forward (coulomb.py's ReversalCoulomb).")
+      .def_prop_ro("coulomb",
+                   [](const gid::Observer& o) {
+                     return o.coulomb() ? VectorXd(o.coulomb()->c()) : VectorXd::Zero(o.nv());
+                   })
+      .def_prop_ro("feedforward", [](const gid::Observer& o) { return VectorXd(o.feedforward()); })
       .def_prop_ro("r", [](const gid::Observer& o) { return VectorXd(o.r()); })
       .def_prop_ro("r_f", [](const gid::Observer& o) { return VectorXd(o.r_f()); });
 

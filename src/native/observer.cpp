@@ -13,11 +13,17 @@ Observer::Observer(const pinocchio::Model& model, double gain, double filter, co
       coulomb_(coulomb) {
   const int n = model_.nv;
   friction_ = viscous_.cwiseAbs().maxCoeff() > 0.0 || coulomb_.cwiseAbs().maxCoeff() > 0.0;
-  p0_ = integral_ = r_ = rf_ = n_ = pending_ = f_ = u_prev_ = VectorXd::Zero(n);
+  p0_ = integral_ = r_ = rf_ = n_ = pending_ = f_ = u_prev_ = ff_ = VectorXd::Zero(n);
   M_ = M_prev_ = MatrixXd::Zero(n, n);
 }
 
+void Observer::learn_coulomb(const VectorXd& limit, double window, double gap_velocity, double z) {
+  learnt_ = std::make_unique<ReversalCoulomb>(limit, cv_, window, gap_velocity, z);
+}
+
 void Observer::reset(const VectorXd& q0, const VectorXd& u0) {
+  if (learnt_) learnt_->reset();
+  ff_.setZero();
   mass_matrix(model_, data_, q0, M_);
   p0_ = M_ * u0;
   M_prev_ = M_;
@@ -28,7 +34,8 @@ void Observer::reset(const VectorXd& q0, const VectorXd& u0) {
   has_pending_ = false;
 }
 
-int Observer::step(const VectorXd& q, const VectorXd& u, double dt, const VectorXd& F_in, VectorXd& F_out) {
+int Observer::step(double t, const VectorXd& q, const VectorXd& u, const VectorXd& qd_r, double dt,
+                   const VectorXd& F_in, VectorXd& F_out) {
   const Eigen::Index n = u.size();
   mass_matrix(model_, data_, q, M_);
   if (has_pending_)  // (tau - n + r) dt of the last tick, and int M_dot u dt = (M_k - M_k-1) u_bar
@@ -48,10 +55,20 @@ int Observer::step(const VectorXd& q, const VectorXd& u, double dt, const Vector
       F_out[i] += f_[i];
     }
   F_out -= rf_;
+  if (learnt_) {
+    learnt_->step(t, r_, u, qd_r, dt, ff_);
+    F_out += ff_;
+  }
   if (!F_out.allFinite()) return 1;
-  // what the next tick integrates: the rigid-body torque commanded (the total without the friction) - n + r
+  // what the next tick integrates: the rigid-body torque commanded (the total without the friction, declared
+  // and learnt) - n + r
   pending_ = F_out;
-  if (friction_) pending_ -= f_;
+  if (friction_ && learnt_)
+    pending_ -= f_ + ff_;
+  else if (friction_)
+    pending_ -= f_;
+  else if (learnt_)
+    pending_ -= ff_;
   pending_ = pending_ - n_ + r_;
   pending_dt_ = dt;
   has_pending_ = true;

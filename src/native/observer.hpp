@@ -3,9 +3,13 @@
 // as the Python mechanisms.
 #pragma once
 
+#include <memory>
+
 #include <Eigen/Core>
 
 #include <pinocchio/multibody.hpp>
+
+#include "coulomb.hpp"
 
 namespace gid {
 
@@ -19,14 +23,20 @@ class Observer {
   Observer(const pinocchio::Model& model, double gain, double filter, const VectorXd& viscous,
            const VectorXd& coulomb, double coulomb_velocity);
 
+  // The Coulomb friction learnt at the reversals of qd_r (coulomb.py's ReversalCoulomb after this observer).
+  void learn_coulomb(const VectorXd& limit, double window, double gap_velocity, double z);
+
   void reset(const VectorXd& q0, const VectorXd& u0);
 
-  // One tick: F_out = F_in + f(u) - r_f, and what the next tick integrates.  Returns 0, or 1 where F_out
-  // is not finite (nothing of the state is kept then).
-  int step(const VectorXd& q, const VectorXd& u, double dt, const VectorXd& F_in, VectorXd& F_out);
+  // One tick: F_out = F_in + f(u) - r_f (+ the learnt Coulomb feedforward on qd_r), and what the next tick
+  // integrates.  Returns 0, or 1 where F_out is not finite (nothing of the state is kept then).
+  int step(double t, const VectorXd& q, const VectorXd& u, const VectorXd& qd_r, double dt, const VectorXd& F_in,
+           VectorXd& F_out);
 
   const VectorXd& r() const { return r_; }
   const VectorXd& r_f() const { return rf_; }
+  const ReversalCoulomb* coulomb() const { return learnt_.get(); }
+  const VectorXd& feedforward() const { return ff_; }
   int nv() const { return model_.nv; }
   int nq() const { return model_.nq; }
 
@@ -36,7 +46,8 @@ class Observer {
   double gain_, filter_, cv_;
   VectorXd viscous_, coulomb_;
   bool friction_;
-  VectorXd p0_, integral_, r_, rf_, n_, pending_, f_, u_prev_;
+  VectorXd p0_, integral_, r_, rf_, n_, pending_, f_, u_prev_, ff_;
+  std::unique_ptr<ReversalCoulomb> learnt_;
   MatrixXd M_, M_prev_;
   double pending_dt_ = 0.0;
   bool has_pending_ = false;

@@ -60,8 +60,9 @@ class Mechanism(Protocol):
     """One estimator of what the model misses, run once per tick by :class:`Compensated`.
 
     ``correction`` returns the torque [N m or N] it adds to the controller's F at this tick; ``sent``
-    is told the rigid-body torque that was then commanded (the total minus the model friction), which
-    an estimator of the plant's input needs; ``estimate`` is what it reports (its state) for the log.
+    is told the rigid-body torque that was then commanded (the total minus the model friction, and
+    minus the corrections of mechanisms whose ``model`` attribute is true: a learnt friction), which
+    an estimator of the plant's input needs; ``current`` is its correction as last computed.
     """
 
     name: str
@@ -96,24 +97,36 @@ class Compensated:
         self._bound = self.watchdog.bound(self._effort) if self.watchdog is not None else None
         self._inf = np.full(self.robot.nv, np.inf)
         self.last: ControlStep | None = None
-        #: the friction and the observer in one C++ call (gid_pin._native.Observer), where that is all there is and
-        #: the compiled core is in use; ``implementation="python"`` keeps the mechanisms' own code
+        #: the friction, the observer and the learnt Coulomb friction in one C++ call (gid_pin._native.Observer),
+        #: where that is all there is and the compiled core is in use; ``implementation="python"`` keeps the
+        #: mechanisms' own code
         self._core = self._native_core() if implementation == "fast" else None
 
     def _native_core(self):
         from .. import native
+        from .coulomb import ReversalCoulomb
         from .observer import MomentumObserver
 
-        if not (native.available() and len(self.mechanisms) == 1 and type(self.mechanisms[0]) is MomentumObserver):
+        ms = self.mechanisms
+        if not (native.available() and ms and type(ms[0]) is MomentumObserver):
             return None
-        if not hasattr(native.module(), "Observer"):  # a core built before the observer was compiled in
+        learnt = ms[1] if len(ms) == 2 and type(ms[1]) is ReversalCoulomb and ms[1].observer is ms[0] else None
+        if len(ms) != 1 + (learnt is not None):
             return None
-        obs, n = self.mechanisms[0], self.robot.nv
+        if not hasattr(native.module().Observer, "learn_coulomb"):  # a core built before these were compiled in
+            return None
+        obs, n = ms[0], self.robot.nv
         f = self.friction
         viscous, coulomb = (f.viscous, f.coulomb) if f is not None else (np.zeros(n), np.zeros(n))
-        cv = f.coulomb_velocity if f is not None else 1.0
-        return native.module().Observer(native.model_text(self.robot), obs.gain, obs.filter or 0.0,
+        # the tanh's velocity: the declared friction's, else the learnt one's (the same key)
+        cv = f.coulomb_velocity if f is not None else (learnt.coulomb_velocity if learnt is not None else 1.0)
+        core = native.module().Observer(native.model_text(self.robot), obs.gain, obs.filter or 0.0,
                                         np.asarray(viscous, dtype=float), np.asarray(coulomb, dtype=float), cv)
+        if learnt is not None:
+            if f is not None and f.coulomb_velocity != learnt.coulomb_velocity:
+                return None
+            core.learn_coulomb(learnt._limit, learnt.window, learnt.gap_velocity, learnt.z)
+        return core
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -152,23 +165,28 @@ class Compensated:
         step = self.inner.last
         if self._core is not None:  # the friction, the observer and the force bound in C++: the same numbers
             total = _empty(F.shape[0])
-            code = self._core.step(q, u, dt, F, self._bound if self._bound is not None else self._inf, total)
+            code = self._core.step(t, q, u, step.qd_r, dt, F, self._bound if self._bound is not None else self._inf,
+                                   total)  # fmt: skip
             if code == 1:
                 raise GIDError(f"the compensation gave non-finite forces at t = {t:.6g} s; the loop has diverged")
             if code == 2:
                 self.watchdog.check(t, total, step.e_q, self._effort, lambda: self.robot.joint_names, self._bound)
-            self.last = _new(ControlStep, (step[0], total, *step[2:]))  # step._replace(F=total), for less
+            self.last = _new(type(step), (step[0], total, *step[2:]))  # step._replace(F=total), for less
             return total
         terms = ModelTerms(self.robot, q, u)
         f = self.friction(u) if self.friction is not None else None
         total = F if f is None else F + f
+        modelled = f  # the friction the model adds (declared, or learnt): not a rigid-body torque
         for m in self.mechanisms:
-            total = total + m.correction(t, terms, step, dt)
+            c = m.correction(t, terms, step, dt)
+            total = total + c
+            if getattr(m, "model", False):
+                modelled = c if modelled is None else modelled + c
         if not np.isfinite(total).all():
             raise GIDError(f"the compensation gave non-finite forces at t = {t:.6g} s; the loop has diverged")
         if self._bound is not None and not (np.abs(total) <= self._bound).all():
             self.watchdog.check(t, total, step.e_q, self._effort, lambda: self.robot.joint_names, self._bound)
-        rigid = total if f is None else total - f
+        rigid = total if modelled is None else total - modelled
         for m in self.mechanisms:
             m.sent(rigid)
         self.last = step._replace(F=total)
@@ -176,13 +194,16 @@ class Compensated:
 
     def report(self) -> dict:
         """What the mechanisms estimated, for the run's summary (``{}`` where none reports anything)."""
-        return {m.name: m.report() for m in self.mechanisms if hasattr(m, "report")}
+        out = {m.name: m.report() for m in self.mechanisms if hasattr(m, "report")}
+        if self._core is not None and "coulomb" in out:  # what the compiled core learnt
+            out["coulomb"]["coulomb"] = self._core.coulomb.tolist()
+        return out
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state) -> ControlStep:
         s = self.inner(t, q, u, u_r_state)
         F = s.F if self.friction is None else s.F + self.friction(np.asarray(u, dtype=float))
         if self._core is not None:
-            return s._replace(F=F - self._core.r_f)
+            return s._replace(F=F - self._core.r_f + self._core.feedforward)
         for m in self.mechanisms:
             F = F + m.current()
         return s._replace(F=F)
