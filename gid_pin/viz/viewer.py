@@ -32,6 +32,15 @@ class _Window(meshcat.visualizer.ViewerWindow):
         if old is not None:
             old.close(linger=0)
 
+    def __init__(self, *args, **kwargs) -> None:
+        try:
+            super().__init__(*args, **kwargs)
+        except BaseException:  # a SIGTERM or Ctrl-C while it asks the server its URL: no socket left to the collector
+            socket = getattr(self, "zmq_socket", None)
+            if socket is not None:
+                socket.close(linger=0)
+            raise
+
 
 class LoopbackServer:
     """``python -m gid_pin.viz.viewer_server`` in a subprocess; stops with the context."""
