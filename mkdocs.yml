@@ -17,6 +17,7 @@ nav:
   - Design and sweeps: design.md
   - Real loops and robustness: robustness.md
   - Any arm: arms.md
+  - Task space: task_space.md
   - Speed: speed.md
   - Symbol table: symbols.md
   - API reference: api.md

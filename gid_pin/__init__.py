@@ -3,9 +3,16 @@
 __version__ = "0.1.0"
 
 from .control.baselines import ComputedTorqueController, PDGravityController  # noqa: E402
-from .control.compensation import Compensated, IntegralAction, ModelFriction, MomentumObserver  # noqa: E402
+from .control.compensation import (  # noqa: E402
+    Compensated,
+    IntegralAction,
+    ModelFriction,
+    MomentumObserver,
+    ReversalCoulomb,
+)
 from .control.controller import READINGS, ControlStep, GIDController, GIDParameters  # noqa: E402
 from .control.guards import GUARDS  # noqa: E402
+from .control.task.controller import TaskParameters, TaskSpaceGIDController  # noqa: E402
 from .control.watchdog import Watchdog, WatchdogError  # noqa: E402
 from .dynamics.model import RobotModel, load_urdf  # noqa: E402
 from .dynamics.robots import RobotEntry, UnknownRobot, find_robot, robot_names  # noqa: E402
@@ -18,6 +25,7 @@ from .errors import (  # noqa: E402
     URDFError,
     URDFWarning,  # noqa: E402
 )
+from .reference.task import Circle, Hold, TaskReference, Waypoints  # noqa: E402
 from .reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid  # noqa: E402
 from .shipped import config_names, examples_dir  # noqa: E402
 from .sim.config import Config, Run, from_mapping, load_config  # noqa: E402
@@ -27,6 +35,7 @@ from .sim.sampled import LoopOptions, simulate_sampled  # noqa: E402
 from .sim.simulate import SimulationOptions, SimulationResult, simulate  # noqa: E402
 
 __all__ = [
+    "Circle",
     "Compensated",
     "ComputedTorqueController",
     "ConfigWarning",
@@ -42,6 +51,7 @@ __all__ = [
     "GUARDS",
     "GIDError",
     "GIDParameters",
+    "Hold",
     "JointNotFound",
     "LoopOptions",
     "MuJoCoPlant",
@@ -53,18 +63,23 @@ __all__ = [
     "Quintic",
     "READINGS",
     "Reference",
+    "ReversalCoulomb",
     "RobotEntry",
     "RobotModel",
     "Run",
     "SimulationOptions",
     "SimulationResult",
     "Sinusoid",
+    "TaskParameters",
+    "TaskReference",
+    "TaskSpaceGIDController",
     "URDFError",
     "URDFWarning",
     "ParameterError",
     "UnknownRobot",
     "Watchdog",
     "WatchdogError",
+    "Waypoints",
     "default_initial",
     "default_reference",
     "config_names",

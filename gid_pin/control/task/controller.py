@@ -1,0 +1,197 @@
+"""The GID law in task space: a frame of the URDF tracks x_r(t), secondary objectives in the null-control.
+
+tau = w + A_s^+ B' + P y (guard ``feedforward``, the default) or tau = A_s^+ B + P y (guard ``none``,
+the construction as printed), F = M tau (4), with the objects of :mod:`gid_pin.control.task.law`:
+
+    A = 2 e_x^T W J (12),  B, B' (13),  A_s^+ = A^T / (|A|^2 + s + rho) (22),  P = I - A^+ A (16),
+    y = -J_# D_x e_x_dot + N sum(a_obj),   N = I - J_# J.
+
+Where (10) is realised (A A_s^+ = 1), phi follows the servo-constraint whatever the objectives ask: A P = 0
+and A N = 0.  Inside |A|^2 ~ rho (the floor that keeps the law bounded at e_x = 0) the realisation
+fades and y leaks into phi by (1 - A A_s^+); see docs/task_space.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from ... import arguments
+from ...dynamics.frames import frame_id, frame_state
+from ...dynamics.model import RobotModel
+from ...errors import GIDError, ParameterError
+from ...reference.task import TaskReference
+from .. import law as joint_law
+from ..guards import servo_bandwidth
+from ..watchdog import DEFAULT_WATCHDOG, Watchdog
+from . import law
+from .objectives import Damping, ObjectiveContext
+
+TASK_GUARDS = ("feedforward", "none")
+
+
+@dataclass(frozen=True)
+class TaskParameters:
+    """The task-space law's parameters.
+
+    Attributes:
+        a1, a2: the servo-constraint (10) on phi [1/s, 1/s^2].
+        W: the task's weight, 3 x 3 symmetric positive definite (phi = e_x^T W e_x) [1].
+        p: the p-norm of the DSGI's scaling (22), on e_x_dot.
+        scaling: ``none`` (default: A^T / (|A|^2 + rho_0), so that (10) is realised to rho_0 / |A|^2) or ``p_power``
+            (|e_x_dot|_p^p added, as (22); then A A_s^+ stays below 0.999 while the task moves, and y reaches phi).
+        rho_0: the DSGI's floor [m^2, the units of |A|^2 with W = I and J in m/rad], which keeps it bounded at e_x = 0.
+        task_damping: D_x [1/s], the damping of the task error's motion across e_x (None: 2 omega).
+        guard: ``feedforward`` (w = M^-1 (C + G) + J_# (x_r_ddot - J_dot u) outside (10)) or ``none``.
+        jacobian_damping: lambda of (J M^-1 J^T + lambda I)^-1.
+    """
+
+    a1: float = 30.0
+    a2: float = 200.0
+    W: np.ndarray = None  # type: ignore[assignment]
+    p: float = 4.0
+    scaling: str = "none"
+    rho_0: float = 1e-10
+    task_damping: float | None = None
+    guard: str = "feedforward"
+    jacobian_damping: float = law.DEFAULT_DAMPING
+
+    def __post_init__(self) -> None:
+        for name in ("a1", "a2", "rho_0"):
+            object.__setattr__(self, name, arguments.number(name, getattr(self, name), positive=True))
+        object.__setattr__(self, "p", arguments.number("p", self.p, at_least=1.0))
+        object.__setattr__(self, "jacobian_damping", arguments.number("jacobian_damping", self.jacobian_damping,
+                                                                      nonneg=True))  # fmt: skip
+        arguments.choice("scaling", self.scaling, ("p_power", "none"))
+        arguments.choice("guard", self.guard, TASK_GUARDS)
+        W = np.eye(3) if self.W is None else self.W
+        object.__setattr__(self, "W", arguments.spd_matrix("W", W))
+        if self.W.shape != (3, 3):
+            raise ParameterError(f"W: expected a 3x3 matrix, got shape {self.W.shape}")
+        D = 2.0 * servo_bandwidth(self.a1, self.a2) if self.task_damping is None else self.task_damping
+        object.__setattr__(self, "task_damping", arguments.number("task_damping", D, positive=True, unit="[1/s]"))
+
+
+class TaskStep(NamedTuple):
+    """Everything the task-space law computed at one state."""
+
+    tau: np.ndarray  #: the controls tau [rad/s^2 or m/s^2]
+    F: np.ndarray  #: F = M tau (4) [N m or N]
+    x: np.ndarray  #: the frame's position [m]
+    x_r: np.ndarray  #: the reference [m]
+    xd_r: np.ndarray  #: its velocity [m/s]
+    e_x: np.ndarray  #: x - x_r [m]
+    e_xd: np.ndarray  #: J u - x_r_dot [m/s]
+    phi: float  #: (6)
+    phi_dot: float  #: (8)
+    A: np.ndarray  #: (12)
+    A_s: np.ndarray  #: the DSGI (22)
+    B: float  #: (13), or B' under the feedforward guard
+    y: np.ndarray  #: the null-control before P
+    objectives: dict  #: each objective's measure at this state
+    qd_r: np.ndarray  #: J_# x_r_dot: the joint velocity the task asks (what a compensation reads as q_r_dot)
+
+    @property
+    def e_q(self) -> np.ndarray:
+        """The tracking error a wrapper's watchdog checks: here e_x [m]."""
+        return self.e_x
+
+    @property
+    def realisation(self) -> float:
+        """A A_s^+ (96): 1 where (10) is realised exactly."""
+        return float(self.A @ self.A_s)
+
+
+class TaskSpaceGIDController:
+    """GID on a frame's deviation norm phi = e_x^T W e_x, with secondary objectives in the null-control.
+
+    ``reset(t0, q0, u0)`` then ``step(t, q, u, dt)`` once per tick (the forces F), as every controller of
+    gid_pin; ``__call__(t, q, u)`` evaluates the law at a state without advancing anything.  The
+    objectives are summed and projected by N = I - J_# J; a :class:`Damping` of the self-motion is
+    always among them (added with d = 2 sqrt(k) of the strongest potential's weight, at least 2, if the
+    list has none).
+    """
+
+    def __init__(self, robot: RobotModel, frame: str, reference: TaskReference, params: TaskParameters | None = None,
+                 objectives=(), watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
+        self.robot, self.reference = robot, reference
+        self.params = TaskParameters() if params is None else params
+        self.frame = frame
+        self.fid = frame_id(robot, frame)
+        objectives = list(objectives)
+        if not any(isinstance(o, Damping) for o in objectives):
+            k = max((getattr(o, "weight", 0.0) for o in objectives if hasattr(o, "gradient")), default=1.0)
+            objectives.append(Damping(max(2.0, 2.0 * math.sqrt(k))))
+        self.objectives = tuple(objectives)
+        self.watchdog = watchdog
+        self._effort = robot.effort_limits()
+        self._started = False
+        self.last: TaskStep | None = None
+
+    def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
+        arguments.number("t0", t0, unit="[s]")
+        self.robot.check_vector(q0, self.robot.nq, "q0", finite=True)
+        self.robot.check_vector(u0, self.robot.nv, "u0", finite=True)
+        self._started = True
+        self.last = None
+
+    def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """One control tick: the forces F [N m or N] at (t, q, u) (nothing of the law is integrated in time)."""
+        if not self._started:
+            raise ParameterError("call reset(t0, q0, u0) before step()")
+        arguments.tick(t, dt)
+        out = self(t, q, u)
+        if not np.isfinite(out.F).all():
+            raise GIDError(f"the task-space law gave non-finite forces at t = {t:.6g} s; the loop has diverged")
+        wd = self.watchdog
+        if wd is not None:
+            bound = wd.bound(self._effort)
+            if not ((np.abs(out.F) <= bound).all() and np.linalg.norm(out.e_x) <= wd.error_bound):
+                wd.check(t, out.F, out.e_x, self._effort, self.robot.joint_names, bound)
+        self.last = out
+        return out.F
+
+    def context(self, q: np.ndarray, u: np.ndarray, J: np.ndarray, M: np.ndarray) -> ObjectiveContext:
+        return ObjectiveContext(self.robot, self.fid, q, self.robot.coordinates(q), u, J, M)
+
+    def __call__(self, t: float, q: np.ndarray, u: np.ndarray, _state=None) -> TaskStep:
+        """The law at time t [s], configuration q and velocity u."""
+        robot, prm = self.robot, self.params
+        q = robot.check_vector(q, robot.nq, "q", finite=True)
+        u = robot.check_vector(u, robot.nv, "u", finite=True)
+        M = robot.mass_matrix(q)
+        Minv = np.linalg.inv(M)
+        drift = Minv @ (robot.coriolis(q, u) + robot.gravity(q))
+        fs = frame_state(robot, self.fid, q, u)
+        ref = self.reference(t)
+        e_x, e_xd = fs.x - ref.x, fs.x_dot - ref.xd
+        W, J = prm.W, fs.J
+        A = law.task_controls_coefficient(e_x, W, J)
+        J_sharp = law.dynamically_consistent_inverse(J, Minv, prm.jacobian_damping)
+        if prm.guard == "feedforward":
+            w = law.task_feedforward(drift, J_sharp, fs.drift, ref.xdd)
+            B = law.task_error_controls_load(e_x, e_xd, W, prm.a1, prm.a2)
+            rho = prm.rho_0
+        else:
+            w = np.zeros(robot.nv)
+            B = law.task_controls_load(e_x, e_xd, W, J, drift, fs.drift, ref.xdd, prm.a1, prm.a2)
+            rho = 0.0
+        A_s = joint_law.dsgi(A, e_xd, prm.p, prm.scaling, rho)
+        P = joint_law.nullprojector(A)
+        N = law.task_nullprojector(J, J_sharp)
+        ctx = self.context(q, u, J, M)
+        a_obj = np.zeros(robot.nv)
+        values = {}
+        for o in self.objectives:
+            a_obj = a_obj + o.acceleration(ctx)
+            values[o.name] = o.value(ctx)
+        y = -J_sharp @ (prm.task_damping * e_xd) + N @ a_obj
+        tau = w + A_s * B + P @ y
+        return TaskStep(tau, M @ tau, fs.x, ref.x, ref.xd, e_x, e_xd, law.task_deviation(e_x, W),
+                        law.task_deviation_rate(e_x, e_xd, W), A, A_s, B, y, values, J_sharp @ ref.xd)  # fmt: skip
+
+
+__all__ = ["TASK_GUARDS", "TaskParameters", "TaskSpaceGIDController", "TaskStep"]

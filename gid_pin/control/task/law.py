@@ -1,0 +1,109 @@
+"""The task-space law's objects, one function each: the paper's construction (6)-(13) with e_q replaced by a frame's
+position error e_x = x(q) - x_r(t) and the norm weighted by W.
+
+Take the deviation norm measure and its rate (the task-space (6) and (8))
+
+    phi = e_x^T W e_x,      phi_dot = 2 e_x^T W e_x_dot,      e_x_dot = J u - x_r_dot,
+
+W symmetric positive definite, J the frame's linear Jacobian (:mod:`gid_pin.dynamics.frames`).  With
+the paper's controls tau, F = M tau (4), the arm's acceleration is u_dot = tau - M^-1 (C + G), and
+x_ddot = J u_dot + J_dot u, so
+
+    phi_ddot = 2 e_x_dot^T W e_x_dot + 2 e_x^T W (J tau - J M^-1 (C + G) + J_dot u - x_r_ddot).
+
+The servo-constraint (10), phi_ddot + a1 phi_dot + a2 phi = 0, is then linear in tau, A tau = B (11), with
+
+    A = 2 e_x^T W J                                                               (12, task)
+    B = -2 e_x_dot^T W e_x_dot - 2 e_x^T W (J_dot u - J M^-1 (C + G) - x_r_ddot)
+        - 2 a1 e_x^T W e_x_dot - a2 phi                                           (13, task)
+
+A is a row of n numbers, as in joint space: the one constraint leaves n - 1 directions of tau to the
+null-control, the paper's P y.  (In the force F, A_F = 2 e_x^T W J M^-1: the issue's form.)
+
+The ``feedforward`` guard's task-space form.  In joint space the guard takes w = M^-1 (C + G) +
+q_r_ddot out of the servo-constraint.  Here w = M^-1 (C + G) + J_# (x_r_ddot - J_dot u), with J_# =
+M^-1 J^T (J M^-1 J^T)^-1 the dynamically consistent inverse of J; tau = w + tau' gives
+
+    x_ddot = J tau' + x_r_ddot,   i.e.   e_x_ddot = J tau',
+
+and (10) reads A tau' = B' with B' = -2 e_x_dot^T W e_x_dot - 2 a1 e_x^T W e_x_dot - a2 phi: B without its
+feedforward term, which vanishes at the goal (e_x, e_x_dot) = (0, 0) as the joint-space B' does.  The
+DSGI (22) with the floor rho_0 then keeps A_s^+ B' bounded at e_x = 0.  Where J loses rank (a
+singular pose), (J M^-1 J^T)^-1 is damped: (J M^-1 J^T + lambda I)^-1.
+
+The null-control.  tau' = A_s^+ B' + P y with P = I - A^+ A (16): A P = 0, so y never reaches phi_ddot
+(where the DSGI realises (10): A A_s^+ = 1).  P leaves n - 1 directions; y is built of two parts:
+
+- the task's own damping, y_x = -J_# D_x e_x_dot: the constraint on the scalar phi leaves the task
+  error's motion across e_x undamped (phi_ddot does not see a velocity orthogonal to W e_x), and
+  J y_x = -D_x e_x_dot damps it; P removes its part along e_x, where (10) rules.
+- the secondary objectives in the null space of the whole task, y_N = N a_obj, N = I - J_# J
+  (:func:`task_nullprojector`): J N = 0, so they do not move the frame at all (to first order), and
+  A N = 0, so P y_N = y_N.  The internal motion (the self-motion, in the range of N) is kept
+  bounded by a damping -D_N N u among them: with a potential V(q) and a_obj = -grad V - D_N u, the
+  self-motion's energy 1/2 u^T M u + V decreases along the null space (the objectives' docstrings).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: the damping of (J M^-1 J^T + lambda I)^-1 near a singular pose [m^2/(kg m^2) ...: the units of J M^-1 J^T]
+DEFAULT_DAMPING = 1e-8
+
+
+def task_deviation(e_x: np.ndarray, W: np.ndarray) -> float:
+    """phi = e_x^T W e_x, the task-space deviation norm measure (6)."""
+    return float(e_x @ W @ e_x)
+
+
+def task_deviation_rate(e_x: np.ndarray, e_xd: np.ndarray, W: np.ndarray) -> float:
+    """phi_dot = 2 e_x^T W e_x_dot (8)."""
+    return float(2.0 * e_x @ W @ e_xd)
+
+
+def task_controls_coefficient(e_x: np.ndarray, W: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """A = 2 e_x^T W J, the task-space controls coefficient (12): a row of nv numbers."""
+    return 2.0 * (W @ e_x) @ J
+
+
+def task_controls_load(e_x: np.ndarray, e_xd: np.ndarray, W: np.ndarray, J: np.ndarray, drift_q: np.ndarray,
+                       Jdot_u: np.ndarray, xdd_r: np.ndarray, a1: float, a2: float) -> float:  # fmt: skip
+    """B of (13) in task space: -2 e_x_dot^T W e_x_dot - 2 e_x^T W (J_dot u - J M^-1 (C + G) - x_r_ddot)
+    - 2 a1 e_x^T W e_x_dot - a2 phi.
+
+    Args:
+        drift_q: M^-1 (C(q, u) + G(q)), the joint-space drift.
+        Jdot_u: J_dot u, the frame origin's acceleration at u_dot = 0.
+    """
+    We = W @ e_x
+    return float(-2.0 * e_xd @ W @ e_xd - 2.0 * We @ (Jdot_u - J @ drift_q - xdd_r) - 2.0 * a1 * We @ e_xd
+                 - a2 * e_x @ We)  # fmt: skip
+
+
+def task_error_controls_load(e_x: np.ndarray, e_xd: np.ndarray, W: np.ndarray, a1: float, a2: float) -> float:
+    """B' of the ``feedforward`` guard in task space (e_x_ddot = J tau'): B without its feedforward term."""
+    We = W @ e_x
+    return float(-2.0 * e_xd @ W @ e_xd - 2.0 * a1 * We @ e_xd - a2 * e_x @ We)
+
+
+def dynamically_consistent_inverse(J: np.ndarray, Minv: np.ndarray, damping: float = DEFAULT_DAMPING) -> np.ndarray:
+    """J_# = M^-1 J^T (J M^-1 J^T + lambda I)^-1 (nv x 3): J J_# = I where J has full rank (to lambda)."""
+    MJt = Minv @ J.T
+    Lam_inv = J @ MJt
+    return MJt @ np.linalg.inv(Lam_inv + damping * np.eye(J.shape[0]))
+
+
+def task_nullprojector(J: np.ndarray, J_sharp: np.ndarray) -> np.ndarray:
+    """N = I - J_# J: the joint accelerations that do not move the frame (J N = 0), so A N = 0 too."""
+    return np.eye(J.shape[1]) - J_sharp @ J
+
+
+def task_feedforward(drift_q: np.ndarray, J_sharp: np.ndarray, Jdot_u: np.ndarray, xdd_r: np.ndarray) -> np.ndarray:
+    """w = M^-1 (C + G) + J_# (x_r_ddot - J_dot u): the controls that keep the frame on x_r (the guard's w)."""
+    return drift_q + J_sharp @ (xdd_r - Jdot_u)
+
+
+__all__ = ["DEFAULT_DAMPING", "dynamically_consistent_inverse", "task_controls_coefficient", "task_controls_load",
+           "task_deviation", "task_deviation_rate", "task_error_controls_load", "task_feedforward",
+           "task_nullprojector"]  # fmt: skip

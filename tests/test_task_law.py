@@ -1,0 +1,127 @@
+"""The task-space law's objects (gid_pin/control/task/law.py) against finite differences of phi along the closed loop,
+the feedforward guard's identity, and the null-control leaving phi_ddot alone."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+import gid_pin as gp
+from gid_pin.control import law as joint_law
+from gid_pin.control.task import law
+from gid_pin.dynamics.frames import frame_id, frame_state
+from gid_pin.reference.task import Circle
+from gid_pin.sim.config import load_config, load_model
+
+A1, A2 = 30.0, 200.0
+
+
+@pytest.fixture(scope="module")
+def panda():
+    cfg = load_config(ROOT / "configs" / "panda.yaml")
+    return load_model(gp.find_robot("panda").urdf, cfg)
+
+
+def _state(robot, seed):
+    rng = np.random.default_rng(seed)
+    lo, hi = robot.position_bounds()
+    x = rng.uniform(np.maximum(lo, -2.5) + 0.2, np.minimum(hi, 2.5) - 0.2)
+    return robot.configuration(x), rng.normal(0.0, 0.5, robot.nv), rng.normal(0.0, 3.0, robot.nv)
+
+
+def _phi(robot, fid, ref, W, q, t):
+    e = frame_state(robot, fid, q, np.zeros(robot.nv)).x - ref(t).x
+    return float(e @ W @ e)
+
+
+def _flow(robot, q, u, tau, h):
+    """The model's state after h [s] (h < 0: before) under the constant controls tau (F = M tau held), RK4."""
+    F = robot.mass_matrix(q) @ tau
+
+    def f(q_, u_):
+        return u_, robot.forward_dynamics(q_, u_, F)
+
+    steps = 10
+    dt = h / steps
+    for _ in range(steps):
+        k1 = f(q, u)
+        k2 = f(robot.integrate(q, 0.5 * dt * k1[0]), u + 0.5 * dt * k1[1])
+        k3 = f(robot.integrate(q, 0.5 * dt * k2[0]), u + 0.5 * dt * k2[1])
+        k4 = f(robot.integrate(q, dt * k3[0]), u + dt * k3[1])
+        q = robot.integrate(q, dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]))
+        u = u + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    return q, u
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_A_and_B_are_the_servo_constraint_along_the_closed_loop(panda, seed):
+    """phi_ddot + a1 phi_dot + a2 phi = A tau - B (11)-(13) for any controls tau, with phi_dot and phi_ddot by central
+    differences of phi along the model's motion under F = M tau (held; W not the identity; a moving reference)."""
+    robot = panda
+    fid = frame_id(robot, "panda_hand")
+    q, u, tau = _state(robot, seed)
+    W = np.array([[2.0, 0.3, 0.0], [0.3, 1.0, 0.1], [0.0, 0.1, 0.5]])
+    ref = Circle([0.4, 0.1, 0.5], 0.1, 0.2, normal=(1, 0, 0))
+    t, h = 0.7, 1e-4
+    phis = []
+    for s in (-h, 0.0, h):
+        qs, _ = _flow(robot, q, u, tau, s) if s else (q, u)
+        phis.append(_phi(robot, fid, ref, W, qs, t + s))
+    phi_dot_fd = (phis[2] - phis[0]) / (2 * h)
+    phi_ddot_fd = (phis[2] - 2 * phis[1] + phis[0]) / (h * h)
+    fs = frame_state(robot, fid, q, u)
+    r = ref(t)
+    e_x, e_xd = fs.x - r.x, fs.x_dot - r.xd
+    drift = np.linalg.solve(robot.mass_matrix(q), robot.coriolis(q, u) + robot.gravity(q))
+    A = law.task_controls_coefficient(e_x, W, fs.J)
+    B = law.task_controls_load(e_x, e_xd, W, fs.J, drift, fs.drift, r.xdd, A1, A2)
+    phi = law.task_deviation(e_x, W)
+    assert phi == pytest.approx(phis[1], rel=1e-12)
+    assert law.task_deviation_rate(e_x, e_xd, W) == pytest.approx(phi_dot_fd, rel=1e-5)
+    lhs = phi_ddot_fd + A1 * phi_dot_fd + A2 * phi
+    assert lhs == pytest.approx(float(A @ tau) - B, rel=1e-5, abs=1e-6 * abs(phi_ddot_fd))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_feedforward_guard_leaves_the_error_dynamics_law(panda, seed):
+    """With tau = w + tau' (w the guard's feedforward), A tau - B = A tau' - B': (10) on the model is the error law
+    A tau' = B' exactly (J J_# = I)."""
+    robot = panda
+    fid = frame_id(robot, "panda_hand")
+    q, u, tau_e = _state(robot, seed)
+    fs = frame_state(robot, fid, q, u)
+    r = Circle([0.4, 0.1, 0.5], 0.1, 0.2)(0.3)
+    W = np.diag([1.0, 2.0, 3.0])
+    e_x, e_xd = fs.x - r.x, fs.x_dot - r.xd
+    M = robot.mass_matrix(q)
+    Minv = np.linalg.inv(M)
+    drift = Minv @ (robot.coriolis(q, u) + robot.gravity(q))
+    Js = law.dynamically_consistent_inverse(fs.J, Minv, 0.0)
+    np.testing.assert_allclose(fs.J @ Js, np.eye(3), atol=1e-10)
+    w = law.task_feedforward(drift, Js, fs.drift, r.xdd)
+    A = law.task_controls_coefficient(e_x, W, fs.J)
+    B = law.task_controls_load(e_x, e_xd, W, fs.J, drift, fs.drift, r.xdd, A1, A2)
+    B_e = law.task_error_controls_load(e_x, e_xd, W, A1, A2)
+    assert float(A @ (w + tau_e)) - B == pytest.approx(float(A @ tau_e) - B_e, rel=1e-9, abs=1e-9)
+
+
+def test_the_null_control_does_not_reach_phi(panda):
+    """A P y = 0 for any y, and A N a = 0, J N a = 0 for any a (N = I - J_# J): neither moves phi_ddot, and N a does
+    not move the frame; N is a projector, M-orthogonal (M N = N^T M N)."""
+    robot = panda
+    fid = frame_id(robot, "panda_hand")
+    q, u, y = _state(robot, 4)
+    fs = frame_state(robot, fid, q, u)
+    e_x = np.array([0.03, -0.01, 0.02])
+    A = law.task_controls_coefficient(e_x, np.eye(3), fs.J)
+    P = joint_law.nullprojector(A)
+    M = robot.mass_matrix(q)
+    Js = law.dynamically_consistent_inverse(fs.J, np.linalg.inv(M), 0.0)
+    N = law.task_nullprojector(fs.J, Js)
+    scale = np.linalg.norm(A) * np.linalg.norm(y)
+    assert abs(A @ P @ y) < 1e-14 * scale
+    assert abs(A @ N @ y) < 1e-12 * scale
+    np.testing.assert_allclose(fs.J @ N @ y, 0.0, atol=1e-12 * np.linalg.norm(y))
+    np.testing.assert_allclose(N @ N, N, atol=1e-10)
+    np.testing.assert_allclose(M @ N, N.T @ M @ N, atol=1e-9)
