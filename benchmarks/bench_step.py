@@ -121,9 +121,12 @@ def bench_model(name: str, robot: gp.RobotModel, budget: float, rtf_duration: fl
         fast.step(t, q, u, 1e-3)
 
     row["step"] = per_call(public_step, budget / 4)
-    # the same step() with the default compensation (the URDF's friction and the momentum observer, one C++ call)
+    # the same step() with the default compensation (the URDF's friction, the momentum observer and the Coulomb friction
+    # learnt from it, one C++ call; the state is the same every call, so no reversal's fit is made: a fit, 6 x 4, is
+    # made once per reversal of a joint)
     inner = gp.GIDController(robot, ref, params, watchdog=gp.Watchdog(force_factor=math.inf, error_bound=math.inf))
-    comp = gp.Compensated(inner, [gp.MomentumObserver(robot, 100.0, 200.0)], gp.ModelFriction.of(robot))
+    observer = gp.MomentumObserver(robot, 100.0, 200.0)
+    comp = gp.Compensated(inner, [observer, gp.ReversalCoulomb(robot, observer)], gp.ModelFriction.of(robot))
     comp.reset(0.0, q, u)
 
     def compensated_step():

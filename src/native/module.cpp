@@ -278,21 +278,29 @@ NB_MODULE(_native, m) {
           "q0"_a, "u0"_a)
       .def(
           "step",
-          [](gid::Observer& o, double t, Vec q, Vec u, Vec qd_r, double dt, Vec F, Vec bound, Arr out) {
+          [](gid::Observer& o, double t, Vec q, Vec u, Vec qd_r, double dt, Vec F, Arr out) {
             if (q.size() != o.nq() || u.size() != o.nv() || qd_r.size() != o.nv() || F.size() != o.nv() ||
-                bound.size() != o.nv() || static_cast<long>(out.size()) != o.nv())
-              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u, qd_r, F, bound and out nv");
-            VectorXd F_out(o.nv());
+                static_cast<long>(out.size()) != o.nv())
+              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u, qd_r, F and out nv");
+            VectorXd& F_out = o.out_buffer();
             int status = o.step(t, q, u, qd_r, dt, F, F_out);
             std::copy(F_out.data(), F_out.data() + o.nv(), out.data());
+            const VectorXd& bound = o.bound();
             for (long i = 0; i < o.nv() && status == 0; ++i)
               if (!(std::abs(F_out[i]) <= bound[i])) status = 2;
             return status;
           },
-          "t"_a, "q"_a, "u"_a, "qd_r"_a, "dt"_a, "F"_a, "bound"_a, "out"_a,
+          "t"_a, "q"_a, "u"_a, "qd_r"_a, "dt"_a, "F"_a, "out"_a,
           "One tick: out = F + f(u) - r_f (the friction and the observer's filtered residual), plus the learnt "
           "Coulomb feedforward on qd_r where learn_coulomb was called; 0, 1 where out is not finite, 2 where "
-          "|out_i| > bound_i.")
+          "|out_i| > bound_i (set_bound).")
+      .def(
+          "set_bound",
+          [](gid::Observer& o, Vec bound) {
+            if (bound.size() != o.nv()) throw std::invalid_argument("gid_pin._native.Observer: bound has size nv");
+            o.set_bound(bound);
+          },
+          "bound"_a, "The force bound that step() checks (+inf: none).")
       .def(
           "learn_coulomb",
           [](gid::Observer& o, Vec limit, double window, double gap_velocity, double z) {

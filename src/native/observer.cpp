@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "pinocchio_calls.hpp"
 
@@ -13,7 +14,8 @@ Observer::Observer(const pinocchio::Model& model, double gain, double filter, co
       coulomb_(coulomb) {
   const int n = model_.nv;
   friction_ = viscous_.cwiseAbs().maxCoeff() > 0.0 || coulomb_.cwiseAbs().maxCoeff() > 0.0;
-  p0_ = integral_ = r_ = rf_ = n_ = pending_ = f_ = u_prev_ = ff_ = VectorXd::Zero(n);
+  p0_ = integral_ = r_ = rf_ = n_ = pending_ = f_ = u_prev_ = ff_ = out_ = VectorXd::Zero(n);
+  bound_ = VectorXd::Constant(n, std::numeric_limits<double>::infinity());
   M_ = M_prev_ = MatrixXd::Zero(n, n);
 }
 

@@ -36,6 +36,10 @@ class Observer {
   const VectorXd& r() const { return r_; }
   const VectorXd& r_f() const { return rf_; }
   const ReversalCoulomb* coulomb() const { return learnt_.get(); }
+  // The force bound of the binding's check (the watchdog's; +inf where there is none), and its output buffer.
+  void set_bound(const VectorXd& bound) { bound_ = bound; }
+  const VectorXd& bound() const { return bound_; }
+  VectorXd& out_buffer() { return out_; }
   const VectorXd& feedforward() const { return ff_; }
   int nv() const { return model_.nv; }
   int nq() const { return model_.nq; }
@@ -48,6 +52,7 @@ class Observer {
   bool friction_;
   VectorXd p0_, integral_, r_, rf_, n_, pending_, f_, u_prev_, ff_;
   std::unique_ptr<ReversalCoulomb> learnt_;
+  VectorXd bound_, out_;
   MatrixXd M_, M_prev_;
   double pending_dt_ = 0.0;
   bool has_pending_ = false;

@@ -96,7 +96,8 @@ class Compensated:
         self._effort = self.robot.effort_limits()
         self._bound = self.watchdog.bound(self._effort) if self.watchdog is not None else None
         self._inf = np.full(self.robot.nv, np.inf)
-        self.last: ControlStep | None = None
+        self._last: ControlStep | None = None
+        self._parts: tuple | None = None
         #: the friction, the observer and the learnt Coulomb friction in one C++ call (gid_pin._native.Observer),
         #: where that is all there is and the compiled core is in use; ``implementation="python"`` keeps the
         #: mechanisms' own code
@@ -113,7 +114,7 @@ class Compensated:
         learnt = ms[1] if len(ms) == 2 and type(ms[1]) is ReversalCoulomb and ms[1].observer is ms[0] else None
         if len(ms) != 1 + (learnt is not None):
             return None
-        if not hasattr(native.module().Observer, "learn_coulomb"):  # a core built before these were compiled in
+        if not hasattr(native.module().Observer, "set_bound"):  # a core built before these were compiled in
             return None
         obs, n = ms[0], self.robot.nv
         f = self.friction
@@ -126,6 +127,7 @@ class Compensated:
             if f is not None and f.coulomb_velocity != learnt.coulomb_velocity:
                 return None
             core.learn_coulomb(learnt._limit, learnt.window, learnt.gap_velocity, learnt.z)
+        core.set_bound(self._bound if self._bound is not None else self._inf)
         return core
 
     def __getstate__(self) -> dict:
@@ -136,6 +138,18 @@ class Compensated:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._core = self._native_core() if state["_core"] else None
+
+    @property
+    def last(self) -> ControlStep | None:
+        """What the last :meth:`step` computed, with F the compensated force."""
+        if self._last is None and self._parts is not None:
+            step, total = self._parts
+            self._last = _new(type(step), (step[0], total, *step[2:]))  # step._replace(F=total), for less
+        return self._last
+
+    @last.setter
+    def last(self, value) -> None:
+        self._last, self._parts = value, None
 
     @property
     def name(self) -> str:
@@ -160,18 +174,22 @@ class Compensated:
 
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         """One tick: the controller's F (its checks and watchdog first), plus friction and the corrections."""
-        F = self.inner.step(t, q, u, dt)
-        q, u = np.asarray(q, dtype=float), np.asarray(u, dtype=float)
-        step = self.inner.last
-        if self._core is not None:  # the friction, the observer and the force bound in C++: the same numbers
+        inner = self.inner
+        F = inner.step(t, q, u, dt)
+        if type(q) is not np.ndarray or q.dtype != np.float64:
+            q = np.asarray(q, dtype=float)
+        if type(u) is not np.ndarray or u.dtype != np.float64:
+            u = np.asarray(u, dtype=float)
+        step = inner.last
+        core = self._core
+        if core is not None:  # the friction, the observer, the learnt friction and the force bound in C++
             total = _empty(F.shape[0])
-            code = self._core.step(t, q, u, step.qd_r, dt, F, self._bound if self._bound is not None else self._inf,
-                                   total)  # fmt: skip
+            code = core.step(t, q, u, step.qd_r, dt, F, total)
             if code == 1:
                 raise GIDError(f"the compensation gave non-finite forces at t = {t:.6g} s; the loop has diverged")
             if code == 2:
                 self.watchdog.check(t, total, step.e_q, self._effort, lambda: self.robot.joint_names, self._bound)
-            self.last = _new(type(step), (step[0], total, *step[2:]))  # step._replace(F=total), for less
+            self._last, self._parts = None, (step, total)  # the step with F = total, built when asked (``last``)
             return total
         terms = ModelTerms(self.robot, q, u)
         f = self.friction(u) if self.friction is not None else None
