@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     robot, by = load(args.file)
     for item in args.beside:
-        name, sep, path = item.partition("=")
+        name, sep, path = item.rpartition("=")  # a name may hold "=", a path does not
         if not sep:
             ap.error(f"--beside {item!r}: expected NAME=FILE")
         path, _, label = path.partition(":")
