@@ -54,7 +54,7 @@ def runs(panda):
     lo, hi = panda.position_bounds()
     plain = _run(panda)
     posture = _run(panda, [Posture(np.array(X0) + np.array([0.3, 0, -0.3, 0, 0.3, 0, 0]), 10.0)])
-    every = _run(panda, [Posture(np.array(X0), 10.0), JointLimits(lo, hi), Manipulability(1.0)])
+    every = _run(panda, [Posture(np.array(X0), 10.0), JointLimits(lo, hi), Manipulability()])
     return plain, posture, every
 
 
@@ -121,13 +121,32 @@ def _continuous(robot, objectives, duration, dt=1e-3, scaling="none"):
 def test_the_objectives_do_not_reach_phi_where_the_servo_constraint_is_realised(panda):
     """Continuous mode, 1 s: with every objective on, phi(t) matches the run without them to 1e-9 (absolute, phi
     starts at 2.5e-3 m^2) wherever both runs realise (10) (A A_s^+ >= 0.999: measured until t = 0.91 s, where
-    |e_x| = 6.5e-4 m; the largest difference there 8e-12), and phi decays by 4 orders in that second."""
+    |e_x| = 6.5e-4 m; the largest difference there 9.4e-12), and phi decays by 4 orders in that second."""
     lo, hi = panda.position_bounds()
     nominal = np.array(X0) + np.array([0.3, 0, -0.3, 0, 0.3, 0, 0])
     phi0, r0 = _continuous(panda, [], 1.0)
-    phi1, r1 = _continuous(panda, [Posture(nominal, 10.0), JointLimits(lo, hi), Manipulability(1.0)], 1.0)
+    phi1, r1 = _continuous(panda, [Posture(nominal, 10.0), JointLimits(lo, hi), Manipulability()], 1.0)
     realised = (r0 >= 0.999) & (r1 >= 0.999)
     assert realised.mean() > 0.9, realised.mean()
     assert np.max(np.abs(phi1 - phi0)[realised]) < 1e-9, np.max(np.abs(phi1 - phi0)[realised])
     assert phi0[0] == pytest.approx(2.5e-3, rel=1e-6)
     assert phi0[-1] < 1e-4 * phi0[0] and np.all(np.isfinite(phi0)), phi0[-1]
+
+
+def test_the_joint_limit_objective_keeps_a_driven_joint_inside(panda):
+    """A posture objective whose nominal puts joint 7 0.5 rad beyond its upper limit (a pure self-motion: the hand's
+    origin is on its axis) drives it through the limit (the Pinocchio plant does not stop it: measured -0.48 rad);
+    with the joint-limit barrier (default weight) every joint stays 0.1 rad inside its limits (measured 0.15), and
+    the circle is still tracked within the target."""
+    lo, hi = panda.position_bounds()
+    nominal = np.array(X0)
+    nominal[6] = hi[6] + 0.5
+    margins = {}
+    for with_limits in (False, True):
+        objectives = [Posture(nominal, 10.0)] + ([JointLimits(lo, hi)] if with_limits else [])
+        t, e, qs = _run(panda, objectives, duration=5.0)
+        x = np.array([panda.coordinates(q) for q in qs])
+        margins[with_limits] = float(np.min(np.minimum(x - lo, hi - x)))
+        if with_limits:
+            assert np.max(e[t >= 3.0]) < 5e-4, np.max(e[t >= 3.0])
+    assert margins[False] < 0.0 and margins[True] >= 0.1, margins

@@ -108,7 +108,8 @@ def test_the_feedforward_guard_leaves_the_error_dynamics_law(panda, seed):
 
 def test_the_null_control_does_not_reach_phi(panda):
     """A P y = 0 for any y, and A N a = 0, J N a = 0 for any a (N = I - J_# J): neither moves phi_ddot, and N a does
-    not move the frame; N is a projector, M-orthogonal (M N = N^T M N)."""
+    not move the frame; N is a projector, M-orthogonal (M N = N^T M N); N_k = I - J^+ J is symmetric positive
+    semi-definite and has A N_k = J N_k = 0 too."""
     robot = panda
     fid = frame_id(robot, "panda_hand")
     q, u, y = _state(robot, 4)
@@ -125,3 +126,9 @@ def test_the_null_control_does_not_reach_phi(panda):
     np.testing.assert_allclose(fs.J @ N @ y, 0.0, atol=1e-12 * np.linalg.norm(y))
     np.testing.assert_allclose(N @ N, N, atol=1e-10)
     np.testing.assert_allclose(M @ N, N.T @ M @ N, atol=1e-9)
+    # the potentials' projector: orthogonal, so -N_k grad V is a descent of V; and it moves neither the frame nor phi
+    Nk = law.kinematic_nullprojector(fs.J, 0.0)
+    np.testing.assert_allclose(Nk, Nk.T, atol=1e-12)
+    assert np.linalg.eigvalsh(Nk).min() > -1e-12
+    assert abs(A @ Nk @ y) < 1e-12 * scale
+    np.testing.assert_allclose(fs.J @ Nk @ y, 0.0, atol=1e-12 * np.linalg.norm(y))

@@ -4,7 +4,7 @@ tau = w + A_s^+ B' + P y (guard ``feedforward``, the default) or tau = A_s^+ B +
 the construction as printed), F = M tau (4), with the objects of :mod:`gid_pin.control.task.law`:
 
     A = 2 e_x^T W J (12),  B, B' (13),  A_s^+ = A^T / (|A|^2 + s + rho) (22),  P = I - A^+ A (16),
-    y = -J_# D_x e_x_dot + N sum(a_obj),   N = I - J_# J.
+    y = -J_# D_x e_x_dot + N_k sum(a_potentials) + N a_damping,   N_k = I - J^+ J,  N = I - J_# J.
 
 Where (10) is realised (A A_s^+ = 1), phi follows the servo-constraint whatever the objectives ask: A P = 0
 and A N = 0.  Inside |A|^2 ~ rho (the floor that keeps the law bounded at e_x = 0) the realisation
@@ -110,7 +110,8 @@ class TaskSpaceGIDController:
 
     ``reset(t0, q0, u0)`` then ``step(t, q, u, dt)`` once per tick (the forces F), as every controller of
     gid_pin; ``__call__(t, q, u)`` evaluates the law at a state without advancing anything.  The
-    objectives are summed and projected by N = I - J_# J; a :class:`Damping` of the self-motion is
+    potentials' accelerations are summed and projected by N_k = I - J^+ J, the damping's by N = I - J_# J
+    (:mod:`gid_pin.control.task.law` says why); a :class:`Damping` of the self-motion is
     always among them (added with d = 2 sqrt(k) of the strongest potential's weight, at least 2, if the
     list has none).
     """
@@ -181,14 +182,18 @@ class TaskSpaceGIDController:
             rho = 0.0
         A_s = joint_law.dsgi(A, e_xd, prm.p, prm.scaling, rho)
         P = joint_law.nullprojector(A)
-        N = law.task_nullprojector(J, J_sharp)
         ctx = self.context(q, u, J, M)
-        a_obj = np.zeros(robot.nv)
+        a_pot, a_damp = np.zeros(robot.nv), np.zeros(robot.nv)
         values = {}
         for o in self.objectives:
-            a_obj = a_obj + o.acceleration(ctx)
+            if isinstance(o, Damping):
+                a_damp = a_damp + o.acceleration(ctx)
+            else:
+                a_pot = a_pot + o.acceleration(ctx)
             values[o.name] = o.value(ctx)
-        y = -J_sharp @ (prm.task_damping * e_xd) + N @ a_obj
+        y = -J_sharp @ (prm.task_damping * e_xd) + law.task_nullprojector(J, J_sharp) @ a_damp
+        if self.objectives and a_pot.any():
+            y = y + law.kinematic_nullprojector(J, prm.jacobian_damping) @ a_pot
         tau = w + A_s * B + P @ y
         return TaskStep(tau, M @ tau, fs.x, ref.x, ref.xd, e_x, e_xd, law.task_deviation(e_x, W),
                         law.task_deviation_rate(e_x, e_xd, W), A, A_s, B, y, values, J_sharp @ ref.xd)  # fmt: skip

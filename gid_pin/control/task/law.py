@@ -37,11 +37,17 @@ The null-control.  tau' = A_s^+ B' + P y with P = I - A^+ A (16): A P = 0, so y 
 - the task's own damping, y_x = -J_# D_x e_x_dot: the constraint on the scalar phi leaves the task
   error's motion across e_x undamped (phi_ddot does not see a velocity orthogonal to W e_x), and
   J y_x = -D_x e_x_dot damps it; P removes its part along e_x, where (10) rules.
-- the secondary objectives in the null space of the whole task, y_N = N a_obj, N = I - J_# J
-  (:func:`task_nullprojector`): J N = 0, so they do not move the frame at all (to first order), and
-  A N = 0, so P y_N = y_N.  The internal motion (the self-motion, in the range of N) is kept
-  bounded by a damping -D_N N u among them: with a potential V(q) and a_obj = -grad V - D_N u, the
-  self-motion's energy 1/2 u^T M u + V decreases along the null space (the objectives' docstrings).
+- the secondary objectives in the null space of the whole task.  A potential's descent -k grad V
+  is projected by the orthogonal N_k = I - J^+ J (:func:`kinematic_nullprojector`), which is
+  symmetric, so grad V^T N_k grad V >= 0: the projected step never climbs V.  (The dynamically
+  consistent N = I - J_# J is not symmetric, and -N grad V can climb: the manipulability objective
+  projected by N lowered sqrt(det J J^T) by 2 % on the Panda circle; and M^-1 grad V, which N does
+  project into a descent, makes a stiff barrier on a light joint: the Panda's wrist at 1 kHz went
+  past the watchdog.)  The self-motion's damping -d u is projected by N
+  (:func:`task_nullprojector`): N is M-orthogonal (M N = N^T M N), so it lowers the self-motion's
+  kinetic energy, u^T M N u >= 0, and keeps the internal motion bounded.  Both have J N = J N_k =
+  0, so they do not move the frame (to first order), and A N = A N_k = 0, so P leaves them as
+  they are and they do not reach phi_ddot.
 """
 
 from __future__ import annotations
@@ -99,11 +105,18 @@ def task_nullprojector(J: np.ndarray, J_sharp: np.ndarray) -> np.ndarray:
     return np.eye(J.shape[1]) - J_sharp @ J
 
 
+def kinematic_nullprojector(J: np.ndarray, damping: float = DEFAULT_DAMPING) -> np.ndarray:
+    """N_k = I - J^+ J, J^+ = J^T (J J^T + lambda I)^-1: the orthogonal projector on J's null space (J N_k = 0, so
+    A N_k = 0), symmetric, so that grad V^T N_k grad V >= 0: a potential's descent -k grad V stays a descent."""
+    J_pinv = J.T @ np.linalg.inv(J @ J.T + damping * np.eye(J.shape[0]))
+    return np.eye(J.shape[1]) - J_pinv @ J
+
+
 def task_feedforward(drift_q: np.ndarray, J_sharp: np.ndarray, Jdot_u: np.ndarray, xdd_r: np.ndarray) -> np.ndarray:
     """w = M^-1 (C + G) + J_# (x_r_ddot - J_dot u): the controls that keep the frame on x_r (the guard's w)."""
     return drift_q + J_sharp @ (xdd_r - Jdot_u)
 
 
-__all__ = ["DEFAULT_DAMPING", "dynamically_consistent_inverse", "task_controls_coefficient", "task_controls_load",
-           "task_deviation", "task_deviation_rate", "task_error_controls_load", "task_feedforward",
-           "task_nullprojector"]  # fmt: skip
+__all__ = ["DEFAULT_DAMPING", "dynamically_consistent_inverse", "kinematic_nullprojector",
+           "task_controls_coefficient", "task_controls_load", "task_deviation", "task_deviation_rate",
+           "task_error_controls_load", "task_feedforward", "task_nullprojector"]  # fmt: skip

@@ -20,7 +20,7 @@ from .base import ObjectiveContext
 class JointLimits:
     name = "joint_limits"
 
-    def __init__(self, lower, upper, weight: float = 1e-3, activation: float = 0.3, floor: float = 1e-3):
+    def __init__(self, lower, upper, weight: float = 0.1, activation: float = 0.3, floor: float = 1e-3):
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
         self.weight = arguments.number("joint_limits.weight", weight, positive=True)

@@ -41,7 +41,7 @@ def jacobian_derivatives(robot, fid: int, q: np.ndarray) -> list[np.ndarray]:
 class Manipulability:
     name = "manipulability"
 
-    def __init__(self, weight: float = 1.0):
+    def __init__(self, weight: float = 30.0):
         self.weight = arguments.number("manipulability.weight", weight, positive=True)
 
     def value(self, ctx: ObjectiveContext) -> float:
