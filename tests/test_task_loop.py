@@ -1,0 +1,63 @@
+"""The task-space sampled loop and its outputs (gid_pin/sim/task_loop.py): the Panda circle logged with x and x_r, the
+files written whole, a diverging run reported."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+import gid_pin as gp
+from gid_pin.control.task.objectives import JointLimits, Posture
+from gid_pin.dynamics.frames import frame_id, frame_position
+from gid_pin.sim.config import load_config, load_model
+from gid_pin.sim.plants import PinocchioPlant, PlantSpec
+from gid_pin.sim.results import read_trajectory
+from gid_pin.sim.task_loop import simulate_task, write_task_run
+
+FRAME = "panda_hand"
+X0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return load_model(gp.find_robot("panda").urdf, load_config(ROOT / "configs" / "panda.yaml"))
+
+
+def _circle(robot):
+    x0 = frame_position(robot, frame_id(robot, FRAME), robot.configuration(X0))
+    return gp.Circle(x0 + np.array([0.0, 0.1, 0.05]), 0.1, 0.2, normal=(1, 0, 0))
+
+
+def test_the_circle_is_logged_and_written_with_the_frame(panda, tmp_path):
+    lo, hi = panda.position_bounds()
+    ctl = gp.TaskSpaceGIDController(panda, FRAME, _circle(panda), objectives=[Posture(np.array(X0)),
+                                                                              JointLimits(lo, hi)])  # fmt: skip
+    res = simulate_task(ctl, PinocchioPlant(panda, PlantSpec(plant_dt=1e-3)), panda.configuration(X0), np.zeros(7),
+                        3.0)  # fmt: skip
+    assert res.status == "ok", res.message
+    assert res.e_x_norm[0] == pytest.approx(0.05, rel=1e-6) and res.tail_max(1.0) < 5e-4
+    assert set(res.objectives) == {"posture", "joint_limits", "damping"}
+    np.testing.assert_allclose(res.objectives["joint_limits"], res.margin)  # the objective's measure is the margin
+    summ = write_task_run(res, tmp_path / "run")
+    header, data = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    for col in ("x[0]", "x[1]", "x[2]", "x_r[0]", "x_r[1]", "x_r[2]", "q[panda_joint1]", "e_x_norm", "margin"):
+        assert col in header
+    x = data[:, [header.index(f"x[{i}]") for i in range(3)]]
+    x_r = data[:, [header.index(f"x_r[{i}]") for i in range(3)]]
+    np.testing.assert_allclose(np.linalg.norm(x - x_r, axis=1), data[:, header.index("e_x_norm")], rtol=1e-12)
+    saved = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert saved["frame"] == FRAME == summ["frame"] and saved["status"] == "ok"
+    assert saved["tail_window_s"] == pytest.approx(1.495) and saved["tail_max_task_error_norm"] < 5e-4
+
+
+def test_a_diverging_run_is_reported_not_raised(panda):
+    """The construction as printed (guard none) leaves the circle: the watchdog's refusal ends the run, as status
+    'diverged' with its message, and what was logged before it is kept."""
+    ctl = gp.TaskSpaceGIDController(panda, FRAME, _circle(panda), gp.TaskParameters(guard="none"))
+    res = simulate_task(ctl, PinocchioPlant(panda, PlantSpec(plant_dt=1e-3)), panda.configuration(X0), np.zeros(7),
+                        10.0)  # fmt: skip
+    assert res.status == "diverged" and "refused" in res.message, (res.status, res.message)
+    assert 0.0 < res.final_time < 10.0 and len(res.t) > 0
