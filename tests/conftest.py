@@ -32,3 +32,29 @@ def rp_controller(rp_robot):
         return GIDController(rp_robot, PaperRPReference(1.0), GIDParameters(Q=60 * np.eye(2), **kw))
 
     return make
+
+
+#: the task-space tests' Panda: its hand, and the start of configs/panda.yaml's reference
+PANDA_FRAME = "panda_hand"
+PANDA_X0 = (0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8)
+
+
+@pytest.fixture(scope="session")
+def panda():
+    """The Panda of configs/panda.yaml (fingers locked: 7 joints)."""
+    import gid_pin as gp
+    from gid_pin.sim.config import load_config, load_model
+
+    return load_model(gp.find_robot("panda").urdf, load_config(ROOT / "configs" / "panda.yaml"))
+
+
+def panda_circle(robot):
+    """The issue "Task space"'s path: a circle of 0.1 m radius at 0.2 Hz in the y-z plane, its start 5 cm above the
+    hand at PANDA_X0."""
+    import numpy as np
+
+    import gid_pin as gp
+    from gid_pin.dynamics.frames import frame_id, frame_position
+
+    x0 = frame_position(robot, frame_id(robot, PANDA_FRAME), robot.configuration(PANDA_X0))
+    return gp.Circle(x0 + np.array([0.0, 0.1, 0.05]), 0.1, 0.2, normal=(1, 0, 0))

@@ -5,31 +5,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import PANDA_FRAME, PANDA_X0, panda_circle
 
-import gid_pin as gp
 from gid_pin.control.task.controller import TaskParameters, TaskSpaceGIDController
 from gid_pin.control.task.objectives import JointLimits, Manipulability, Posture
 from gid_pin.control.task.objectives.manipulability import manipulability
-from gid_pin.dynamics.frames import frame_id, frame_position, frame_state
+from gid_pin.dynamics.frames import frame_id, frame_state
 from gid_pin.errors import ParameterError
-from gid_pin.reference.task import Circle
-from gid_pin.sim.config import load_config, load_model
 from gid_pin.sim.plants import PinocchioPlant, PlantSpec
 
-FRAME = "panda_hand"
-X0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return load_model(gp.find_robot("panda").urdf, load_config(ROOT / "configs" / "panda.yaml"))
-
-
-def _circle(robot):
-    """The issue's task: a circle of 0.1 m radius at 0.2 Hz in the y-z plane, its start 5 cm above the hand."""
-    x0 = frame_position(robot, frame_id(robot, FRAME), robot.configuration(X0))
-    return Circle(x0 + np.array([0.0, 0.1, 0.05]), 0.1, 0.2, normal=(1, 0, 0))
+FRAME, X0 = PANDA_FRAME, list(PANDA_X0)
+_circle = panda_circle
 
 
 def _run(robot, objectives=(), duration=5.0, dt=1e-3):

@@ -7,28 +7,16 @@ import json
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import PANDA_FRAME, PANDA_X0, panda_circle
 
 import gid_pin as gp
 from gid_pin.control.task.objectives import JointLimits, Posture
-from gid_pin.dynamics.frames import frame_id, frame_position
-from gid_pin.sim.config import load_config, load_model
 from gid_pin.sim.plants import PinocchioPlant, PlantSpec
 from gid_pin.sim.results import read_trajectory
 from gid_pin.sim.task_loop import simulate_task, write_task_run
 
-FRAME = "panda_hand"
-X0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return load_model(gp.find_robot("panda").urdf, load_config(ROOT / "configs" / "panda.yaml"))
-
-
-def _circle(robot):
-    x0 = frame_position(robot, frame_id(robot, FRAME), robot.configuration(X0))
-    return gp.Circle(x0 + np.array([0.0, 0.1, 0.05]), 0.1, 0.2, normal=(1, 0, 0))
+FRAME, X0 = PANDA_FRAME, list(PANDA_X0)
+_circle = panda_circle
 
 
 def test_the_circle_is_logged_and_written_with_the_frame(panda, tmp_path):

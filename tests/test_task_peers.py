@@ -5,27 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import PANDA_FRAME, PANDA_X0, panda_circle
 
-import gid_pin as gp
 from gid_pin.control.task.peers import CartesianImpedanceController, OperationalSpaceController
-from gid_pin.dynamics.frames import frame_id, frame_position, frame_state
-from gid_pin.reference.task import Circle
-from gid_pin.sim.config import load_config, load_model
+from gid_pin.dynamics.frames import frame_state
 from gid_pin.sim.plants import PinocchioPlant, PlantSpec
 
-FRAME = "panda_hand"
-X0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return load_model(gp.find_robot("panda").urdf, load_config(ROOT / "configs" / "panda.yaml"))
-
-
-def _circle(robot):
-    x0 = frame_position(robot, frame_id(robot, FRAME), robot.configuration(X0))
-    return Circle(x0 + np.array([0.0, 0.1, 0.05]), 0.1, 0.2, normal=(1, 0, 0))
+FRAME, X0 = PANDA_FRAME, list(PANDA_X0)
+_circle = panda_circle
 
 
 def test_osc_makes_the_task_error_a_linear_second_order_system(panda):

@@ -105,6 +105,24 @@ class TaskStep(NamedTuple):
         return float(self.A @ self.A_s)
 
 
+def checked_step(controller, what: str, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+    """The ``step`` of every task controller: the law at (t, q, u), its forces checked (finite, and the watchdog's
+    bounds on F and |e_x|), kept in ``controller.last``."""
+    if not controller._started:
+        raise ParameterError("call reset(t0, q0, u0) before step()")
+    arguments.tick(t, dt)
+    out = controller(t, q, u)
+    if not np.isfinite(out.F).all():
+        raise GIDError(f"{what} gave non-finite forces at t = {t:.6g} s; the loop has diverged")
+    wd = controller.watchdog
+    if wd is not None:
+        bound = wd.bound(controller._effort)
+        if not ((np.abs(out.F) <= bound).all() and np.linalg.norm(out.e_x) <= wd.error_bound):
+            wd.check(t, out.F, out.e_x, controller._effort, controller.robot.joint_names, bound)
+    controller.last = out
+    return out.F
+
+
 class TaskSpaceGIDController:
     """GID on a frame's deviation norm phi = e_x^T W e_x, with secondary objectives in the null-control.
 
@@ -141,19 +159,7 @@ class TaskSpaceGIDController:
 
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         """One control tick: the forces F [N m or N] at (t, q, u) (nothing of the law is integrated in time)."""
-        if not self._started:
-            raise ParameterError("call reset(t0, q0, u0) before step()")
-        arguments.tick(t, dt)
-        out = self(t, q, u)
-        if not np.isfinite(out.F).all():
-            raise GIDError(f"the task-space law gave non-finite forces at t = {t:.6g} s; the loop has diverged")
-        wd = self.watchdog
-        if wd is not None:
-            bound = wd.bound(self._effort)
-            if not ((np.abs(out.F) <= bound).all() and np.linalg.norm(out.e_x) <= wd.error_bound):
-                wd.check(t, out.F, out.e_x, self._effort, self.robot.joint_names, bound)
-        self.last = out
-        return out.F
+        return checked_step(self, "the task-space law", t, q, u, dt)
 
     def context(self, q: np.ndarray, u: np.ndarray, J: np.ndarray, M: np.ndarray) -> ObjectiveContext:
         return ObjectiveContext(self.robot, self.fid, q, self.robot.coordinates(q), u, J, M)
@@ -199,4 +205,4 @@ class TaskSpaceGIDController:
                         law.task_deviation_rate(e_x, e_xd, W), A, A_s, B, y, values, J_sharp @ ref.xd)  # fmt: skip
 
 
-__all__ = ["TASK_GUARDS", "TaskParameters", "TaskSpaceGIDController", "TaskStep"]
+__all__ = ["TASK_GUARDS", "TaskParameters", "TaskSpaceGIDController", "TaskStep", "checked_step"]

@@ -24,11 +24,10 @@ import numpy as np
 from ... import arguments
 from ...dynamics.frames import frame_id, frame_state
 from ...dynamics.model import RobotModel
-from ...errors import GIDError, ParameterError
 from ...reference.task import TaskReference
 from ..watchdog import DEFAULT_WATCHDOG, Watchdog
 from . import law
-from .controller import TaskStep
+from .controller import TaskStep, checked_step
 
 
 class _TaskPeer:
@@ -59,19 +58,7 @@ class _TaskPeer:
         self.last = None
 
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
-        if not self._started:
-            raise ParameterError("call reset(t0, q0, u0) before step()")
-        arguments.tick(t, dt)
-        out = self(t, q, u)
-        if not np.isfinite(out.F).all():
-            raise GIDError(f"{self.name} gave non-finite forces at t = {t:.6g} s; the loop has diverged")
-        wd = self.watchdog
-        if wd is not None:
-            bound = wd.bound(self._effort)
-            if not ((np.abs(out.F) <= bound).all() and np.linalg.norm(out.e_x) <= wd.error_bound):
-                wd.check(t, out.F, out.e_x, self._effort, self.robot.joint_names, bound)
-        self.last = out
-        return out.F
+        return checked_step(self, self.name, t, q, u, dt)
 
     def _terms(self, t, q, u):
         robot = self.robot
