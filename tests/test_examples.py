@@ -58,3 +58,11 @@ def test_paper_rp_example_runs_from_the_shipped_files():
     main = runpy.run_path(str(ROOT / "examples" / "paper_rp.py"))["main"]
     res = main(duration=40.0)
     assert res.status == "ok" and res.e_q_norm[-1] < 1e-3
+
+
+def test_the_task_circle_example_runs():
+    """examples/task_circle.py, shortened: the Panda's hand on the circle (Pinocchio plant), GID and OSC."""
+    main = runpy.run_path(str(ROOT / "examples" / "task_circle.py"))["main"]
+    for controller in ("gid", "osc"):
+        out = main("panda", controller, "pinocchio", 3.0)
+        assert out["status"] == "ok" and out["tail_max_e_x"] < 5e-4, out
