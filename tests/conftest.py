@@ -58,3 +58,23 @@ def panda_circle(robot):
 
     x0 = frame_position(robot, frame_id(robot, PANDA_FRAME), robot.configuration(PANDA_X0))
     return gp.Circle(x0 + np.array([0.0, 0.1, 0.05]), 0.1, 0.2, normal=(1, 0, 0))
+
+
+def compiled_against_python(fast, slow, run, steps: int, dt: float):
+    """Step two compensated controllers (the compiled core, and implementation="python") side by side along the
+    slow one's sampled run on ``run``'s plant: the largest relative |F_fast - F_slow| over the ticks, and the final
+    state (q, u)."""
+    import numpy as np
+
+    plant = run.make_plant()
+    q, u = run.q0, run.u0
+    plant.reset(q, u)
+    for c in (fast, slow):
+        c.reset(0.0, q, u)
+    worst = 0.0
+    for k in range(steps):
+        F1, F2 = fast.step(k * dt, q, u, dt), slow.step(k * dt, q, u, dt)
+        worst = max(worst, float(np.max(np.abs(F1 - F2)) / max(1.0, np.max(np.abs(F2)))))
+        plant.advance(F2, dt)
+        q, u = plant.q, plant.u
+    return worst, q, u

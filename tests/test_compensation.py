@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, compiled_against_python
 
 import gid_pin as gp
 from gid_pin.control.compensation import Compensated, IntegralAction, ModelFriction, ModelTerms, MomentumObserver
@@ -225,18 +225,7 @@ def test_the_compiled_observer_gives_the_python_mechanisms_numbers():
     fast, slow = cfg.build(robot).controller, cfg.build(robot).controller
     slow = Compensated(slow.inner, slow.mechanisms, slow.friction, implementation="python")
     assert fast._core is not None and slow._core is None and fast.friction is not None
-    run = cfg.build(robot)
-    plant = run.make_plant()
-    q, u = run.q0, run.u0
-    plant.reset(q, u)
-    for c in (fast, slow):
-        c.reset(0.0, q, u)
-    worst = 0.0
-    for k in range(300):
-        F1, F2 = fast.step(k * 1e-3, q, u, 1e-3), slow.step(k * 1e-3, q, u, 1e-3)
-        worst = max(worst, float(np.max(np.abs(F1 - F2)) / max(1.0, np.max(np.abs(F2)))))
-        plant.advance(F2, 1e-3)
-        q, u = plant.q, plant.u
+    worst, q, u = compiled_against_python(fast, slow, cfg.build(robot), 300, 1e-3)
     assert worst < 1e-12, worst
     np.testing.assert_allclose(fast(0.3, q, u, fast.reference_velocity).F, slow(0.3, q, u, slow.reference_velocity).F,
                                rtol=1e-12, atol=1e-12)  # fmt: skip

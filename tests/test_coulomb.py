@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, compiled_against_python
 
 import gid_pin as gp
 from gid_pin.control.compensation import Compensated, ReversalCoulomb
@@ -122,18 +122,7 @@ def test_the_compiled_core_learns_the_python_mechanisms_numbers():
     slow = _run(*overrides).controller
     slow = Compensated(slow.inner, slow.mechanisms, slow.friction, implementation="python")
     assert fast._core is not None and slow._core is None
-    run = _run(*overrides)
-    plant = run.make_plant()
-    q, u = run.q0, run.u0
-    plant.reset(q, u)
-    for c in (fast, slow):
-        c.reset(0.0, q, u)
-    worst = 0.0
-    for k in range(6000):
-        F1, F2 = fast.step(k * DT, q, u, DT), slow.step(k * DT, q, u, DT)
-        worst = max(worst, float(np.max(np.abs(F1 - F2)) / max(1.0, np.max(np.abs(F2)))))
-        plant.advance(F2, DT)
-        q, u = plant.q, plant.u
+    worst, q, u = compiled_against_python(fast, slow, _run(*overrides), 6000, DT)
     assert worst < 1e-10, worst
     c_fast = np.array(fast.report()["coulomb"]["coulomb"])
     c_slow = slow.mechanisms[1].c

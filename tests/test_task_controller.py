@@ -46,7 +46,7 @@ def runs(panda):
 
 def test_the_circle_is_tracked_within_the_target(runs):
     """Sampled at 1 kHz (Pinocchio plant): the tail max |e_x| over the last 2 s of 5 s is within the issue's 5e-4 m
-    (measured 3.6e-5 over the last 10 s of a 20 s run)."""
+    (measured 3.6e-5 over the last 5 s of a 10 s run)."""
     t, e, _ = runs[0]
     assert e[0] == pytest.approx(0.05, rel=1e-6)
     assert np.max(e[t >= 3.0]) < 5e-4, np.max(e[t >= 3.0])
@@ -121,8 +121,8 @@ def test_the_objectives_do_not_reach_phi_where_the_servo_constraint_is_realised(
 
 def test_the_joint_limit_objective_keeps_a_driven_joint_inside(panda):
     """A posture objective whose nominal puts joint 7 0.5 rad beyond its upper limit (a pure self-motion: the hand's
-    origin is on its axis) drives it through the limit (the Pinocchio plant does not stop it: measured -0.48 rad);
-    with the joint-limit barrier (default weight) every joint stays 0.1 rad inside its limits (measured 0.15), and
+    origin is on its axis) drives it through the limit (the Pinocchio plant does not stop it: measured -0.58 rad);
+    with the joint-limit barrier (default weight) every joint stays 0.1 rad inside its limits (measured 0.142), and
     the circle is still tracked within the target."""
     lo, hi = panda.position_bounds()
     nominal = np.array(X0)

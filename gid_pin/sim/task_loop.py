@@ -71,10 +71,8 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
     dt = 1.0 / rate
     every = max(1, int(round(arguments.number("log_interval", log_interval, positive=True, unit="[s]") / dt)))
     robot = controller.robot
-    fid = getattr(controller, "fid", None)
-    if fid is None:
-        fid = controller.inner.fid
-    frame = getattr(controller, "frame", None) or controller.inner.frame
+    task = getattr(controller, "inner", controller)  # a Compensated's controller, or the controller itself
+    fid, frame = task.fid, task.frame
     lo, hi = robot.position_bounds()
     plant.reset(q0, u0)
     controller.reset(0.0, q0, u0)

@@ -105,46 +105,18 @@ class TaskStep(NamedTuple):
         return float(self.A @ self.A_s)
 
 
-def checked_step(controller, what: str, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
-    """The ``step`` of every task controller: the law at (t, q, u), its forces checked (finite, and the watchdog's
-    bounds on F and |e_x|), kept in ``controller.last``."""
-    if not controller._started:
-        raise ParameterError("call reset(t0, q0, u0) before step()")
-    arguments.tick(t, dt)
-    out = controller(t, q, u)
-    if not np.isfinite(out.F).all():
-        raise GIDError(f"{what} gave non-finite forces at t = {t:.6g} s; the loop has diverged")
-    wd = controller.watchdog
-    if wd is not None:
-        bound = wd.bound(controller._effort)
-        if not ((np.abs(out.F) <= bound).all() and np.linalg.norm(out.e_x) <= wd.error_bound):
-            wd.check(t, out.F, out.e_x, controller._effort, controller.robot.joint_names, bound)
-    controller.last = out
-    return out.F
+class TaskController:
+    """What every task controller shares: the frame and the reference, ``reset``'s checks, and ``step``: the law at
+    (t, q, u) (``__call__``, a :class:`TaskStep`), its forces checked (finite, and the watchdog's bounds on F and
+    |e_x|), kept in ``last``."""
 
+    #: what the step's error messages call the law
+    what = "the task-space law"
 
-class TaskSpaceGIDController:
-    """GID on a frame's deviation norm phi = e_x^T W e_x, with secondary objectives in the null-control.
-
-    ``reset(t0, q0, u0)`` then ``step(t, q, u, dt)`` once per tick (the forces F), as every controller of
-    gid_pin; ``__call__(t, q, u)`` evaluates the law at a state without advancing anything.  The
-    potentials' accelerations are summed and projected by N_k = I - J^+ J, the damping's by N = I - J_# J
-    (:mod:`gid_pin.control.task.law` says why); a :class:`Damping` of the self-motion is
-    always among them (added with d = 2 sqrt(k) of the strongest potential's weight, at least 2, if the
-    list has none).
-    """
-
-    def __init__(self, robot: RobotModel, frame: str, reference: TaskReference, params: TaskParameters | None = None,
-                 objectives=(), watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
-        self.robot, self.reference = robot, reference
-        self.params = TaskParameters() if params is None else params
-        self.frame = frame
+    def __init__(self, robot: RobotModel, frame: str, reference: TaskReference,
+                 watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
+        self.robot, self.reference, self.frame = robot, reference, frame
         self.fid = frame_id(robot, frame)
-        objectives = list(objectives)
-        if not any(isinstance(o, Damping) for o in objectives):
-            k = max((getattr(o, "weight", 0.0) for o in objectives if hasattr(o, "gradient")), default=1.0)
-            objectives.append(Damping(max(2.0, 2.0 * math.sqrt(k))))
-        self.objectives = tuple(objectives)
         self.watchdog = watchdog
         self._effort = robot.effort_limits()
         self._started = False
@@ -159,7 +131,41 @@ class TaskSpaceGIDController:
 
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         """One control tick: the forces F [N m or N] at (t, q, u) (nothing of the law is integrated in time)."""
-        return checked_step(self, "the task-space law", t, q, u, dt)
+        if not self._started:
+            raise ParameterError("call reset(t0, q0, u0) before step()")
+        arguments.tick(t, dt)
+        out = self(t, q, u)
+        if not np.isfinite(out.F).all():
+            raise GIDError(f"{self.what} gave non-finite forces at t = {t:.6g} s; the loop has diverged")
+        wd = self.watchdog
+        if wd is not None:
+            bound = wd.bound(self._effort)
+            if not ((np.abs(out.F) <= bound).all() and np.linalg.norm(out.e_x) <= wd.error_bound):
+                wd.check(t, out.F, out.e_x, self._effort, self.robot.joint_names, bound)
+        self.last = out
+        return out.F
+
+
+class TaskSpaceGIDController(TaskController):
+    """GID on a frame's deviation norm phi = e_x^T W e_x, with secondary objectives in the null-control.
+
+    ``reset(t0, q0, u0)`` then ``step(t, q, u, dt)`` once per tick (the forces F), as every controller of
+    gid_pin; ``__call__(t, q, u)`` evaluates the law at a state without advancing anything.  The
+    potentials' accelerations are summed and projected by N_k = I - J^+ J, the damping's by N = I - J_# J
+    (:mod:`gid_pin.control.task.law` says why); a :class:`Damping` of the self-motion is
+    always among them (added with d = 2 sqrt(k) of the strongest potential's weight, at least 2, if the
+    list has none).
+    """
+
+    def __init__(self, robot: RobotModel, frame: str, reference: TaskReference, params: TaskParameters | None = None,
+                 objectives=(), watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
+        super().__init__(robot, frame, reference, watchdog)
+        self.params = TaskParameters() if params is None else params
+        objectives = list(objectives)
+        if not any(isinstance(o, Damping) for o in objectives):
+            k = max((getattr(o, "weight", 0.0) for o in objectives if hasattr(o, "gradient")), default=1.0)
+            objectives.append(Damping(max(2.0, 2.0 * math.sqrt(k))))
+        self.objectives = tuple(objectives)
 
     def context(self, q: np.ndarray, u: np.ndarray, J: np.ndarray, M: np.ndarray) -> ObjectiveContext:
         return ObjectiveContext(self.robot, self.fid, q, self.robot.coordinates(q), u, J, M)
@@ -205,4 +211,4 @@ class TaskSpaceGIDController:
                         law.task_deviation_rate(e_x, e_xd, W), A, A_s, B, y, values, J_sharp @ ref.xd)  # fmt: skip
 
 
-__all__ = ["TASK_GUARDS", "TaskParameters", "TaskSpaceGIDController", "TaskStep", "checked_step"]
+__all__ = ["TASK_GUARDS", "TaskController", "TaskParameters", "TaskSpaceGIDController", "TaskStep"]

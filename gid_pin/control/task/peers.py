@@ -22,43 +22,31 @@ import math
 import numpy as np
 
 from ... import arguments
-from ...dynamics.frames import frame_id, frame_state
+from ...dynamics.frames import frame_state
 from ...dynamics.model import RobotModel
 from ...reference.task import TaskReference
 from ..watchdog import DEFAULT_WATCHDOG, Watchdog
 from . import law
-from .controller import TaskStep, checked_step
+from .controller import TaskController, TaskStep
 
 
-class _TaskPeer:
-    """What the peers share: the frame, the reference, the posture, the step protocol and the log."""
+class _TaskPeer(TaskController):
+    """What the peers share beyond every task controller's: the gains, the nullspace posture, the terms of a tick."""
 
-    name = "task peer"
+    name = what = "task peer"
 
     def __init__(self, robot: RobotModel, frame: str, reference: TaskReference, stiffness: float, damping: float,
                  nominal=None, null_stiffness: float = 10.0, watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
-        self.robot, self.reference, self.frame = robot, reference, frame
-        self.fid = frame_id(robot, frame)
+        super().__init__(robot, frame, reference, watchdog)
         self.K = arguments.number("stiffness", stiffness, positive=True)
         self.D = arguments.number("damping", damping, positive=True)
         self.K_n = arguments.number("null_stiffness", null_stiffness, nonneg=True)
         self.nominal = None if nominal is None else robot.check_vector(nominal, robot.nv, "nominal")
-        self.watchdog = watchdog
-        self._effort = robot.effort_limits()
-        self._started = False
-        self.last: TaskStep | None = None
 
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
-        arguments.number("t0", t0, unit="[s]")
-        q0 = self.robot.check_vector(q0, self.robot.nq, "q0", finite=True)
-        self.robot.check_vector(u0, self.robot.nv, "u0", finite=True)
-        if self.nominal is None:
-            self.nominal = self.robot.coordinates(q0)
-        self._started = True
-        self.last = None
-
-    def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
-        return checked_step(self, self.name, t, q, u, dt)
+        super().reset(t0, q0, u0)
+        if self.nominal is None:  # the posture: the start
+            self.nominal = self.robot.coordinates(np.asarray(q0, dtype=float))
 
     def _terms(self, t, q, u):
         robot = self.robot
@@ -83,7 +71,7 @@ class _TaskPeer:
 class OperationalSpaceController(_TaskPeer):
     """Khatib's operational space control with a dynamically consistent nullspace posture."""
 
-    name = "operational_space"
+    name = what = "operational_space"
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, _state=None) -> TaskStep:
         q, u, M, nle, fs, ref, J_sharp, posture = self._terms(t, q, u)
@@ -98,7 +86,7 @@ class OperationalSpaceController(_TaskPeer):
 class CartesianImpedanceController(_TaskPeer):
     """franka_ros's Cartesian impedance example: a spring and damper on the frame, a nullspace posture spring."""
 
-    name = "cartesian_impedance"
+    name = what = "cartesian_impedance"
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, _state=None) -> TaskStep:
         q, u, M, nle, fs, ref, J_sharp, posture = self._terms(t, q, u)

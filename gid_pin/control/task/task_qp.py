@@ -40,7 +40,7 @@ class TaskQPController(_TaskPeer):
     """TSID's task-space inverse dynamics as one ProxQP per tick: a position task and a posture task as weighted costs,
     the dynamics as an equality, torque, joint-limit and velocity bounds."""
 
-    name = "task_qp"
+    name = what = "task_qp"
 
     def __init__(self, robot, frame, reference, stiffness: float, damping: float, nominal=None,
                  null_stiffness: float = 10.0, task_weight: float = 1.0, posture_weight: float = 1e-3,
