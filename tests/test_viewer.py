@@ -78,6 +78,44 @@ def test_a_busy_port_is_a_clear_error():
             LoopbackServer(port).__enter__()
 
 
+def test_ctrl_c_at_any_moment_of_connecting_leaves_no_socket_to_the_collector():
+    """Ctrl-C at 60 moments spread over the making of a visualizer: no "Unclosed socket" at collection.
+
+    Each Ctrl-C comes from a timer, as from a terminal: between any two bytecodes of meshcat's and pyzmq's code.
+    Before the window was built with Ctrl-C held back, a Ctrl-C between the making of a socket and its swap left
+    one to the garbage collector (CI, 2026-12-17: 1 run in a few hundred).
+    """
+    import gc
+    import warnings
+
+    def interrupt(signum, frame):
+        signal.raise_signal(signal.SIGINT)
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    interrupted = 0
+    try:
+        with LoopbackServer(_free_port()) as server, warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ResourceWarning)
+            start = time.perf_counter()
+            server.visualizer()
+            span = time.perf_counter() - start  # how long one takes on this machine, now
+            for k in range(60):
+                try:
+                    signal.setitimer(signal.ITIMER_REAL, 1e-6 + span * 1.5 * k / 60)
+                    server.visualizer()
+                    time.sleep(span * 1.5)  # a timer that fires after the visualizer is made lands here
+                except KeyboardInterrupt:
+                    interrupted += 1
+                finally:
+                    signal.setitimer(signal.ITIMER_REAL, 0)
+                gc.collect()
+            unclosed = [str(w.message) for w in caught if issubclass(w.category, ResourceWarning)]
+    finally:
+        signal.signal(signal.SIGALRM, old)
+    assert unclosed == []
+    assert interrupted == 60  # every Ctrl-C reached the caller, none was swallowed by the holding back
+
+
 def _start_view(tmp_path, port: int, duration: float = 0.2) -> tuple[subprocess.Popen, list[str]]:
     """gid-sim --view on the RP arm, read up to its "meshcat" line; (the process, the lines read)."""
     cmd = [sys.executable, "-W", "error::ResourceWarning", "-m", "gid_pin.cli", "--urdf", str(RP_URDF), "--config",

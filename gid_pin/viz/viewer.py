@@ -6,8 +6,6 @@ with LoopbackServer(port=None) as server:      # python -m gid_pin.viz.viewer_se
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
 import subprocess
 import sys
@@ -19,27 +17,47 @@ import zmq
 
 from ..dynamics.model import RobotModel
 from ..errors import GIDError
+from ..signals import signals_blocked
 from .scene import ArmScene, playback_frames
 
 
 class _Window(meshcat.visualizer.ViewerWindow):
-    """meshcat's window, closing the socket it replaces: ViewerWindow connects twice at start and leaves the first
-    REQ socket to the garbage collector (a ResourceWarning on every exit)."""
+    """meshcat's window on a running server, with one REQ socket at a time.
+
+    meshcat's own ViewerWindow connects twice at start and leaves the first socket to the garbage collector (a
+    ResourceWarning at exit).  Here the socket it replaces is closed, and the URL request waits ``timeout`` s at
+    most, so that the window can be built with Ctrl-C and SIGTERM held back (:meth:`LoopbackServer.visualizer`):
+    a signal that lands while a socket is being made or swapped would leave that socket to the collector.
+    """
+
+    def __init__(self, zmq_url: str, timeout: float) -> None:
+        self.server_proc = None
+        self.zmq_url = zmq_url
+        self.zmq_socket = None
+        try:
+            self.connect_zmq()
+            self.zmq_socket.setsockopt(zmq.RCVTIMEO, max(1, int(timeout * 1000)))
+            try:
+                self.web_url = self.request_web_url()
+            except zmq.Again:
+                raise GIDError(f"the meshcat server did not answer within {timeout:g} s") from None
+            # as meshcat does: a request before the browser's websocket connects breaks the server's receiver
+            # callback until the window reconnects
+            self.connect_zmq()
+        except BaseException:
+            self.close()
+            raise
 
     def connect_zmq(self) -> None:
-        old = getattr(self, "zmq_socket", None)
-        super().connect_zmq()
+        old = self.zmq_socket
+        self.zmq_socket = self.context.socket(zmq.REQ)
         if old is not None:
             old.close(linger=0)
+        self.zmq_socket.connect(self.zmq_url)
 
-    def __init__(self, *args, **kwargs) -> None:
-        try:
-            super().__init__(*args, **kwargs)
-        except BaseException:  # a SIGTERM or Ctrl-C while it asks the server its URL: no socket left to the collector
-            socket = getattr(self, "zmq_socket", None)
-            if socket is not None:
-                socket.close(linger=0)
-            raise
+    def close(self) -> None:
+        if self.zmq_socket is not None:
+            self.zmq_socket.close(linger=0)
 
 
 class LoopbackServer:
@@ -77,14 +95,14 @@ class LoopbackServer:
         # sockets that never wait on unsent messages: an interrupted request (Ctrl-C while a ``wait`` is pending)
         # must not keep the process from exiting once the server is gone
         meshcat.visualizer.ViewerWindow.context.setsockopt(zmq.LINGER, 0)
-        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
-            vis = meshcat.Visualizer(window=_Window(self.zmq_url, start_server=False, server_args=[]))
-        self._visualizers.append(vis)
+        with signals_blocked():  # every socket made here is closed by __exit__, whenever Ctrl-C comes
+            vis = meshcat.Visualizer(window=_Window(self.zmq_url, self.timeout))
+            self._visualizers.append(vis)
         return vis
 
     def __exit__(self, *exc) -> None:
         for vis in self._visualizers:  # closed here, not left to garbage collection at exit
-            vis.window.zmq_socket.close(linger=0)
+            vis.window.close()
         self._visualizers.clear()
         if self.proc is not None and self.proc.poll() is None:
             self.proc.terminate()
