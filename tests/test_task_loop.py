@@ -49,3 +49,33 @@ def test_a_diverging_run_is_reported_not_raised(panda):
                         10.0)  # fmt: skip
     assert res.status == "diverged" and "refused" in res.message, (res.status, res.message)
     assert 0.0 < res.final_time < 10.0 and len(res.t) > 0
+
+
+def test_the_loops_saturation_delay_and_noise_act_as_in_the_joint_space_loop(panda):
+    """Saturation: the applied |F| stays at the limit while the command goes past it; a tick of delay: each applied
+    F is the command of the tick before; noise: the run differs from the noiseless one, and repeats with its seed."""
+    from gid_pin.sim.sampled import LoopOptions
+
+    lo, hi = panda.position_bounds()
+
+    def run(loop, duration=0.3):
+        ctl = gp.TaskSpaceGIDController(panda, FRAME, _circle(panda), objectives=[Posture(np.array(X0)),
+                                                                                  JointLimits(lo, hi)])  # fmt: skip
+        return simulate_task(ctl, PinocchioPlant(panda, PlantSpec(plant_dt=1e-3)), panda.configuration(X0),
+                             np.zeros(7), duration, log_interval=0.001, loop=loop)  # fmt: skip
+
+    free = run(LoopOptions())
+    limit = 0.5 * float(np.max(np.abs(free.F[:, 1])))
+    sat = tuple([limit] * 7)
+    clipped = run(LoopOptions(saturation=sat))
+    assert np.max(np.abs(clipped.F)) <= limit + 1e-12
+    assert np.max(clipped.loop_stats.peak_command) > limit  # the command went past it
+    delayed = run(LoopOptions(delay=1), duration=0.01)
+    first = run(LoopOptions(), duration=0.01)
+    np.testing.assert_array_equal(delayed.F[0], first.F[0])
+    np.testing.assert_array_equal(delayed.F[1], first.F[0])  # tick 1 applies tick 0's command
+    assert np.max(np.abs(first.F[1] - first.F[0])) > 0  # which is not tick 1's
+    noisy, again = run(LoopOptions(noise_q=1e-4, seed=3)), run(LoopOptions(noise_q=1e-4, seed=3))
+    np.testing.assert_array_equal(noisy.F, again.F)
+    assert np.max(np.abs(noisy.F - free.F)) > 1e-6
+    assert free.loop_stats.ticks == 300 and free.steps == 300 and free.loop_stats.step_time_mean_s > 0

@@ -60,3 +60,25 @@ def test_a_hold_is_still():
 def test_bad_references_are_one_line_errors(make, match):
     with pytest.raises(ParameterError, match=match):
         make()
+
+
+def test_an_expression_path_and_its_exact_derivatives():
+    from gid_pin.reference.task import TaskExpression
+
+    ref = TaskExpression(["0.4 + 0.1*cos(t)", "0.1*sin(2*t)", "0.5 + 0.01*t^2"])
+    s = ref(0.3)
+    np.testing.assert_allclose(s.x, [0.4 + 0.1 * np.cos(0.3), 0.1 * np.sin(0.6), 0.5 + 0.01 * 0.09], rtol=1e-15)
+    _check_derivatives(ref, [0.0, 0.3, 2.0])
+    with pytest.raises(ParameterError, match="3 expressions in t"):
+        TaskExpression(["t", "t"])
+
+
+def test_an_offset_moves_the_points_and_leaves_the_derivatives():
+    from gid_pin.reference.task import Offset
+
+    c = Circle([0.0, 0.0, 0.0], 0.1, 0.5)
+    moved = Offset(c, [0.4, -0.1, 0.3])
+    for t in (0.0, 0.8):
+        np.testing.assert_allclose(moved(t).x, c(t).x + [0.4, -0.1, 0.3], rtol=1e-15)
+        np.testing.assert_array_equal(moved(t).xd, c(t).xd)
+        np.testing.assert_array_equal(moved(t).xdd, c(t).xdd)

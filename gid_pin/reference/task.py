@@ -1,5 +1,5 @@
 """Task-space references x_r(t) for a frame's position, twice continuously differentiable: a circle, minimum-jerk
-waypoints (a line is two of them), and a hold.
+waypoints (a line is two of them), a hold, and expressions in t.
 
 Each is called at a time t [s] and returns (x_r, x_r_dot, x_r_ddot), three 3-vectors [m, m/s, m/s^2]
 in the world's axes, as the joint references of :mod:`gid_pin.reference.trajectories` return q_r and
@@ -113,6 +113,35 @@ class Waypoints(TaskReference):
         return TaskSample(a + s * (b - a), (ds / T) * (b - a), (dds / (T * T)) * (b - a))
 
 
+class TaskExpression(TaskReference):
+    """x_r(t) = (e_0(t), e_1(t), e_2(t)): three expressions in t, as the joint references' ``expression`` type, with
+    their derivatives taken symbolically (:class:`gid_pin.reference.expression.Expression`)."""
+
+    def __init__(self, expressions: Sequence[str]):
+        from .expression import Expression
+
+        if not isinstance(expressions, (list, tuple)) or len(expressions) != 3:
+            raise ParameterError.invalid("expressions", "3 expressions in t [m], one per axis", expressions)
+        self.expressions = [Expression(str(e)) for e in expressions]
+
+    def __call__(self, t: float) -> TaskSample:
+        ex = self.expressions
+        return TaskSample(np.array([e(t) for e in ex]), np.array([e.d1(t) for e in ex]),
+                          np.array([e.d2(t) for e in ex]))  # fmt: skip
+
+
+class Offset(TaskReference):
+    """Another reference moved by a constant vector: the config's ``origin: start`` (points relative to the frame's
+    start)."""
+
+    def __init__(self, inner: TaskReference, offset: Sequence[float]):
+        self.inner, self.offset = inner, _point("offset", offset)
+
+    def __call__(self, t: float) -> TaskSample:
+        s = self.inner(t)
+        return TaskSample(s.x + self.offset, s.xd, s.xdd)
+
+
 class Hold(TaskReference):
     """x_r = x0: a point held still."""
 
@@ -123,4 +152,4 @@ class Hold(TaskReference):
         return TaskSample(self.point.copy(), np.zeros(3), np.zeros(3))
 
 
-__all__ = ["Circle", "Hold", "TaskReference", "TaskSample", "Waypoints", "minimum_jerk"]
+__all__ = ["Circle", "Hold", "Offset", "TaskExpression", "TaskReference", "TaskSample", "Waypoints", "minimum_jerk"]

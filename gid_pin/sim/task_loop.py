@@ -16,22 +16,28 @@ import csv
 import io
 import os
 import time
+from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .. import arguments
 from ..control.task.objectives.manipulability import manipulability
 from ..dynamics.frames import frame_state
 from ..errors import GIDError
+from .config import Run
 from .results import atomic_write, write_json
+from .sampled import LoopOptions, LoopStats
 
 
 @dataclass
 class TaskResult:
-    """A task-space run, one row per logged tick."""
+    """A task-space run, one row per logged tick.  It reads as a :class:`gid_pin.SimulationResult` where the
+    robustness matrix reads one (``e_q_norm`` is |e_x|, ``error_norm_at``, ``loop_stats``)."""
 
     status: str  #: "ok" or "diverged"
     message: str
@@ -48,14 +54,23 @@ class TaskResult:
     manipulability: np.ndarray  #: sqrt(det J J^T) of the frame's linear Jacobian
     objectives: dict[str, np.ndarray] = field(default_factory=dict)
     wall_time_s: float = 0.0
+    loop_stats: LoopStats | None = None
+    steps: int = 0  #: the ticks run
 
     @property
     def e_x_norm(self) -> np.ndarray:
         return np.linalg.norm(self.x - self.x_r, axis=1)
 
+    #: the tracking error's norm, under the name the joint-space results give it [m]
+    e_q_norm = e_x_norm
+
     @property
     def final_time(self) -> float:
         return float(self.t[-1]) if len(self.t) else 0.0
+
+    def error_norm_at(self, t: float) -> float:
+        """|e_x| at the logged time nearest to t [m]."""
+        return float(self.e_x_norm[int(np.argmin(np.abs(self.t - t)))])
 
     def tail_max(self, window: float = 10.0) -> float:
         """The largest |e_x| over the last ``window`` seconds of the run [m]."""
@@ -64,9 +79,15 @@ class TaskResult:
 
 
 def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: float, control_rate: float = 1000.0,
-                  log_interval: float = 0.01) -> TaskResult:  # fmt: skip
-    """Run the controller against the plant for ``duration`` [s], one ``step`` per tick of 1 / ``control_rate``."""
+                  log_interval: float = 0.01, loop: LoopOptions | None = None,
+                  progress: Callable[[float], None] | None = None) -> TaskResult:  # fmt: skip
+    """Run the controller against the plant for ``duration`` [s], one ``step`` per tick of 1 / ``control_rate``.
+
+    ``loop``: the sampled loop's imperfections, as in :func:`gid_pin.sim.sampled.simulate_sampled`: sensor noise
+    on the state the controller sees, the torque applied ``delay`` ticks late and clipped to ``saturation``.
+    """
     duration = arguments.number("duration", duration, positive=True, unit="[s]")
+    loop = LoopOptions() if loop is None else loop
     rate = arguments.number("control_rate", control_rate, positive=True, unit="[Hz]")
     dt = 1.0 / rate
     every = max(1, int(round(arguments.number("log_interval", log_interval, positive=True, unit="[s]") / dt)))
@@ -74,40 +95,74 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
     task = getattr(controller, "inner", controller)  # a Compensated's controller, or the controller itself
     fid, frame = task.fid, task.frame
     lo, hi = robot.position_bounds()
-    plant.reset(q0, u0)
-    controller.reset(0.0, q0, u0)
-    q, u = np.array(q0, dtype=float), np.array(u0, dtype=float)
+    rng = np.random.default_rng(loop.seed)
+    sq = np.broadcast_to(np.asarray(loop.noise_q, dtype=float), (robot.nv,))
+    su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (robot.nv,))
+    noisy = bool(sq.any() or su.any())
+    limits = None if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
     rows: dict[str, list] = {k: [] for k in ("t", "q", "x", "x_r", "F", "phi", "real", "margin", "w")}
     objectives: dict[str, list] = {}
     status, message = "ok", ""
-    steps = int(round(duration * rate))
+    steps = max(1, int(round(duration * rate)))
+    times = np.empty(steps)
+    pending: deque[np.ndarray] = deque()
+    peak = np.zeros(robot.nv)
+    chatter_sum, F_prev, k = 0.0, None, 0
+    report_every = max(1, steps // 200)
     start = time.perf_counter()
-    for k in range(steps):
-        t = k * dt
-        try:
-            F = controller.step(t, q, u, dt)
-        except GIDError as exc:
-            status, message = "diverged", f"the controller refused at t = {t:.6g} s: {exc}"
-            break
-        if k % every == 0:
-            s = controller.last
-            x = robot.coordinates(q)
-            rows["t"].append(t)
-            rows["q"].append(x)
-            rows["x"].append(s.x)
-            rows["x_r"].append(s.x_r)
-            rows["F"].append(np.array(F, dtype=float))
-            rows["phi"].append(s.phi)
-            rows["real"].append(s.realisation)
-            rows["margin"].append(float(np.min(np.minimum(x - lo, hi - x))))
-            rows["w"].append(manipulability(frame_state(robot, fid, q, u).J))
-            for name, v in s.objectives.items():
-                objectives.setdefault(name, []).append(v)
-        plant.advance(F, dt)
-        q, u = plant.q, plant.u
-        if not (np.isfinite(q).all() and np.isfinite(u).all()):
-            status, message = "diverged", f"the plant's state is not finite at t = {t + dt:.6g} s"
-            break
+    with threadpool_limits(limits=1, user_api="blas"):
+        plant.reset(q0, u0)
+        controller.reset(0.0, q0, u0)
+        q, u = np.array(q0, dtype=float), np.array(u0, dtype=float)
+        for k in range(steps):  # noqa: B007 - k after the loop: the ticks run
+            t = k * dt
+            if noisy:
+                q_m = robot.integrate(q, sq * rng.standard_normal(robot.nv))
+                u_m = u + su * rng.standard_normal(robot.nv)
+            else:
+                q_m, u_m = q, u
+            try:
+                t0 = time.perf_counter()
+                F_cmd = np.array(controller.step(t, q_m, u_m, dt), dtype=float)
+                times[k] = time.perf_counter() - t0
+            except GIDError as exc:
+                status, message = "diverged", f"the controller refused at t = {t:.6g} s: {exc}"
+                break
+            peak = np.maximum(peak, np.abs(F_cmd))
+            pending.append(F_cmd)
+            F = pending[0] if len(pending) <= loop.delay else pending.popleft()
+            if limits is not None:
+                F = np.clip(F, -limits, limits)
+            if F_prev is not None:
+                chatter_sum += float((F - F_prev) @ (F - F_prev))
+            F_prev = F
+            if k % every == 0:
+                s = controller.last
+                x = robot.coordinates(q)
+                rows["t"].append(t)
+                rows["q"].append(x)
+                fs = frame_state(robot, fid, q, u)  # the true state's, not the measured one's
+                rows["x"].append(fs.x)
+                rows["x_r"].append(s.x_r)
+                rows["F"].append(F)
+                rows["phi"].append(s.phi)
+                rows["real"].append(s.realisation)
+                rows["margin"].append(float(np.min(np.minimum(x - lo, hi - x))))
+                rows["w"].append(manipulability(fs.J))
+                for name, v in s.objectives.items():
+                    objectives.setdefault(name, []).append(v)
+            plant.advance(F, dt)
+            q, u = plant.q, plant.u
+            if not (np.isfinite(q).all() and np.isfinite(u).all()):
+                status, message = "diverged", f"the plant's state is not finite at t = {t + dt:.6g} s"
+                k += 1
+                break
+            if progress and (k + 1) % report_every == 0:
+                progress((k + 1) / steps)
+        else:
+            k = steps
+    if progress:
+        progress(1.0)
     n = robot.nv
 
     def arr(key, width):
@@ -117,7 +172,17 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
                       arr("x", 3), arr("x_r", 3), arr("F", n), np.array(rows["phi"]), np.array(rows["real"]),
                       np.array(rows["margin"]), np.array(rows["w"]),
                       {k: np.array(v, dtype=float) for k, v in objectives.items()},
-                      time.perf_counter() - start)  # fmt: skip
+                      time.perf_counter() - start, LoopStats.measured(k, times, chatter_sum, peak), k)  # fmt: skip
+
+
+class TaskRun(Run):
+    """A task config's run (:func:`gid_pin.sim.task_config.build`): ``simulate`` is :func:`simulate_task` against the
+    config's sampled plant."""
+
+    def simulate(self, progress=None) -> TaskResult:
+        o = self.options
+        return simulate_task(self.controller, self.make_plant(), self.q0, self.u0, o.duration, o.control_rate,
+                             o.log_interval, self.loop, progress)  # fmt: skip
 
 
 def task_trajectory_header(res: TaskResult) -> list[str]:
@@ -156,4 +221,4 @@ def write_task_run(res: TaskResult, out_dir: str | os.PathLike, extra: dict[str,
     return summ
 
 
-__all__ = ["TaskResult", "simulate_task", "task_trajectory_header", "write_task_run"]
+__all__ = ["TaskResult", "TaskRun", "simulate_task", "task_trajectory_header", "write_task_run"]
