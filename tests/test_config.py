@@ -169,7 +169,8 @@ def test_joint_mappings_and_constant_expressions_are_accepted(tmp_path, rp_robot
 
 
 def test_schema_lists_the_sections():
-    assert set(SCHEMA) == {"robot", "reference", "initial", "controller", "simulation", "design", "plant", "loop"}
+    assert set(SCHEMA) == {"robot", "reference", "initial", "controller", "simulation", "design", "plant", "loop",
+                           "task"}
 
 
 @pytest.mark.parametrize(

@@ -16,7 +16,7 @@ from gid_pin.shipped import config_path, shipped_urdf, urdf_names
 def test_a_checkout_ships_its_own_urdf_and_configs():
     """In a source checkout the shipped files are the repository's (a wheel carries a copy under gid_pin/data)."""
     assert gp.examples_dir() == ROOT
-    assert gp.config_names() == ["default", "panda", "rp", "rp_sampled", "ur5"]
+    assert gp.config_names() == ["default", "panda", "panda_task", "rp", "rp_sampled", "ur5", "ur5_task"]
     assert urdf_names() == ["rp"] and shipped_urdf("rp") == ROOT / "urdf" / "rp.urdf"
     assert shipped_urdf("panda") is None  # example-robot-data's, not shipped
 
@@ -30,8 +30,8 @@ def test_config_path_resolves_bare_names_and_leaves_paths_alone(tmp_path, monkey
     assert config_path("ur5") == str(ROOT / "configs" / "ur5.yaml")
     (tmp_path / "rp").write_text("simulation: {duration: 1}\n")
     assert config_path("rp") == "rp"  # a file by that name here wins
-    with pytest.raises(ConfigError, match=r"'nosuch': expected an existing YAML file or a shipped config "
-                                          r"\(default, panda, rp, rp_sampled, ur5\)"):  # fmt: skip
+    with pytest.raises(ConfigError, match=r"'nosuch': expected an existing YAML file or a shipped config \(default, "
+                       r"panda, panda_task, rp, rp_sampled, ur5, ur5_task\)"):  # fmt: skip
         config_path("nosuch")
 
 

@@ -37,11 +37,13 @@ from ..limits import MAX_FRAMES, echo
 from ..shipped import config_path, shipped_urdf
 from ..sim.config import load_config, load_model
 from ..sim.results import atomic_write, write_json, write_run
+from ..sim.task_config import is_task
 from ..viz.plots import PLOT_FILES
+from ..viz.task_plots import TASK_PLOT_FILES
 from .rundir import RunDir, WriteError, write_error
 
-#: the files a run writes into its directory
-RUN_FILES = ("trajectory.csv", "summary.json", *PLOT_FILES)
+#: the files a run writes into its directory (a joint-space run's plots, or a task run's)
+RUN_FILES = tuple(dict.fromkeys(("trajectory.csv", "summary.json", *PLOT_FILES, *TASK_PLOT_FILES)))
 
 
 class Terminated(BaseException):
@@ -231,23 +233,25 @@ def _check_meshes(args, robot) -> None:
         check_meshes(robot, robot.allow_mesh_outside)
 
 
-def _playback(args, robot, t, q, q_r, out_lines: list[str], html_path: Path | None = None) -> None:
-    """--html and --view for a run (q, q_r joint coordinates per logged row t); html_path: where to write --html."""
+def _playback(args, robot, t, q, q_r, out_lines: list[str], html_path: Path | None = None, task=None) -> None:
+    """--html and --view for a run (q, q_r joint coordinates per logged row t; q_r None: no ghost); html_path: where
+    to write --html; task: a task run's (x_r, x), drawn as its path and trace."""
     span = _t_span(args.t_span)
     if args.html:
         from ..viz.scene import export_html
 
         target = html_path or Path(args.html)
         try:
-            frames = export_html(robot, t, q, q_r, target, args.fps, span, title=f"gid_pin: {Path(robot.source).name}")
+            frames = export_html(robot, t, q, q_r, target, args.fps, span, title=f"gid_pin: {Path(robot.source).name}",
+                                 task=task)  # fmt: skip
         except OSError as exc:
             raise write_error(args.html, exc) from None
         out_lines.append(f"wrote             {args.html} ({len(frames.rows)} frames at {args.fps:g} fps)")
     if getattr(args, "view", False) or getattr(args, "serve", False):
-        _serve(args, robot, t, q, q_r, span, out_lines)
+        _serve(args, robot, t, q, q_r, span, out_lines, task)
 
 
-def _serve(args, robot, t, q, q_r, span, out_lines) -> None:
+def _serve(args, robot, t, q, q_r, span, out_lines, task=None) -> None:
     from ..viz.viewer import LoopbackServer, play
 
     for line in out_lines:
@@ -259,7 +263,7 @@ def _serve(args, robot, t, q, q_r, span, out_lines) -> None:
         print("                  open it in a browser; the run plays when it connects. Ctrl-C stops.", flush=True)
         vis = server.visualizer()
         vis.wait()
-        n = play(robot, t, q, q_r, vis, args.fps, span)
+        n = play(robot, t, q, q_r, vis, args.fps, span, task=task)
         print(f"played            {n} frames; replay from the viewer's Animations menu. Ctrl-C stops.", flush=True)
         while True:
             time.sleep(3600)
@@ -319,6 +323,10 @@ def run(args: argparse.Namespace) -> int:
             )
     spec = cfg.build(robot, plant)
     _check_meshes(args, robot)
+    if is_task(cfg):
+        from .task_run import run_task
+
+        return run_task(args, cfg, robot, spec, out)
     html_in_run = bool(args.html) and Path(args.html).resolve().parent == out.resolve()
     # what this run writes into its directory (recorded in summary.json: the next run removes what it does not write)
     files = ["trajectory.csv", "summary.json", *([] if args.no_plots else PLOT_FILES)]

@@ -27,7 +27,7 @@ from ..errors import ConfigError, ConfigWarning, ExpressionError, ParameterError
 from ..limits import MAX_CONFIG_BYTES, MAX_YAML_NODES, echo
 from ..reference.expression import Expression, depends_on_t, parse
 from ..reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
-from . import compensation_config
+from . import compensation_config, task_config
 from .defaults import default_initial, default_reference
 from .plants import ENGINES, Payload, PlantSpec, Push
 from .sampled import LoopOptions
@@ -53,6 +53,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
               "joint_limits", "com_shift", "push"),
     "loop": ("noise_q", "noise_u", "seed", "delay", "saturation"),
     "design": ("q_lower", "q_upper", "velocity_bound", "samples", "seed"),
+    "task": task_config.KEYS,
 }
 #: sections a config must have; without ``reference`` / ``initial`` the defaults of :mod:`gid_pin.sim.defaults` apply
 REQUIRED = ("controller",)
@@ -260,7 +261,10 @@ class Config:
         plant = self.section("robot").get("plant_urdf")
         if plant is not None and not isinstance(plant, str):
             raise self.error("robot.plant_urdf", "a path to a URDF file", plant)
-        self.parameters(None)
+        if task_config.is_task(self):
+            task_config.check(self)
+        else:
+            self.parameters(None)
         self.watchdog()
         opt = self.options()
         self.controller_type  # noqa: B018
@@ -334,6 +338,8 @@ class Config:
         for name in ("integrator", "mode"):
             if name in s:
                 kw[name] = s[name]
+        if "mode" not in s and task_config.is_task(self):
+            kw["mode"] = "sampled"  # the task loop is the sampled one
         if "plant_dt" in s:
             self._number(s["plant_dt"], key + "plant_dt", positive=True, unit="[s]")
         try:
@@ -345,6 +351,8 @@ class Config:
     @property
     def controller_type(self) -> str:
         kind = self.section("controller").get("type", "gid")
+        if task_config.is_task(self):
+            return kind  # checked by task_config.check
         if kind not in CONTROLLER_TYPES:
             raise self.error("controller.type", f"one of {', '.join(CONTROLLER_TYPES)}", kind)
         return kind
@@ -536,7 +544,9 @@ class Config:
         return out
 
     def build(self, robot: RobotModel, plant: RobotModel | None = None) -> Run:
-        """Resolve sizes and joint names against ``robot`` and build the run."""
+        """Resolve sizes and joint names against ``robot`` and build the run (a task config's: the task run)."""
+        if task_config.is_task(self):
+            return task_config.build(self, robot, plant)
         n = robot.nv
         init = self.section("initial")
         params = self.parameters(n)
@@ -571,6 +581,12 @@ class Config:
             raise self.error("controller", str(exc)) from None
         opt = self.options()
         controller = compensation_config.wrap(controller, self.compensation(opt), params.a1, params.a2)
+        spec, continuous_plant = self.plant_parts(robot, plant)
+        return Run(controller, q0, np.array(u0), opt, continuous_plant, spec, self.loop_options(robot),
+                   locked_joints=self.locked_joints, plant_base=plant)  # fmt: skip
+
+    def plant_parts(self, robot: RobotModel, plant: RobotModel | None) -> tuple[PlantSpec, RobotModel | None]:
+        """The plant's spec (its links checked against the plant's model) and the continuous mode's plant model."""
         spec = self.plant_spec(robot)
         base = plant if plant is not None else robot
         from .plants import link_names, perturbed_model
@@ -579,9 +595,7 @@ class Config:
             if part is not None and part.link not in link_names(base):
                 raise self.error(key, f"a link of {base.source} ({', '.join(link_names(base))})", part.link)
         perturbed = spec.mass_scale != 1.0 or spec.payload is not None or spec.com_shift
-        continuous_plant = perturbed_model(base, spec) if perturbed else plant
-        return Run(controller, q0, np.array(u0), opt, continuous_plant, spec, self.loop_options(robot),
-                   locked_joints=self.locked_joints, plant_base=plant)  # fmt: skip
+        return spec, (perturbed_model(base, spec) if perturbed else plant)
 
     def compensation(self, opt: SimulationOptions | None = None) -> compensation_config.CompensationSpec:
         """controller.compensation and its gains (:mod:`gid_pin.sim.compensation_config`)."""

@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 import umsgpack
 from meshcat.animation import Animation
+from meshcat.transformations import translation_matrix
 from pinocchio.visualize import MeshcatVisualizer
 
 from ..dynamics.model import RobotModel
@@ -31,6 +32,9 @@ from ..sim.results import atomic_write
 #: the reference ghost: RGBA
 GHOST_COLOUR = (0.2, 0.8, 0.3, 0.35)
 ARM_ROOT, GHOST_ROOT = "arm", "reference"
+#: a task run's lines: the target path x_r (magenta) and the frame's trace x (cyan), RGB; the target point moves
+PATH_COLOUR, TRACE_COLOUR = (0.85, 0.1, 0.75), (0.0, 0.75, 0.85)
+PATH_ROOT = "task"
 
 
 class RecordingWindow:
@@ -193,8 +197,9 @@ class ArmScene:
             self.ghost.initViewer(viewer=vis)
             self.ghost.loadViewerModel(rootNodeName=GHOST_ROOT, visual_color=list(GHOST_COLOUR))
 
-    def frame_camera(self, configurations: list[np.ndarray]) -> None:
-        """Point the camera at the space the arm sweeps (from the side, slightly above)."""
+    def frame_camera(self, configurations: list[np.ndarray], path: np.ndarray | None = None) -> None:
+        """Point the camera at the space the arm sweeps (from the side, slightly above); with a task's ``path``
+        (rows x 3 [m]), from across the plane the path spans most, so that it is not seen edge-on."""
         pts = []
         data = self.robot.model.createData()
         for q in configurations:
@@ -205,7 +210,13 @@ class ArmScene:
         radius = max(float(np.linalg.norm(pts - centre, axis=1).max()), 0.3)
         # meshcat's camera orbits the origin: stand back far enough to see the swept space from there
         distance = 2.4 * (float(np.linalg.norm(centre)) + radius)
-        eye = distance * np.array([0.35, -1.0, 0.45]) / np.linalg.norm([0.35, -1.0, 0.45])
+        look = np.array([0.35, -1.0, 0.45]) / np.linalg.norm([0.35, -1.0, 0.45])
+        if path is not None and len(path) > 2:
+            normal = np.linalg.svd(np.asarray(path) - np.mean(path, axis=0), full_matrices=False)[2][-1]
+            normal = normal if normal @ look >= 0 else -normal  # the side nearer the default view
+            look = normal + 0.5 * look
+            look /= np.linalg.norm(look)
+        eye = distance * look
         # the camera lives in a y-up frame: world (x, y, z) -> (x, z, -y)
         self.vis["/Cameras/default/rotated/<object>"].set_property("position", [eye[0], eye[2], -eye[1]])
 
@@ -215,8 +226,28 @@ class ArmScene:
         if self.ghost is not None and q_r is not None:
             self.ghost.display(q_r)
 
-    def animation(self, q: np.ndarray, q_r: np.ndarray, frames: Frames) -> Animation:
-        """A meshcat Animation of the rows ``frames.rows`` of joint coordinates q and q_r (size nv each)."""
+    def draw_task(self, x_r: np.ndarray, x: np.ndarray) -> None:
+        """A task run's lines: the target path x_r and the frame's trace x (rows x 3 [m]), and a sphere on the
+        target point (moved by :meth:`animation` with ``targets``)."""
+        import meshcat.geometry as g
+
+        def colour(rgb):
+            return int(rgb[0] * 255) << 16 | int(rgb[1] * 255) << 8 | int(rgb[2] * 255)
+
+        for name, pts, rgb, size in (("path", x_r, PATH_COLOUR, 0.008), ("trace", x, TRACE_COLOUR, 0.005)):
+            # points of a size in metres (a WebGL line is one pixel wide whatever its linewidth)
+            xyz = np.ascontiguousarray(np.asarray(pts, dtype=np.float32).T)
+            rgbs = np.ascontiguousarray(np.tile(np.asarray(rgb, dtype=np.float32)[:, None], (1, xyz.shape[1])))
+            # meshcat's PointsMaterial colours each point from the geometry's own colours
+            dots = g.Points(g.PointsGeometry(xyz, color=rgbs), g.PointsMaterial(size=size))
+            self.vis[f"{PATH_ROOT}/{name}"].set_object(dots)
+        self.vis[f"{PATH_ROOT}/target"].set_object(g.Sphere(0.012), g.MeshLambertMaterial(color=colour(PATH_COLOUR)))
+        self.vis[f"{PATH_ROOT}/target"].set_transform(translation_matrix(x_r[0]))
+
+    def animation(self, q: np.ndarray, q_r: np.ndarray | None, frames: Frames,
+                  targets: np.ndarray | None = None) -> Animation:  # fmt: skip
+        """A meshcat Animation of the rows ``frames.rows`` of joint coordinates q and q_r (size nv each; q_r None: no
+        ghost), and of the target point ``targets`` (rows x 3 [m], a task run's x_r) where given."""
         anim = Animation(default_framerate=frames.fps)
         saved = self.arm.viewer, self.ghost.viewer if self.ghost else None
         try:
@@ -224,7 +255,9 @@ class ArmScene:
                 with anim.at_frame(self.vis, k) as frame:
                     self.arm.viewer = frame
                     self.arm.display(self.robot.configuration(q[row]))
-                    if self.ghost is not None:
+                    if targets is not None:
+                        frame[f"{PATH_ROOT}/target"].set_transform(translation_matrix(targets[row]))
+                    if self.ghost is not None and q_r is not None:
                         self.ghost.viewer = frame
                         self.ghost.display(self.robot.configuration(q_r[row]))
         finally:
@@ -276,18 +309,25 @@ def export_html(
     fps: float = 30.0,
     t_span: tuple[float, float] | None = None,
     title: str = "gid_pin playback",
+    task: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Frames:
-    """Write one self-contained HTML file that plays the run (joint coordinates q, q_r per logged row t).
+    """Write one self-contained HTML file that plays the run (joint coordinates q, q_r per logged row t; q_r None:
+    no ghost).  ``task``: a task run's (x_r, x), rows x 3 [m]: the path, the trace and the moving target are drawn.
 
     Returns the frames it holds.  The file is written whole (temporary name, then rename).
     """
     frames = playback_frames(t, fps, t_span)
     window = RecordingWindow()
     vis = meshcat.Visualizer(window=window)
-    scene = ArmScene(robot, vis)
-    scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]])
-    scene.display(robot.configuration(q[frames.rows[0]]), robot.configuration(q_r[frames.rows[0]]))
-    vis.set_animation(scene.animation(q, q_r, frames), play=True, repetitions=1000)
+    scene = ArmScene(robot, vis, ghost=q_r is not None)
+    scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]],
+                       None if task is None else task[0])  # fmt: skip
+    if task is not None:
+        scene.draw_task(*task)
+    first = frames.rows[0]
+    scene.display(robot.configuration(q[first]), None if q_r is None else robot.configuration(q_r[first]))
+    anim = scene.animation(q, q_r, frames, None if task is None else task[0])
+    vis.set_animation(anim, play=True, repetitions=1000)
     atomic_write(Path(path), scene_html(window.commands, title))
     return frames
 

@@ -14,11 +14,12 @@ import time
 import meshcat
 import numpy as np
 import zmq
+from meshcat.transformations import translation_matrix
 
 from ..dynamics.model import RobotModel
 from ..errors import GIDError
 from ..signals import signals_blocked
-from .scene import ArmScene, playback_frames
+from .scene import PATH_ROOT, ArmScene, playback_frames
 
 
 class _Window(meshcat.visualizer.ViewerWindow):
@@ -126,21 +127,28 @@ def play(
     fps: float = 30.0,
     t_span: tuple[float, float] | None = None,
     speed: float = 1.0,
+    task: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> int:
     """Show the run in real time (``speed`` x), then leave it as an animation the viewer can replay.
 
-    q, q_r: joint coordinates per logged row t.  Returns the number of frames shown.
+    q, q_r: joint coordinates per logged row t (q_r None: no ghost); ``task``: a task run's (x_r, x), rows x 3 [m],
+    drawn as the path, the trace and the moving target.  Returns the number of frames shown.
     """
     frames = playback_frames(t, fps, t_span)
-    scene = ArmScene(robot, vis)
-    scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]])
+    scene = ArmScene(robot, vis, ghost=q_r is not None)
+    scene.frame_camera([robot.configuration(q[r]) for r in frames.rows[:: max(1, len(frames.rows) // 50)]],
+                       None if task is None else task[0])  # fmt: skip
+    if task is not None:
+        scene.draw_task(*task)
     start = time.monotonic()
     for k, row in enumerate(frames.rows):
         delay = start + (frames.times[k] - frames.times[0]) / speed - time.monotonic()
         if delay > 0:
             time.sleep(delay)
-        scene.display(robot.configuration(q[row]), robot.configuration(q_r[row]))
-    vis.set_animation(scene.animation(q, q_r, frames), play=False)
+        scene.display(robot.configuration(q[row]), None if q_r is None else robot.configuration(q_r[row]))
+        if task is not None:
+            vis[f"{PATH_ROOT}/target"].set_transform(translation_matrix(task[0][row]))
+    vis.set_animation(scene.animation(q, q_r, frames, None if task is None else task[0]), play=False)
     return len(frames.rows)
 
 

@@ -157,6 +157,8 @@ class TaskSpaceGIDController(TaskController):
     list has none).
     """
 
+    name = "gid"
+
     def __init__(self, robot: RobotModel, frame: str, reference: TaskReference, params: TaskParameters | None = None,
                  objectives=(), watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
         super().__init__(robot, frame, reference, watchdog)
