@@ -83,3 +83,35 @@ def test_bad_robustness_options_are_one_line(tmp_path, capsys, extra, needle):
     assert main(["robustness", "--urdf", str(RP_URDF), "--config", str(RP_CONFIG), "--out", str(out), *extra]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and needle in err and not out.exists()
+
+
+def test_a_task_config_s_matrix_runs_the_task_controllers_and_reports_e_x(tmp_path, capsys):
+    """configs/panda_task.yaml in the matrix: its default controllers are the task GID and its peers; a joint-space
+    label is refused with the task ones named; the table's error is e_x [m]; the push case's recovery is measured."""
+    from conftest import ROOT
+
+    from gid_pin.studies.robustness import DEFAULT_TASK_CONTROLLERS, controller_labels, default_controllers
+
+    cfg = ROOT / "configs" / "panda_task.yaml"
+    assert set(default_controllers(True)) <= set(DEFAULT_TASK_CONTROLLERS) <= set(controller_labels(True))
+    assert "computed_torque" not in controller_labels(True) and "operational_space" not in controller_labels()
+    out = tmp_path / "rob"
+    assert main(["robustness", "--robot", "panda", "--config", str(cfg), "--out", str(out), "--controllers",
+                 "computed_torque"]) == 2  # fmt: skip
+    assert "--controllers: expected comma-separated names from gid, operational_space" in capsys.readouterr().err
+    argv = ["robustness", "--robot", "panda", "--config", str(cfg), "--out", str(out), "--duration", "0.4",
+            "--cases", "nominal_1kHz,push", "--controllers", "gid,operational_space+none", "--serial"]  # fmt: skip
+    assert main(argv) == 0
+    data = json.loads((out / "robustness.json").read_text())
+    assert data["error"] == "e_x"
+    assert [(o["controller"], o["case"]) for o in data["outcomes"]] == [
+        ("gid", "nominal_1kHz"), ("gid", "push"), ("operational_space+none", "nominal_1kHz"),
+        ("operational_space+none", "push")]  # fmt: skip
+    for o in data["outcomes"]:
+        assert o["bounded"] and o["final_time"] == pytest.approx(0.39)
+        assert o["tail_max"] == pytest.approx(0.05, rel=1e-6)  # the start, 5 cm off, inside the window
+    gid = data["outcomes"][0]
+    assert gid["estimates"] is not None and "coulomb" in gid["estimates"]  # the config's compensation reports
+    assert data["outcomes"][1]["recovery_s"] is None  # the push would come at 5 s, after the end: not measured
+    table = (out / "robustness.md").read_text()
+    assert "| controller | case | result | ‖e_x‖ 1 s |" in table

@@ -566,7 +566,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 
 
 def robustness_parser() -> argparse.ArgumentParser:
-    from ..studies.robustness import CASE_NAMES, DEFAULT_CONTROLLERS
+    from ..studies.robustness import CASE_NAMES, DEFAULT_CONTROLLERS, DEFAULT_TASK_CONTROLLERS
 
     p = _Parser(
         prog="gid-sim robustness",
@@ -575,9 +575,10 @@ def robustness_parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--duration", type=float, default=30.0, help="simulated time per run [s] (default 30)")
     p.add_argument("--engine", choices=("pinocchio", "mujoco"), help="the plant (default: the config's plant.engine)")
-    p.add_argument("--controllers", default=",".join(DEFAULT_CONTROLLERS),
+    p.add_argument("--controllers",
                    help="comma-separated controllers: a controller.type (with the config's compensation) or "
-                   "TYPE+COMPENSATION, e.g. computed_torque+none (default: %(default)s)")  # fmt: skip
+                   f"TYPE+COMPENSATION, e.g. computed_torque+none (default: {','.join(DEFAULT_CONTROLLERS)}; for a "
+                   f"task config {','.join(DEFAULT_TASK_CONTROLLERS)})")  # fmt: skip
     p.add_argument("--cases", default=",".join(CASE_NAMES), help="comma-separated case names")
     _executor_args(p)
     return p
@@ -599,6 +600,7 @@ def run_robustness(args: argparse.Namespace) -> int:
         CASE_NAMES,
         RobustnessResult,
         controller_labels,
+        default_controllers,
         make_specs,
         markdown,
         plot,
@@ -608,9 +610,11 @@ def run_robustness(args: argparse.Namespace) -> int:
     if not (args.duration > 0 and args.duration < float("inf")):
         raise GIDError(f"--duration: expected a time > 0 [s], got {args.duration}")
     executor = _executor(args, _Progress())
-    controllers = _names(args.controllers, controller_labels(), "--controllers")
     case_names = _names(args.cases, CASE_NAMES, "--cases")
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
+    task = is_task(cfg)
+    chosen = args.controllers if args.controllers is not None else ",".join(default_controllers(task))
+    controllers = _names(chosen, controller_labels(task), "--controllers")
     args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     engine = args.engine or cfg.plant_spec(robot).engine
@@ -625,7 +629,7 @@ def run_robustness(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_robustness")
     with RunDir(out) as rundir:
         outcomes = executor.map(guarded(run_cell), specs)
-        result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes)
+        result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes, "e_x" if task else "e_q")
         table = markdown(result)
 
         def write() -> None:

@@ -29,6 +29,7 @@ from ..control.baselines import CONTROLLER_TYPES
 from ..control.compensation import COMPENSATIONS
 from ..errors import GIDError
 from ..sim.config import load_config, load_model
+from ..sim.task_config import TASK_COMPENSATIONS, TASK_CONTROLLER_TYPES
 from .inputs import InputFiles
 
 #: the times at which |e_q| is reported [s]
@@ -113,9 +114,27 @@ MODEL_ERROR_CASES = ("mass_x1.2", "mass_x0.8", "payload_1kg", "payload_rated", "
 DEFAULT_CONTROLLERS = ("gid", "gid+none", "computed_torque", "computed_torque+none", "pd_gravity")
 
 
-def controller_labels() -> tuple[str, ...]:
-    """Every controller label the matrix accepts: each type, alone or with each compensation."""
-    return tuple([*CONTROLLER_TYPES, *(f"{t}+{c}" for t in CONTROLLER_TYPES for c in COMPENSATIONS)])
+#: a task config's (``task:``): the task-space GID beside its peers, each with the config's compensation, and the GID
+#: and OSC without it (``task_qp`` where proxsuite is installed: :func:`default_controllers`)
+DEFAULT_TASK_CONTROLLERS = ("gid", "gid+none", "operational_space", "operational_space+none", "cartesian_impedance",
+                            "task_qp")  # fmt: skip
+
+
+def controller_labels(task: bool = False) -> tuple[str, ...]:
+    """Every controller label the matrix accepts: each type, alone or with each compensation (a task config's
+    types and compensations with ``task``)."""
+    types, comps = (TASK_CONTROLLER_TYPES, TASK_COMPENSATIONS) if task else (CONTROLLER_TYPES, COMPENSATIONS)
+    return tuple([*types, *(f"{t}+{c}" for t in types for c in comps)])
+
+
+def default_controllers(task: bool = False) -> tuple[str, ...]:
+    """The matrix's default controllers for a joint-space or a task config (``task_qp`` only with proxsuite)."""
+    if not task:
+        return DEFAULT_CONTROLLERS
+    import importlib.util
+
+    has_qp = importlib.util.find_spec("proxsuite") is not None
+    return tuple(c for c in DEFAULT_TASK_CONTROLLERS if has_qp or not c.startswith("task_qp"))
 
 
 def label_overrides(label: str) -> list[str]:
@@ -208,7 +227,7 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
     every = max(1, len(res.t) // 600)
     recovery = None
     push = run.plant_spec.push
-    if push is not None and bounded:
+    if push is not None and bounded and push.start + push.duration <= res.final_time:  # a push that came
         end = push.start + push.duration
         window = (res.t >= push.start) & (res.t <= end + 5.0)
         above = res.t[window & (e >= RECOVERED)]
@@ -256,6 +275,7 @@ class RobustnessResult:
     engine: str
     duration: float
     outcomes: list[RobustnessOutcome]
+    error: str = "e_q"  #: what the outcomes' errors are: ``e_q`` [rad, m], or a task config's ``e_x`` [m]
 
     def bounded_counts(self) -> dict[str, tuple[int, int]]:
         """Per controller: (bounded runs, runs)."""
@@ -268,10 +288,11 @@ class RobustnessResult:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RobustnessResult:
         """The result back from its robustness.json."""
-        return cls(data["robot"], data["engine"], data["duration"], [RobustnessOutcome(**o) for o in data["outcomes"]])
+        return cls(data["robot"], data["engine"], data["duration"], [RobustnessOutcome(**o) for o in data["outcomes"]],
+                   data.get("error", "e_q"))  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
-        return {"robot": self.robot, "engine": self.engine, "duration": self.duration,
+        return {"robot": self.robot, "engine": self.engine, "duration": self.duration, "error": self.error,
                 "report_times": list(REPORT_TIMES), "tail": TAIL,
                 "bounded": {k: {"bounded": b, "runs": n} for k, (b, n) in self.bounded_counts().items()},
                 "outcomes": [asdict(o) for o in self.outcomes]}  # fmt: skip
@@ -298,7 +319,8 @@ def markdown(result: RobustnessResult) -> str:
     lines = [
         f"Robustness of {result.robot}: {result.duration:g} s per run, {result.engine} plant.",
         "",
-        "| controller | case | result | ‖e_q‖ 1 s | 5 s | 10 s | 20 s | 30 s | last 10 s RMS | last 10 s max "
+        f"| controller | case | result | ‖{result.error}‖ 1 s | 5 s | 10 s | 20 s | 30 s | last 10 s RMS "
+        "| last 10 s max "
         "| peak F / limit (worst joint) | chatter | back below 1e-2 after the push [s] | step() µs mean / p99 |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -349,7 +371,7 @@ def plot(result: RobustnessResult, path) -> None:
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3, which="both")
     for row in axes:
-        row[0].set_ylabel("|e_q| [rad, m]")
+        row[0].set_ylabel("|e_x| [m]" if result.error == "e_x" else "|e_q| [rad, m]")
     handles = [plt.Line2D([], [], color=look[c][0], ls=look[c][1], lw=1.4) for c in names]
     fig.legend(handles, names, loc="lower center", ncol=min(8, len(names)), fontsize=8, frameon=False)
     fig.suptitle(f"{result.robot}: sampled loop, {result.engine} plant (x: the run failed there)")
@@ -358,6 +380,7 @@ def plot(result: RobustnessResult, path) -> None:
     plt.close(fig)
 
 
-__all__ = ["CASE_NAMES", "Case", "DEFAULT_CONTROLLERS", "MODEL_ERROR_CASES", "REPORT_TIMES", "RobustnessOutcome",
-           "RobustnessResult", "RobustnessSpec", "TAIL", "cases", "controller_labels", "failure_cause",
-           "label_overrides", "make_specs", "markdown", "plot", "run_cell"]  # fmt: skip
+__all__ = ["CASE_NAMES", "Case", "DEFAULT_CONTROLLERS", "DEFAULT_TASK_CONTROLLERS", "MODEL_ERROR_CASES",
+           "REPORT_TIMES", "RobustnessOutcome", "RobustnessResult", "RobustnessSpec", "TAIL", "cases",
+           "controller_labels", "default_controllers", "failure_cause", "label_overrides", "make_specs", "markdown",
+           "plot", "run_cell"]  # fmt: skip
