@@ -49,11 +49,11 @@ def test_the_shipped_panda_task_config_builds_the_issues_circle(panda):
     np.testing.assert_allclose(np.linalg.norm(start.xd), 2 * np.pi * 0.2 * 0.1, rtol=1e-12)
 
 
-@pytest.mark.parametrize("kind", ["gid", "operational_space", "cartesian_impedance", "task_qp"])
+@pytest.mark.parametrize("kind", ["gid", "operational_space", "cartesian_impedance", "task_qp", "pink_gid"])
 def test_every_task_controller_type_runs_the_config(panda, kind):
     """0.3 s of the circle from 5 cm off: each type is bounded and has closed part of the gap."""
-    if kind == "task_qp":
-        pytest.importorskip("proxsuite")
+    if kind in ("task_qp", "pink_gid"):
+        pytest.importorskip({"task_qp": "proxsuite", "pink_gid": "pink"}[kind])
     cfg = from_mapping(_mapping(controller={"type": kind, "compensation": "none"}))
     run = cfg.build(panda)
     assert getattr(run.controller, "inner", run.controller).name == kind  # inside the URDF friction's wrapper
@@ -117,7 +117,7 @@ def test_each_path_type_is_read_relative_to_the_start(panda, kind, keys, at_1s):
     ({"controller": {"type": "gid", "Q": 40}}, "controller.Q: expected no key of the joint-space law in a task "
                                                "config"),
     ({"controller": {"type": "computed_torque"}}, "controller.type: expected one of gid, operational_space, "
-                                                  "cartesian_impedance, task_qp in a task config"),
+                                                  "cartesian_impedance, task_qp, pink_gid in a task config"),
     ({"controller": {"type": "gid", "compensation": "integral"}}, "controller.compensation: expected observer, "
                                                                    "coulomb, none in a task config"),
     ({"controller": {"type": "gid", "guard": "handoff"}}, "controller.guard: expected one of feedforward, none"),

@@ -13,8 +13,9 @@ for the type, a1, a2, the guard and the compensation; ``initial``, ``simulation`
 
 ``controller.type`` is one of :data:`TASK_CONTROLLER_TYPES`; the peers run at the GID's bandwidth
 (K_p = omega^2, K_d = 2 omega, omega of a1 and a2) unless controller.kp / controller.kd say
-otherwise.  Without initial.q the start is the damped least-squares IK to x_r(0) from the middle of
-the joint ranges (:func:`gid_pin.dynamics.ik.inverse_kinematics`).
+otherwise; ``pink_gid`` is pink's IK making a joint reference that the joint-space GID tracks
+(:mod:`gid_pin.control.task.pink_gid`).  Without initial.q the start is the damped least-squares IK
+to x_r(0) from the middle of the joint ranges (:func:`gid_pin.dynamics.ik.inverse_kinematics`).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from ..reference.task import Circle, Hold, Offset, TaskExpression, TaskReference
 KEYS = ("frame", "kind", "origin", "W", "reference", "objectives", "task_damping", "jacobian_damping", "scaling",
         "null_stiffness")
 #: controller.type in a task config
-TASK_CONTROLLER_TYPES = ("gid", "operational_space", "cartesian_impedance", "task_qp")
+TASK_CONTROLLER_TYPES = ("gid", "operational_space", "cartesian_impedance", "task_qp", "pink_gid")
 #: each task reference type and its keys (task.reference.type)
 TASK_REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "circle": ("center", "radius", "frequency", "normal", "phase"),
@@ -291,6 +292,15 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
     start = robot.coordinates(q0)
     if kind == "gid":
         controller = TaskSpaceGIDController(robot, t["frame"], ref, prm, objectives(cfg, robot, start), watchdog)
+    elif kind == "pink_gid":
+        from ..control.task.pink_gid import PinkGIDController
+
+        opt = cfg.options()
+        try:
+            controller = PinkGIDController(robot, t["frame"], ref, prm.a1, prm.a2, opt.duration, opt.control_rate,
+                                           watchdog=watchdog)  # fmt: skip
+        except ParameterError as exc:
+            raise cfg.error("controller.type", str(exc), kind) from None
     else:
         omega = servo_bandwidth(prm.a1, prm.a2)
         kp = cfg._number(c["kp"], "controller.kp", positive=True) if "kp" in c else omega * omega

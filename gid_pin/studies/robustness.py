@@ -115,9 +115,9 @@ DEFAULT_CONTROLLERS = ("gid", "gid+none", "computed_torque", "computed_torque+no
 
 
 #: a task config's (``task:``): the task-space GID beside its peers, each with the config's compensation, and the GID
-#: and OSC without it (``task_qp`` where proxsuite is installed: :func:`default_controllers`)
+#: and OSC without it (``task_qp`` and ``pink_gid`` where their extras are installed: :func:`default_controllers`)
 DEFAULT_TASK_CONTROLLERS = ("gid", "gid+none", "operational_space", "operational_space+none", "cartesian_impedance",
-                            "task_qp")  # fmt: skip
+                            "task_qp", "pink_gid")  # fmt: skip
 
 
 def controller_labels(task: bool = False) -> tuple[str, ...]:
@@ -128,13 +128,15 @@ def controller_labels(task: bool = False) -> tuple[str, ...]:
 
 
 def default_controllers(task: bool = False) -> tuple[str, ...]:
-    """The matrix's default controllers for a joint-space or a task config (``task_qp`` only with proxsuite)."""
+    """The matrix's default controllers for a joint-space or a task config (``task_qp`` only with proxsuite,
+    ``pink_gid`` only with pink)."""
     if not task:
         return DEFAULT_CONTROLLERS
     import importlib.util
 
-    has_qp = importlib.util.find_spec("proxsuite") is not None
-    return tuple(c for c in DEFAULT_TASK_CONTROLLERS if has_qp or not c.startswith("task_qp"))
+    missing = [kind for kind, module in (("task_qp", "proxsuite"), ("pink_gid", "pink"))
+               if importlib.util.find_spec(module) is None]  # fmt: skip
+    return tuple(c for c in DEFAULT_TASK_CONTROLLERS if c.partition("+")[0] not in missing)
 
 
 def label_overrides(label: str) -> list[str]:
