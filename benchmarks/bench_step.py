@@ -29,6 +29,7 @@ machine is shared.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import math
 import os
 import platform
@@ -197,6 +198,67 @@ def gain_rows(budget: float, sizes) -> list[dict]:
     return rows
 
 
+def task_rows(budget: float) -> list[tuple[str, float]]:
+    """The Panda task of configs/panda_task.yaml: one step() of each task controller at a state on the circle (the
+    watchdog's bounds infinite, so each does the same work every call), and the joint-space GID's step() on the
+    compiled core with configs/panda.yaml's parameters, for the ratios the issue "Task space" asks."""
+    from gid_pin.sim.config import load_config, load_model
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = load_config(root / "configs" / "panda_task.yaml", ["controller.compensation=none",
+                                                              "controller.model_friction=false"])  # fmt: skip
+    robot = load_model(gp.find_robot("panda").urdf, cfg)
+    q0 = cfg.build(robot).q0
+    u = 0.1 * np.ones(robot.nv)
+    free = gp.Watchdog(force_factor=math.inf, error_bound=math.inf)
+    out = []
+    labels = {"gid": "task GID, compiled core", "gid_python": "task GID, Python law", "operational_space": "OSC",
+              "cartesian_impedance": "Cartesian impedance", "task_qp": "task_qp (ProxQP, QP included)",
+              "pink_gid": "pink + joint GID (the joint GID's step; pink's IK paid at reset)"}  # fmt: skip
+    for kind in ("gid", "gid_python", "operational_space", "cartesian_impedance", "task_qp", "pink_gid"):
+        if kind in ("task_qp", "pink_gid") and importlib.util.find_spec({"task_qp": "proxsuite",
+                                                                          "pink_gid": "pink"}[kind]) is None:
+            continue
+        sets = [f"controller.type={kind.replace('_python', '')}", "simulation.duration=0.05"]
+        c = load_config(root / "configs" / "panda_task.yaml", ["controller.compensation=none",
+                                                                "controller.model_friction=false", *sets])  # fmt: skip
+        ctl = c.build(robot).controller
+        if kind == "gid_python":
+            ctl = gp.TaskSpaceGIDController(robot, ctl.frame, ctl.reference, ctl.params, ctl.objectives,
+                                            implementation="python")  # fmt: skip
+        ctl.watchdog = free
+        ctl.reset(0.0, q0, u)
+        out.append((labels[kind], per_call(lambda ctl=ctl: ctl.step(0.3, q0, u, 1e-3), budget)))
+    joint_cfg = load_config(root / "configs" / "panda.yaml", ["controller.compensation=none"])
+    joint = load_model(gp.find_robot("panda").urdf, joint_cfg)
+    jc = joint_cfg.build(joint).controller
+    jc = getattr(jc, "inner", jc)
+    jc.watchdog = free
+    x0 = joint.configuration(joint_cfg.reference(joint)(0.3).q)
+    jc.reset(0.0, x0, u)
+    u_r = jc.reference_velocity.copy()
+
+    def joint_step():
+        jc._u_r = u_r
+        jc.step(0.3, x0, u, 1e-3)
+
+    out.append(("joint-space GID step(), compiled core (configs/panda.yaml)", per_call(joint_step, budget)))
+    return out
+
+
+def print_task_rows(trows: list[tuple[str, float]]) -> None:
+    by = dict(trows)
+    gid, joint = by["task GID, compiled core"], by["joint-space GID step(), compiled core (configs/panda.yaml)"]
+    qp = next((v for k, v in trows if k.startswith("task_qp")), None)
+    print("\n| Panda task (configs/panda_task.yaml) | step() [us] | / task GID, compiled |")
+    print("|---|---|---|")
+    for k, v in trows:
+        print(f"| {k} | {us(v)} | {v / gid:.2f} |")
+    print(f"\ntask GID (compiled) / joint-space GID step(): {gid / joint:.2f} (the issue asks at most 2)")
+    if qp is not None:
+        print(f"task GID (compiled) / task_qp: {gid / qp:.2f} (the issue asks at most 0.5)")
+
+
 def us(x: float | None) -> str:
     return "-" if x is None else (f"{x * 1e6:.1f}" if x < 1e-2 else f"{x * 1e6:.0f}")
 
@@ -206,7 +268,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="smoke run: RP and a 2-link chain, short budgets")
     ap.add_argument("--budget", type=float, default=2.0, help="seconds of timing per quantity and model")
     ap.add_argument("--rtf-duration", type=float, default=10.0, help="simulated seconds for the real-time factor")
+    ap.add_argument("--task", action="store_true", help="only the Panda task rows (task GID beside its peers)")
     args = ap.parse_args(argv)
+    if args.task:
+        print(machine())
+        with threadpool_limits(limits=1, user_api="blas"):
+            trows = task_rows(args.budget)
+        print_task_rows(trows)
+        return 0
     if args.quick:
         args.budget, args.rtf_duration = 0.05, 0.05
         models = benchmark_models(chain_sizes=(2,), talos=False)
@@ -281,6 +350,9 @@ def main(argv: list[str] | None = None) -> int:
             if all(key in r for r in chains):
                 slope = np.polyfit(np.log([r["n"] for r in chains]), np.log([r[key] for r in chains]), 1)[0]
                 print(f"\ncost of {what} ~ n^{slope:.2f} over the chains {span} (least squares on log-log)")
+    if not args.quick:
+        with threadpool_limits(limits=1, user_api="blas"):
+            print_task_rows(task_rows(args.budget))
     bad = [r["model"] for r in rows if any(s != "ok" for s in r["status"])]
     if bad:
         print(f"\nthe RTF runs diverged for: {', '.join(bad)}")

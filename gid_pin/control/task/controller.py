@@ -28,7 +28,7 @@ from .. import law as joint_law
 from ..guards import servo_bandwidth
 from ..watchdog import DEFAULT_WATCHDOG, Watchdog
 from . import law
-from .objectives import Damping, ObjectiveContext
+from .objectives import Damping, JointLimits, ObjectiveContext, Posture
 
 TASK_GUARDS = ("feedforward", "none")
 
@@ -160,7 +160,8 @@ class TaskSpaceGIDController(TaskController):
     name = "gid"
 
     def __init__(self, robot: RobotModel, frame: str, reference: TaskReference, params: TaskParameters | None = None,
-                 objectives=(), watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
+                 objectives=(), watchdog: Watchdog | None = DEFAULT_WATCHDOG,
+                 implementation: str = "fast"):  # fmt: skip
         super().__init__(robot, frame, reference, watchdog)
         self.params = TaskParameters() if params is None else params
         objectives = list(objectives)
@@ -168,12 +169,27 @@ class TaskSpaceGIDController(TaskController):
             k = max((getattr(o, "weight", 0.0) for o in objectives if hasattr(o, "gradient")), default=1.0)
             objectives.append(Damping(max(2.0, 2.0 * math.sqrt(k))))
         self.objectives = tuple(objectives)
+        arguments.choice("implementation", implementation, ("fast", "python"))
+        from . import native_task
+
+        #: the compiled core of the law (:mod:`.native_task`), or None: the Python law
+        self.core = None
+        if implementation == "fast" and native_task.supported(self.objectives):
+            self.core = native_task.task_core(robot, self.fid, self.params, self.objectives)
+            self._cxx_path = native_task.set_path(self.core, reference)  # the path sampled in C++ where it can be
+            self._out = np.empty(7 * robot.nv + 15)
+            self._slots = [{Posture: 5, JointLimits: 6, Damping: 7}[type(o)] for o in self.objectives]
+            self._names = [o.name for o in self.objectives]
+            self._no_sample = np.zeros(0)
+            self._inf = np.full(robot.nv, math.inf)
 
     def context(self, q: np.ndarray, u: np.ndarray, J: np.ndarray, M: np.ndarray) -> ObjectiveContext:
         return ObjectiveContext(self.robot, self.fid, q, self.robot.coordinates(q), u, J, M)
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, _state=None) -> TaskStep:
         """The law at time t [s], configuration q and velocity u."""
+        if self.core is not None:
+            return self._compiled(t, q, u)[0]
         robot, prm = self.robot, self.params
         q = robot.check_vector(q, robot.nq, "q", finite=True)
         u = robot.check_vector(u, robot.nv, "u", finite=True)
@@ -211,6 +227,50 @@ class TaskSpaceGIDController(TaskController):
         tau = w + A_s * B + P @ y
         return TaskStep(tau, M @ tau, fs.x, ref.x, ref.xd, e_x, e_xd, law.task_deviation(e_x, W),
                         law.task_deviation_rate(e_x, e_xd, W), A, A_s, B, y, values, J_sharp @ ref.xd)  # fmt: skip
+
+    def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """One control tick: the forces F at (t, q, u); on the compiled core, the law and the checks in one call."""
+        if self.core is None:
+            return super().step(t, q, u, dt)
+        if not self._started:
+            raise ParameterError("call reset(t0, q0, u0) before step()")
+        arguments.tick(t, dt)
+        wd = self.watchdog
+        bound, error_bound = (wd.bound(self._effort), wd.error_bound) if wd is not None else (self._inf, math.inf)
+        out, code = self._compiled(t, q, u, bound, error_bound)
+        if code == 1:
+            raise GIDError(f"{self.what} gave non-finite forces at t = {t:.6g} s; the loop has diverged")
+        if code:  # the watchdog's own check raises, with its message
+            wd.check(t, out.F, out.e_x, self._effort, self.robot.joint_names, bound)
+        self.last = out
+        return out.F
+
+    def _compiled(self, t: float, q: np.ndarray, u: np.ndarray, bound=None, error_bound: float = math.inf):
+        """The same law on the compiled core (:mod:`.native_task`): (the TaskStep, the checks' code)."""
+        robot = self.robot
+        n = robot.nv
+        if not (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (robot.model.nq,)):
+            q = robot.check_vector(q, robot.nq, "q")
+        if not (type(u) is np.ndarray and u.dtype == np.float64 and u.shape == (n,)):
+            u = robot.check_vector(u, n, "u")
+        if self._cxx_path:
+            sample, ref = self._no_sample, None
+        else:
+            ref = self.reference(t)
+            sample = np.concatenate((ref.x, ref.xd, ref.xdd))
+        r = self.core.step(t, q, u, sample, self._inf if bound is None else bound, error_bound, self._out)
+        if r[0]:
+            if r[0] == 3:
+                robot.check_vector(q, robot.nq, "q", finite=True)
+                robot.check_vector(u, n, "u", finite=True)
+            raise GIDError(f"{self.what}: M(q) is not positive definite at t = {t:.6g} s")
+        o = self._out.copy()
+        values = {name: r[k] for name, k in zip(self._names, self._slots, strict=True)}
+        m = 7 * n
+        step = TaskStep(o[:n], o[n : 2 * n], o[m : m + 3], o[m + 9 : m + 12], o[m + 12 :], o[m + 3 : m + 6],
+                        o[m + 6 : m + 9], r[3], r[4], o[2 * n : 3 * n], o[3 * n : 4 * n], r[2], o[4 * n : 5 * n],
+                        values, o[5 * n : 6 * n])  # fmt: skip
+        return step, r[1]
 
 
 __all__ = ["TASK_GUARDS", "TaskController", "TaskParameters", "TaskSpaceGIDController", "TaskStep"]
