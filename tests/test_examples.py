@@ -66,3 +66,15 @@ def test_the_task_circle_example_runs():
     for controller in ("gid", "osc"):
         out = main("panda", controller, "pinocchio", 3.0)
         assert out["status"] == "ok" and out["tail_max_e_x"] < 5e-4, out
+
+
+def test_the_task_table_example_prints_a_row_per_controller(capsys):
+    """examples/task_table.py, shortened (1 s, Pinocchio plant): the GID and OSC rows of configs/panda_task.yaml."""
+    main = runpy.run_path(str(ROOT / "examples" / "task_table.py"))["main"]
+    rows = main([str(ROOT / "configs" / "panda_task.yaml"), "--robot", "panda", "--engine", "pinocchio",
+                 "--controllers", "gid,operational_space+none", "--set", "simulation.duration=1"])  # fmt: skip
+    assert rows[0].startswith("| panda, pinocchio | tail max ‖e_x‖ [m] |") and len(rows) == 4
+    assert rows[2].startswith("| gid | ") and rows[3].startswith("| operational_space+none | ")
+    for r in rows[2:]:
+        cells = r.split("|")[2:-1]
+        assert float(cells[0]) < 0.05 and float(cells[1]) > 0.1 and float(cells[3]) < 1.0  # bounded, inside limits
