@@ -84,3 +84,30 @@ def test_a_bad_task_config_is_exit_2_one_line_and_nothing_written(tmp_path):
     assert proc.stderr.count("\n") == 1, proc.stderr
     assert f"{cfg}: task.frame: expected a link of" in proc.stderr and "got 'panda_hnd'" in proc.stderr
     assert not out.exists()
+
+
+def test_gid_sim_view_replays_a_task_run_with_its_path(panda_task_run, tmp_path, capsys):
+    """gid-sim view RUN_DIR --html on a task run: its x_r is drawn (no joint reference to ghost); a non-finite x_r
+    in the file is refused in one line."""
+    from browser import Page, colour_fraction, require_chromium
+
+    html = tmp_path / "again.html"
+    assert main(["view", str(panda_task_run), "--html", str(html)]) == 0
+    require_chromium()
+    with Page(html.as_uri()) as page:
+        page.screenshot_until(lambda s: colour_fraction(s, MAGENTA) > 5e-5, "the path")
+    import shutil
+
+    bad = tmp_path / "bad"
+    shutil.copytree(panda_task_run, bad)
+    lines = (bad / "trajectory.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    row = lines[5].split(",")
+    row[head.index("x_r[1]")] = "nan"
+    lines[5] = ",".join(row)
+    (bad / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    capsys.readouterr()
+    assert main(["view", str(bad), "--html", str(tmp_path / "bad.html")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "trajectory.csv: expected finite q, x, x_r and increasing times t" in err, err
+    assert not (tmp_path / "bad.html").exists()

@@ -674,19 +674,26 @@ def run_view(args: argparse.Namespace) -> int:
     _add_package_dirs(cfg, args.package_dir)
     robot = _load(summ["urdf"], cfg)
     cols = {name: i for i, name in enumerate(header)}
+    task_run = is_task(cfg)  # a task run: no joint reference; its path x_r and trace x are drawn instead
     try:
         q = data[:, [cols[f"q[{j}]"] for j in robot.joint_names]]
-        q_r = data[:, [cols[f"q_r[{j}]"] for j in robot.joint_names]]
+        if task_run:
+            q_r = None
+            task = tuple(data[:, [cols[f"{k}[{i}]"] for i in range(3)]] for k in ("x_r", "x"))
+        else:
+            q_r, task = data[:, [cols[f"q_r[{j}]"] for j in robot.joint_names]], None
         t = data[:, cols["t"]]
     except KeyError as exc:
         raise GIDError(f"{run_dir / 'trajectory.csv'}: expected a column {echo(exc.args[0])} for "
                        f"{Path(summ['urdf']).name}") from None  # fmt: skip
-    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0) and np.all(np.isfinite(q)) and np.all(np.isfinite(q_r))):
-        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected finite q, q_r and increasing times t")
+    arrays = [q] + ([q_r] if q_r is not None else list(task))
+    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0) and all(np.all(np.isfinite(a)) for a in arrays)):
+        raise GIDError(f"{run_dir / 'trajectory.csv'}: expected finite q, " + ("x, x_r" if task_run else "q_r")
+                       + " and increasing times t")  # fmt: skip
     _check_playback_args(args, run_dir, float(t[-1]))
     _check_meshes(args, robot)
     lines: list[str] = []
-    _playback(args, robot, t, q, q_r, lines)
+    _playback(args, robot, t, q, q_r, lines, task=task)
     for line in lines:
         print(line)
     return 0
