@@ -136,3 +136,30 @@ def test_the_joint_limit_objective_keeps_a_driven_joint_inside(panda):
         if with_limits:
             assert np.max(e[t >= 3.0]) < 5e-4, np.max(e[t >= 3.0])
     assert margins[False] < 0.0 and margins[True] >= 0.1, margins
+
+
+def test_the_joint_limit_objective_keeps_the_ur5s_wrist_inside():
+    """The UR5 (3 joints left to the objectives): a posture whose nominal puts wrist 3 0.5 rad beyond its limit (2 pi;
+    tool0's origin is on its axis) drives it through (measured -0.52 rad over 5 s); with the barrier every joint
+    stays 0.1 rad inside (measured 0.107), and the circle is tracked within the target (1.8e-5 m either way)."""
+    import gid_pin as gp
+    from gid_pin.dynamics.frames import frame_position
+    from gid_pin.dynamics.model import load_urdf
+    from gid_pin.sim.task_loop import simulate_task
+
+    ur5 = load_urdf(gp.find_robot("ur5").urdf)
+    x0 = np.array([0.1, -1.0, 1.5, -1.5, -1.5, 0.1])
+    start = frame_position(ur5, frame_id(ur5, "tool0"), ur5.configuration(x0))
+    circle = gp.Circle(start + np.array([0.0, 0.1, 0.05]), 0.1, 0.2, normal=(1, 0, 0))
+    lo, hi = ur5.position_bounds()
+    nominal = x0.copy()
+    nominal[5] = hi[5] + 0.5
+    margins = {}
+    for with_limits in (False, True):
+        objectives = [Posture(nominal, 10.0)] + ([JointLimits(lo, hi)] if with_limits else [])
+        ctl = TaskSpaceGIDController(ur5, "tool0", circle, TaskParameters(), objectives)
+        res = simulate_task(ctl, PinocchioPlant(ur5, PlantSpec(plant_dt=1e-3)), ur5.configuration(x0), np.zeros(6),
+                            5.0)  # fmt: skip
+        assert res.status == "ok" and res.tail_max(2.0) < 5e-4
+        margins[with_limits] = float(np.min(res.margin))
+    assert margins[False] < 0.0 and margins[True] >= 0.1, margins
