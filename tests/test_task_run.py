@@ -111,3 +111,17 @@ def test_gid_sim_view_replays_a_task_run_with_its_path(panda_task_run, tmp_path,
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "trajectory.csv: expected finite q, x, x_r and increasing times t" in err, err
     assert not (tmp_path / "bad.html").exists()
+
+
+def test_a_pose_task_run_logs_its_orientation_error(tmp_path, capsys):
+    out = tmp_path / "pose"
+    assert main(["--robot", "panda", "--config", str(PANDA_TASK), "--out", str(out), "--no-plots", "--set",
+                 "task.kind=pose", "--set", "simulation.duration=1"]) == 0  # fmt: skip
+    assert "max |e_o|" in capsys.readouterr().out
+    with open(out / "trajectory.csv") as f:
+        rows = list(csv.reader(f))
+    col = rows[0].index("orientation_error")
+    e_o = np.array([float(r[col]) for r in rows[1:]])
+    assert e_o[0] < 1e-12 and np.all(np.isfinite(e_o))  # held from the start
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["tail_max_orientation_error"] == pytest.approx(np.max(e_o[len(e_o) // 2 :]), rel=0.1)

@@ -58,6 +58,9 @@ def run_task(args, cfg, robot, spec, out: Path) -> int:
         print(f"|e_x(T)|          {_g(summ['final_task_error_norm'], '.3e')} m")
         print(f"max |e_x|         {_g(summ['tail_max_task_error_norm'], '.3e')} m over the last "
               f"{summ['tail_window_s']:g} s")  # fmt: skip
+        if "tail_max_orientation_error" in summ:
+            print(f"max |e_o|         {summ['tail_max_orientation_error']:.3e} rad over the last "
+                  f"{summ['tail_window_s']:g} s (the orientation held)")  # fmt: skip
         print(f"min margin        {_g(summ['min_joint_limit_margin'], '.4g')} rad or m to the nearest joint limit")
         print(f"min manipul.      {_g(summ['min_manipulability'], '.4g')} m^3 (sqrt(det J J^T))")
         st = res.loop_stats

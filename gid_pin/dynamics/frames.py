@@ -33,6 +33,15 @@ class FrameState(NamedTuple):
     drift: np.ndarray  #: J_dot u, the origin's acceleration at u_dot = 0 [m/s^2] (3)
 
 
+class PoseState(NamedTuple):
+    """One frame's pose kinematics at (q, u), in the world's axes."""
+
+    R: np.ndarray  #: the frame's orientation (3 x 3)
+    x: np.ndarray  #: the origin's position [m] (3)
+    J: np.ndarray  #: the Jacobian, 6 x nv: linear rows 0-2 [m/rad or 1], angular rows 3-5 [1 or rad/m]
+    drift: np.ndarray  #: J_dot u (6): the origin's classical acceleration and the angular acceleration at u_dot = 0
+
+
 def frame_id(robot: RobotModel, name: str, where: str = "task.frame") -> int:
     """The Pinocchio index of the frame called ``name`` (a link or a joint of the URDF)."""
     model = robot.model
@@ -60,4 +69,18 @@ def frame_state(robot: RobotModel, fid: int, q: np.ndarray, u: np.ndarray) -> Fr
     return FrameState(x, J @ u, J, drift)
 
 
-__all__ = ["FrameState", "frame_id", "frame_position", "frame_state"]
+def frame_pose_state(robot: RobotModel, fid: int, q: np.ndarray, u: np.ndarray) -> PoseState:
+    """R, x, the 6 x nv Jacobian and J_dot u (6) of the frame at (q, u), as :func:`frame_state` with the angular
+    rows (the classical acceleration's angular part is the spatial one: omega x omega = 0)."""
+    model, data = robot.model, robot.data
+    pin.forwardKinematics(model, data, q, u, np.zeros(model.nv))
+    pin.updateFramePlacements(model, data)
+    placement = data.oMf[fid]
+    acc = pin.getFrameClassicalAcceleration(model, data, fid, _WORLD)
+    pin.computeJointJacobians(model, data, q)
+    J = np.array(pin.getFrameJacobian(model, data, fid, _WORLD))
+    return PoseState(np.array(placement.rotation), np.array(placement.translation), J,
+                     np.concatenate([acc.linear, acc.angular]))  # fmt: skip
+
+
+__all__ = ["FrameState", "PoseState", "frame_id", "frame_pose_state", "frame_position", "frame_state"]

@@ -1,5 +1,6 @@
 """Task-space references x_r(t) for a frame's position, twice continuously differentiable: a circle, minimum-jerk
-waypoints (a line is two of them), a hold, and expressions in t.
+waypoints (a line is two of them), a hold, and expressions in t; an orientation held beside any of them makes a
+pose reference (:class:`OrientationHold`).
 
 Each is called at a time t [s] and returns (x_r, x_r_dot, x_r_ddot), three 3-vectors [m, m/s, m/s^2]
 in the world's axes, as the joint references of :mod:`gid_pin.reference.trajectories` return q_r and
@@ -142,6 +143,23 @@ class Offset(TaskReference):
         return TaskSample(s.x + self.offset, s.xd, s.xdd)
 
 
+class OrientationHold(TaskReference):
+    """A pose reference: a position path (any :class:`TaskReference`) and an orientation held still, R_r (3 x 3).
+
+    Called at t it returns the position's sample; ``rotation`` is R_r.  A frame given this reference runs the pose
+    task (6-D error, :mod:`gid_pin.control.task.law`'s orientation_error)."""
+
+    def __init__(self, position: TaskReference, rotation):
+        R = np.asarray(rotation, dtype=float)
+        if R.shape != (3, 3) or not np.isfinite(R).all() or np.abs(R.T @ R - np.eye(3)).max() > 1e-9 \
+                or np.linalg.det(R) < 0:  # fmt: skip
+            raise ParameterError.invalid("rotation", "a rotation matrix (3 x 3, orthonormal, det +1)", rotation)
+        self.position, self.rotation = position, R
+
+    def __call__(self, t: float) -> TaskSample:
+        return self.position(t)
+
+
 class Hold(TaskReference):
     """x_r = x0: a point held still."""
 
@@ -152,4 +170,5 @@ class Hold(TaskReference):
         return TaskSample(self.point.copy(), np.zeros(3), np.zeros(3))
 
 
-__all__ = ["Circle", "Hold", "Offset", "TaskExpression", "TaskReference", "TaskSample", "Waypoints", "minimum_jerk"]
+__all__ = ["Circle", "Hold", "Offset", "OrientationHold", "TaskExpression", "TaskReference", "TaskSample",
+           "Waypoints", "minimum_jerk"]

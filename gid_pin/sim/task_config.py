@@ -35,8 +35,8 @@ from ..errors import GIDError, ParameterError
 from ..reference.task import Circle, Hold, Offset, TaskExpression, TaskReference, Waypoints
 
 #: the keys of the task section
-KEYS = ("frame", "kind", "origin", "W", "reference", "objectives", "task_damping", "jacobian_damping", "scaling",
-        "null_stiffness")
+KEYS = ("frame", "kind", "origin", "W", "reference", "orientation", "objectives", "task_damping", "jacobian_damping",
+        "scaling", "null_stiffness")
 #: controller.type in a task config
 TASK_CONTROLLER_TYPES = ("gid", "operational_space", "cartesian_impedance", "task_qp", "pink_gid")
 #: each task reference type and its keys (task.reference.type)
@@ -75,8 +75,16 @@ def check(cfg) -> None:
     t = cfg.section("task")
     if "frame" not in t or not isinstance(t["frame"], str):
         raise cfg.error("task.frame", "a link of the URDF (the frame that tracks the path)", t.get("frame"))
-    if t.get("kind", "position") != "position":
-        raise cfg.error("task.kind", "position (a pose task is not built yet)", t.get("kind"))
+    kind_of_task = t.get("kind", "position")
+    if kind_of_task not in ("position", "pose"):
+        raise cfg.error("task.kind", "position (the frame's origin) or pose (and its orientation held)", kind_of_task)
+    if "orientation" in t:
+        if kind_of_task != "pose":
+            raise cfg.error("task.orientation", "task.kind: pose (a position task holds no orientation)")
+        _orientation(cfg, None)
+    if kind_of_task == "pose" and cfg.section("controller").get("type", "gid") != "gid":
+        raise cfg.error("controller.type", "gid for a pose task (the peers here take a position task)",
+                        cfg.section("controller").get("type"))  # fmt: skip
     if t.get("origin", "world") not in ("world", "start"):
         raise cfg.error("task.origin", "world (the path in the world's axes) or start (relative to the frame at "
                         "initial.q)", t.get("origin"))  # fmt: skip
@@ -128,15 +136,18 @@ def parameters(cfg) -> TaskParameters:
             kw[name] = cfg._number(t[name], f"task.{name}")
     if "scaling" in t:
         kw["scaling"] = t["scaling"]
+    pose = t.get("kind", "position") == "pose"
     if "W" in t:
         W = t["W"]
+        sizes = (3, 6) if pose else (3,)
         if isinstance(W, (int, float, str)) and not isinstance(W, bool):
-            kw["W"] = cfg._number(W, "task.W", positive=True) * np.eye(3)
-        elif isinstance(W, list) and len(W) == 3 and all(isinstance(r, list) and len(r) == 3 for r in W):
+            kw["W"] = cfg._number(W, "task.W", positive=True) * np.eye(sizes[-1])
+        elif isinstance(W, list) and len(W) in sizes and all(isinstance(r, list) and len(r) == len(W) for r in W):
             kw["W"] = np.array([[cfg._number(x, f"task.W[{i}][{j}]") for j, x in enumerate(r)]
                                 for i, r in enumerate(W)])  # fmt: skip
         else:
-            raise cfg.error("task.W", "a number > 0 (W = number * I) or a 3x3 symmetric positive definite matrix", W)
+            what = "a 3x3 (the position's) or 6x6" if pose else "a 3x3"
+            raise cfg.error("task.W", f"a number > 0 (W = number * I) or {what} symmetric positive definite matrix", W)
     try:
         return TaskParameters(**kw)
     except ParameterError as exc:
@@ -257,6 +268,20 @@ def reference(cfg, origin: np.ndarray | None = None) -> TaskReference:
     return ref if origin is None else Offset(ref, origin)
 
 
+def _orientation(cfg, start: np.ndarray | None) -> np.ndarray | None:
+    """task.orientation of a pose task: ``start`` (the frame's orientation at the start, the default) or
+    ``{rpy: [roll, pitch, yaw]}`` [rad] in the world's axes; R_r (None while the start is not known)."""
+    v = cfg.section("task").get("orientation", "start")
+    if v == "start":
+        return start
+    if not isinstance(v, Mapping) or list(v) != ["rpy"]:
+        raise cfg.error("task.orientation", "start (the frame's orientation at initial.q) or {rpy: [roll, pitch, "
+                        "yaw]} [rad]", v)  # fmt: skip
+    import pinocchio as pin
+
+    return np.array(pin.rpy.rpyToMatrix(*cfg._vector(v["rpy"], "task.orientation.rpy", 3, unit="[rad]")))
+
+
 def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
     """The task run of ``cfg`` on ``robot``: a :class:`TaskRun` (a :class:`gid_pin.sim.config.Run` whose simulate is the
     task loop)."""
@@ -285,6 +310,11 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
             raise cfg.error("task.reference", f"a path whose start the frame reaches ({exc})") from None
     u0 = np.array(cfg._vector(init["u"], "initial.u", robot.nv, robot, unit="[rad/s or m/s]")) if "u" in init \
         else np.zeros(robot.nv)
+    if t.get("kind", "position") == "pose":  # the orientation held beside the path
+        from ..dynamics.frames import frame_pose_state
+        from ..reference.task import OrientationHold
+
+        ref = OrientationHold(ref, _orientation(cfg, frame_pose_state(robot, fid, q0, np.zeros(robot.nv)).R))
     prm = parameters(cfg)
     c = cfg.section("controller")
     kind = c.get("type", "gid")

@@ -56,6 +56,8 @@ class TaskResult:
     wall_time_s: float = 0.0
     loop_stats: LoopStats | None = None
     steps: int = 0  #: the ticks run
+    #: a pose task's |e_o| = |log3(R R_r^T)| per row [rad] (None for a position task)
+    orientation_error: np.ndarray | None = None
 
     @property
     def e_x_norm(self) -> np.ndarray:
@@ -100,7 +102,7 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
     su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (robot.nv,))
     noisy = bool(sq.any() or su.any())
     limits = None if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
-    rows: dict[str, list] = {k: [] for k in ("t", "q", "x", "x_r", "F", "phi", "real", "margin", "w")}
+    rows: dict[str, list] = {k: [] for k in ("t", "q", "x", "x_r", "F", "phi", "real", "margin", "w", "eo")}
     objectives: dict[str, list] = {}
     status, message = "ok", ""
     steps = max(1, int(round(duration * rate)))
@@ -149,6 +151,8 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
                 rows["real"].append(s.realisation)
                 rows["margin"].append(float(np.min(np.minimum(x - lo, hi - x))))
                 rows["w"].append(manipulability(fs.J))
+                if len(s.e_x) == 6:  # a pose task: its orientation error (of the measured state)
+                    rows["eo"].append(float(np.linalg.norm(s.e_x[3:])))
                 for name, v in s.objectives.items():
                     objectives.setdefault(name, []).append(v)
             plant.advance(F, dt)
@@ -172,7 +176,8 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
                       arr("x", 3), arr("x_r", 3), arr("F", n), np.array(rows["phi"]), np.array(rows["real"]),
                       np.array(rows["margin"]), np.array(rows["w"]),
                       {k: np.array(v, dtype=float) for k, v in objectives.items()},
-                      time.perf_counter() - start, LoopStats.measured(k, times, chatter_sum, peak), k)  # fmt: skip
+                      time.perf_counter() - start, LoopStats.measured(k, times, chatter_sum, peak), k,
+                      np.array(rows["eo"]) if rows["eo"] else None)  # fmt: skip
 
 
 class TaskRun(Run):
@@ -186,20 +191,23 @@ class TaskRun(Run):
 
 
 def task_trajectory_header(res: TaskResult) -> list[str]:
-    """``t``, q[j] and F[j] per joint, ``x[0..2]``, ``x_r[0..2]``, then phi, e_x_norm, realisation, margin,
-    manipulability and each objective's measure (``objective[NAME]``)."""
+    """``t``, q[j] and F[j] per joint, ``x[0..2]``, ``x_r[0..2]``, then phi, e_x_norm (the position's), realisation,
+    margin, manipulability, a pose task's orientation_error [rad], and each objective's measure
+    (``objective[NAME]``)."""
     cols = ["t"] + [f"q[{j}]" for j in res.joint_names] + [f"F[{j}]" for j in res.joint_names]
     cols += [f"x[{i}]" for i in range(3)] + [f"x_r[{i}]" for i in range(3)]
-    return cols + ["phi", "e_x_norm", "realisation", "margin", "manipulability"] + [
-        f"objective[{k}]" for k in res.objectives]  # fmt: skip
+    cols += ["phi", "e_x_norm", "realisation", "margin", "manipulability"]
+    cols += ["orientation_error"] if res.orientation_error is not None else []
+    return cols + [f"objective[{k}]" for k in res.objectives]
 
 
 def write_task_run(res: TaskResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None) -> dict:
     """Write trajectory.csv and summary.json (each whole or absent); returns the summary."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    pose = [] if res.orientation_error is None else [res.orientation_error]
     data = np.column_stack([res.t, res.q, res.F, res.x, res.x_r, res.phi, res.e_x_norm, res.realisation,
-                            res.margin, res.manipulability, *res.objectives.values()])  # fmt: skip
+                            res.margin, res.manipulability, *pose, *res.objectives.values()])  # fmt: skip
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(task_trajectory_header(res))
@@ -215,6 +223,10 @@ def write_task_run(res: TaskResult, out_dir: str | os.PathLike, extra: dict[str,
             "min_manipulability": float(np.min(res.manipulability)) if e.size else None,
             "max_abs_force": np.max(np.abs(res.F), axis=0).tolist() if e.size else None,
             "wall_time_s": res.wall_time_s}  # fmt: skip
+    if res.orientation_error is not None and e.size:
+        tail = res.t >= res.final_time - window - 1e-9
+        summ["final_orientation_error"] = float(res.orientation_error[-1])
+        summ["tail_max_orientation_error"] = float(np.max(res.orientation_error[tail]))
     if extra:
         summ.update(extra)
     write_json(out / "summary.json", summ)

@@ -47,8 +47,10 @@ def write_task_plots(res, out_dir: str | Path, lower: np.ndarray, upper: np.ndar
         ax.plot(t, res.x[:, i], color="C0", label=f"x[{i}]")
         ax.set_ylabel(f"axis {'xyz'[i]} [m]")
         ax.legend(loc="best", fontsize=8)
-    axes[3].semilogy(t, _positive(res.e_x_norm), color="C1", label="|e_x| = |x - x_r|")
-    axes[3].set_ylabel("|e_x| [m]")
+    axes[3].semilogy(t, _positive(res.e_x_norm), color="C1", label="|e_x| = |x - x_r| [m]")
+    if res.orientation_error is not None:  # a pose task
+        axes[3].semilogy(t, _positive(res.orientation_error), color="C4", label="|e_o| = |log3(R R_r^T)| [rad]")
+    axes[3].set_ylabel("|e_x| [m], |e_o| [rad]" if res.orientation_error is not None else "|e_x| [m]")
     axes[3].set_xlabel("t [s]")
     axes[3].grid(True, which="both", alpha=0.3)
     axes[3].legend(loc="best", fontsize=8)

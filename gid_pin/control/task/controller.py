@@ -20,10 +20,10 @@ from typing import NamedTuple
 import numpy as np
 
 from ... import arguments
-from ...dynamics.frames import frame_id, frame_state
+from ...dynamics.frames import frame_id, frame_pose_state, frame_state
 from ...dynamics.model import RobotModel
 from ...errors import GIDError, ParameterError
-from ...reference.task import TaskReference
+from ...reference.task import OrientationHold, TaskReference
 from .. import law as joint_law
 from ..guards import servo_bandwidth
 from ..watchdog import DEFAULT_WATCHDOG, Watchdog
@@ -39,7 +39,8 @@ class TaskParameters:
 
     Attributes:
         a1, a2: the servo-constraint (10) on phi [1/s, 1/s^2].
-        W: the task's weight, 3 x 3 symmetric positive definite (phi = e_x^T W e_x) [1].
+        W: the task's weight, 3 x 3 symmetric positive definite (phi = e_x^T W e_x) [1]; a pose task's is 6 x 6
+            (position, then orientation [m^2/rad^2]), or 3 x 3 for its position with I for the orientation.
         p: the p-norm of the DSGI's scaling (22), on e_x_dot.
         scaling: ``none`` (default: A^T / (|A|^2 + rho_0), so that (10) is realised to rho_0 / |A|^2) or ``p_power``
             (|e_x_dot|_p^p added, as (22); then A A_s^+ stays below 0.999 while the task moves, and y reaches phi).
@@ -69,8 +70,8 @@ class TaskParameters:
         arguments.choice("guard", self.guard, TASK_GUARDS)
         W = np.eye(3) if self.W is None else self.W
         object.__setattr__(self, "W", arguments.spd_matrix("W", W))
-        if self.W.shape != (3, 3):
-            raise ParameterError(f"W: expected a 3x3 matrix, got shape {self.W.shape}")
+        if self.W.shape not in ((3, 3), (6, 6)):
+            raise ParameterError(f"W: expected a 3x3 matrix (or 6x6 for a pose task), got shape {self.W.shape}")
         D = 2.0 * servo_bandwidth(self.a1, self.a2) if self.task_damping is None else self.task_damping
         object.__setattr__(self, "task_damping", arguments.number("task_damping", D, positive=True, unit="[1/s]"))
 
@@ -170,11 +171,19 @@ class TaskSpaceGIDController(TaskController):
             objectives.append(Damping(max(2.0, 2.0 * math.sqrt(k))))
         self.objectives = tuple(objectives)
         arguments.choice("implementation", implementation, ("fast", "python"))
+        #: a pose task (an :class:`OrientationHold` reference): the 6-D error (x - x_r, log3(R R_r^T))
+        self.pose = isinstance(reference, OrientationHold)
+        W = self.params.W
+        if self.pose and W.shape == (3, 3):
+            W = np.block([[W, np.zeros((3, 3))], [np.zeros((3, 3)), np.eye(3)]])
+        elif not self.pose and W.shape != (3, 3):
+            raise ParameterError(f"W: expected a 3x3 matrix for a position task, got shape {W.shape}")
+        self.W = W  #: the weight of phi = e^T W e (6 x 6 for a pose task)
         from . import native_task
 
-        #: the compiled core of the law (:mod:`.native_task`), or None: the Python law
+        #: the compiled core of the law (:mod:`.native_task`), or None: the Python law (and for a pose task)
         self.core = None
-        if implementation == "fast" and native_task.supported(self.objectives):
+        if implementation == "fast" and not self.pose and native_task.supported(self.objectives):
             self.core = native_task.task_core(robot, self.fid, self.params, self.objectives)
             self._cxx_path = native_task.set_path(self.core, reference)  # the path sampled in C++ where it can be
             self._out = np.empty(7 * robot.nv + 15)
@@ -196,23 +205,36 @@ class TaskSpaceGIDController(TaskController):
         M = robot.mass_matrix(q)
         Minv = np.linalg.inv(M)
         drift = Minv @ (robot.coriolis(q, u) + robot.gravity(q))
-        fs = frame_state(robot, self.fid, q, u)
         ref = self.reference(t)
-        e_x, e_xd = fs.x - ref.x, fs.x_dot - ref.xd
-        W, J = prm.W, fs.J
+        if self.pose:  # e = (x - x_r, log3(R R_r^T)), e_dot = J_e u - (x_r_dot, 0), e_ddot = J_e u_dot + d
+            ps = frame_pose_state(robot, self.fid, q, u)
+            R_e = ps.R @ self.reference.rotation.T
+            L = law.orientation_error_jacobian(R_e)
+            omega = ps.J[3:] @ u
+            x, J_lin = ps.x, ps.J[:3]
+            J = np.vstack([J_lin, L @ ps.J[3:]])
+            e_x = np.concatenate([x - ref.x, law.orientation_error(ps.R, self.reference.rotation)])
+            e_xd = np.concatenate([J_lin @ u - ref.xd, L @ omega])
+            jdot_u = np.concatenate([ps.drift[:3], L @ ps.drift[3:] + law.orientation_error_drift(R_e, omega)])
+            xdd_r, xd_r = np.concatenate([ref.xdd, np.zeros(3)]), np.concatenate([ref.xd, np.zeros(3)])
+        else:
+            fs = frame_state(robot, self.fid, q, u)
+            x, J_lin = fs.x, fs.J
+            e_x, e_xd, J, jdot_u, xdd_r, xd_r = fs.x - ref.x, fs.x_dot - ref.xd, fs.J, fs.drift, ref.xdd, ref.xd
+        W = self.W
         A = law.task_controls_coefficient(e_x, W, J)
         J_sharp = law.dynamically_consistent_inverse(J, Minv, prm.jacobian_damping)
         if prm.guard == "feedforward":
-            w = law.task_feedforward(drift, J_sharp, fs.drift, ref.xdd)
+            w = law.task_feedforward(drift, J_sharp, jdot_u, xdd_r)
             B = law.task_error_controls_load(e_x, e_xd, W, prm.a1, prm.a2)
             rho = prm.rho_0
         else:
             w = np.zeros(robot.nv)
-            B = law.task_controls_load(e_x, e_xd, W, J, drift, fs.drift, ref.xdd, prm.a1, prm.a2)
+            B = law.task_controls_load(e_x, e_xd, W, J, drift, jdot_u, xdd_r, prm.a1, prm.a2)
             rho = 0.0
         A_s = joint_law.dsgi(A, e_xd, prm.p, prm.scaling, rho)
         P = joint_law.nullprojector(A)
-        ctx = self.context(q, u, J, M)
+        ctx = self.context(q, u, J_lin, M)
         a_pot, a_damp = np.zeros(robot.nv), np.zeros(robot.nv)
         values = {}
         for o in self.objectives:
@@ -225,8 +247,8 @@ class TaskSpaceGIDController(TaskController):
         if self.objectives and a_pot.any():
             y = y + law.kinematic_nullprojector(J, prm.jacobian_damping) @ a_pot
         tau = w + A_s * B + P @ y
-        return TaskStep(tau, M @ tau, fs.x, ref.x, ref.xd, e_x, e_xd, law.task_deviation(e_x, W),
-                        law.task_deviation_rate(e_x, e_xd, W), A, A_s, B, y, values, J_sharp @ ref.xd)  # fmt: skip
+        return TaskStep(tau, M @ tau, x, ref.x, ref.xd, e_x, e_xd, law.task_deviation(e_x, W),
+                        law.task_deviation_rate(e_x, e_xd, W), A, A_s, B, y, values, J_sharp @ xd_r)  # fmt: skip
 
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         """One control tick: the forces F at (t, q, u); on the compiled core, the law and the checks in one call."""

@@ -53,6 +53,7 @@ The null-control.  tau' = A_s^+ B' + P y with P = I - A^+ A (16): A P = 0, so y 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 #: the damping of (J M^-1 J^T + lambda I)^-1 near a singular pose [m^2/(kg m^2) ...: the units of J M^-1 J^T]
 DEFAULT_DAMPING = 1e-8
@@ -117,6 +118,56 @@ def task_feedforward(drift_q: np.ndarray, J_sharp: np.ndarray, Jdot_u: np.ndarra
     return drift_q + J_sharp @ (xdd_r - Jdot_u)
 
 
-__all__ = ["DEFAULT_DAMPING", "dynamically_consistent_inverse", "kinematic_nullprojector",
-           "task_controls_coefficient", "task_controls_load", "task_deviation", "task_deviation_rate",
-           "task_error_controls_load", "task_feedforward", "task_nullprojector"]  # fmt: skip
+def orientation_error(R: np.ndarray, R_r: np.ndarray) -> np.ndarray:
+    """e_o = log3(R R_r^T) [rad]: the rotation from the held orientation R_r to R, in the world's axes (the pose
+    task's orientation half; the position half is e_x)."""
+    return np.array(pin.log3(R @ R_r.T))
+
+
+def orientation_error_jacobian(R_e: np.ndarray) -> np.ndarray:
+    """L = Jlog3(R_e) R_e^T, with e_o_dot = L omega for a held R_r (omega the frame's angular velocity in the world).
+
+    R_e = R R_r^T moves as R_e(t + h) = exp(omega h) R_e = R_e exp(R_e^T omega h), and Jlog3 is the derivative of
+    log3 along the local (right) increment."""
+    return np.array(pin.Jlog3(R_e)) @ R_e.T
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def _jlog_coefficients(t: float) -> tuple[float, float]:
+    """c(t) and c'(t) / t of Jlog3(exp(theta)) = I + S(theta)/2 + c(|theta|) S(theta)^2 (S the cross-product
+    matrix), c = 1/t^2 - (1 + cos t) / (2 t sin t); their series below t = 1e-2 (error of order t^6)."""
+    if t < 1e-2:
+        t2 = t * t
+        return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0, 1.0 / 360.0 + t2 / 7560.0
+    s, c = np.sin(t), np.cos(t)
+    coef = 1.0 / (t * t) - (1.0 + c) / (2.0 * t * s)
+    num = -2.0 * t * s * s - 2.0 * (1.0 + c) * (s + t * c)  # d/dt of (1 + cos t) / (2 t sin t), times 4 t^2 sin^2 t
+    dcoef = -2.0 / t**3 - num / (4.0 * t * t * s * s)
+    return coef, dcoef / t
+
+
+def orientation_error_drift(R_e: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """L_dot omega, the part of e_o_ddot = L omega_dot + L_dot omega that the controls do not reach.
+
+    L_dot = (d/dt Jlog3(R_e)) R_e^T + Jlog3(R_e) d/dt(R_e^T), and d/dt(R_e^T) omega = -R_e^T S(omega) omega = 0
+    (S the cross-product matrix), so L_dot omega = (d/dt Jlog3) w, w = R_e^T omega.  With theta = log3(R_e),
+    Jlog3 = I + S(theta)/2 + c S(theta)^2 and theta_dot = Jlog3 w:  d/dt Jlog3 = S(theta_dot)/2
+    + (c'/t) (theta . theta_dot) S(theta)^2 + c (S(theta_dot) S(theta) + S(theta) S(theta_dot)).  (Pinocchio's
+    Hlog3 is the same derivative, but NaN at R_e = I, where a held orientation starts; here the series of c
+    carries it through.)"""
+    theta = np.array(pin.log3(R_e))
+    w = R_e.T @ omega
+    c, g = _jlog_coefficients(float(np.linalg.norm(theta)))
+    S = _skew(theta)
+    theta_dot = w + 0.5 * S @ w + c * S @ (S @ w)
+    S_dot = _skew(theta_dot)
+    return 0.5 * S_dot @ w + g * float(theta @ theta_dot) * (S @ (S @ w)) + c * (S_dot @ (S @ w) + S @ (S_dot @ w))
+
+
+__all__ = ["DEFAULT_DAMPING", "dynamically_consistent_inverse", "kinematic_nullprojector", "orientation_error",
+           "orientation_error_drift", "orientation_error_jacobian", "task_controls_coefficient", "task_controls_load",
+           "task_deviation", "task_deviation_rate", "task_error_controls_load", "task_feedforward",
+           "task_nullprojector"]  # fmt: skip
