@@ -125,3 +125,11 @@ def test_a_pose_task_run_logs_its_orientation_error(tmp_path, capsys):
     assert e_o[0] < 1e-12 and np.all(np.isfinite(e_o))  # held from the start
     summ = json.loads((out / "summary.json").read_text())
     assert summ["tail_max_orientation_error"] == pytest.approx(np.max(e_o[len(e_o) // 2 :]), rel=0.1)
+
+
+@pytest.mark.parametrize("command", ["design", "sweep"])
+def test_design_and_sweep_of_a_task_config_are_a_one_line_error(tmp_path, capsys, command):
+    assert main([command, "--robot", "panda", "--config", str(PANDA_TASK), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"gid-sim {command} studies the joint-space law" in err, err
+    assert not (tmp_path / "o").exists()

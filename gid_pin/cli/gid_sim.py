@@ -487,10 +487,19 @@ def _positive_list(text: str, what: str) -> list[float]:
     return vals
 
 
+def _joint_space_only(cfg, command: str) -> None:
+    """``gid-sim design`` and ``sweep`` study the joint-space law: a task config is a one-line error."""
+    if is_task(cfg):
+        raise GIDError(f"{cfg.file}: {command} studies the joint-space law (section 11's design, the domain of "
+                       "attraction in joint space); this is a task config (a task: section). Use gid-sim and "
+                       "gid-sim robustness with it, or a joint-space config here")  # fmt: skip
+
+
 def run_design(args: argparse.Namespace) -> int:
     from ..studies.design import design_report, format_report
 
     cfg = load_config(args.config, args.set)
+    _joint_space_only(cfg, "gid-sim design")
     args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     spec = cfg.build(robot)
@@ -517,6 +526,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         raise GIDError(f"--samples: expected an integer >= 1, got {args.samples}")
     executor = _executor(args, _Progress())
     cfg = load_config(args.config, args.set)
+    _joint_space_only(cfg, "gid-sim sweep")
     args.urdf = _urdf(args)
     robot = _load(args.urdf, cfg)
     spec = cfg.build(robot)
