@@ -94,7 +94,7 @@ def test_each_path_type_is_read_relative_to_the_start(panda, kind, keys, at_1s):
 
 @pytest.mark.parametrize("change, needle", [
     ({"task": {"reference": {"type": "hold", "point": [0, 0, 0]}}}, "task.frame: expected a link of the URDF"),
-    ({"task": _task(kind="pose")}, "task.kind: expected position (a pose task is not built yet)"),
+    ({"task": _task(kind="pose6")}, "task.kind: expected position (the frame's origin) or pose"),
     ({"task": _task(origin="base")}, "task.origin: expected world"),
     ({"task": _task(bogus=1)}, "task.bogus: expected a known key of task"),
     ({"task": _task(reference={"type": "spiral"})}, "task.reference.type: expected one of circle, line, waypoints"),

@@ -42,9 +42,10 @@ def test_the_circle_is_logged_and_written_with_the_frame(panda, tmp_path):
 
 
 def test_a_diverging_run_is_reported_not_raised(panda):
-    """The construction as printed (guard none) leaves the circle: the watchdog's refusal ends the run, as status
-    'diverged' with its message, and what was logged before it is kept."""
-    ctl = gp.TaskSpaceGIDController(panda, FRAME, _circle(panda), gp.TaskParameters(guard="none"))
+    """The construction as printed (guard none) with the DSGI's scaling off leaves the circle: the watchdog's refusal
+    ends the run (measured at 0.75 s), as status 'diverged' with its message, and what was logged before it is kept.
+    (With the scaling of (22) it stays bounded, 1.4 m off the circle at most.)"""
+    ctl = gp.TaskSpaceGIDController(panda, FRAME, _circle(panda), gp.TaskParameters(guard="none", scaling="none"))
     res = simulate_task(ctl, PinocchioPlant(panda, PlantSpec(plant_dt=1e-3)), panda.configuration(X0), np.zeros(7),
                         10.0)  # fmt: skip
     assert res.status == "diverged" and "refused" in res.message, (res.status, res.message)

@@ -32,7 +32,7 @@ KEYS: dict[str, tuple[str, str]] = {
     'reference.expressions': ('—', '`expression`: one expression in `t` per joint, e.g. `pi*sin(pi/6*t)`; `+ - * / ^ **`, `pi`, `e`, sin cos tan exp log sqrt sinh cosh tanh atan. Parsed as data and differentiated exactly, never evaluated as code'),
     'initial.q': ('—', 'initial joint coordinates [rad or m]; in a task config without it, the damped least-squares IK to the path\'s start from the middle of the joint ranges'),
     'initial.u': ('—', 'initial joint velocities [rad/s or m/s]'),
-    'controller.type': ('`gid`', '`gid` (the paper\'s law), `computed_torque` or `pd_gravity` (baselines, see "Real loops"); in a task config `gid` (the task-space law), `operational_space`, `cartesian_impedance` or `task_qp` (docs/task_space.md)'),
+    'controller.type': ('`gid`', '`gid` (the paper\'s law), `computed_torque` or `pd_gravity` (baselines, see "Real loops"); in a task config `gid` (the task-space law), `operational_space`, `cartesian_impedance`, `task_qp` or `pink_gid` (docs/task_space.md)'),
     'controller.guard': ('`feedforward`', '`feedforward`, `handoff`, `floor`, `error_damping` or `none` (the law as printed): see "Bounded at the goal"'),
     'controller.rho_0': ('`1e-6`', 'the floor ρ_0 of `floor`, `feedforward` and `handoff` [rad², the units of ‖A‖²], > 0 (a task config: default `1e-10` [m²])'),
     'controller.kappa': ('`0.001`', 'κ of `error_damping`, ρ = κ‖A‖ [rad or m], > 0'),
@@ -100,7 +100,7 @@ KEYS: dict[str, tuple[str, str]] = {
     'task.objectives': ('`{posture: {}, joint_limits: {}}`', 'the secondary objectives in the null-control, `{name: {key: value}}`: `posture` (`weight` [1/s²] default 10, `nominal` default the start), `joint_limits` (`weight` default 0.1, `activation` [rad or m] default 0.3: a barrier inside that distance of every limit), `manipulability` (`weight` default 30), `gravity_torque` (`weight` default 1e-3), `damping` of the self-motion (`weight` [1/s]; always on, default 2√k of the strongest weight); `{}` for none (the self-motion then drifts: docs/task_space.md)'),
     'task.task_damping': ('2ω', 'D_x [1/s], the damping of the task error\'s motion across e_x (in the null-control)'),
     'task.jacobian_damping': ('`1e-8`', 'λ of the dynamically consistent inverse J_# = M⁻¹Jᵀ(J M⁻¹ Jᵀ + λI)⁻¹'),
-    'task.scaling': ('`none`', 'the DSGI\'s scaling (22) on ė_x: `none` (A_s^+ = Aᵀ/(‖A‖² + ρ_0)) or `p_power` (‖ė_x‖_p^p added, as printed)'),
+    'task.scaling': ('`p_power`', 'the DSGI\'s scaling (22) on ė_x: `p_power` (‖ė_x‖_p^p added, as printed: it keeps the law bounded after a push, docs/task_space.md) or `none` (A_s^+ = Aᵀ/(‖A‖² + ρ_0), realised to ρ_0/‖A‖²)'),
     'task.null_stiffness': ('`10`', 'the peers\' nullspace posture stiffness K_n [1/s²] (`operational_space`, `cartesian_impedance`, `task_qp`)'),
 }
 

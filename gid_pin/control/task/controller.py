@@ -42,8 +42,12 @@ class TaskParameters:
         W: the task's weight, 3 x 3 symmetric positive definite (phi = e_x^T W e_x) [1]; a pose task's is 6 x 6
             (position, then orientation [m^2/rad^2]), or 3 x 3 for its position with I for the orientation.
         p: the p-norm of the DSGI's scaling (22), on e_x_dot.
-        scaling: ``none`` (default: A^T / (|A|^2 + rho_0), so that (10) is realised to rho_0 / |A|^2) or ``p_power``
-            (|e_x_dot|_p^p added, as (22); then A A_s^+ stays below 0.999 while the task moves, and y reaches phi).
+        scaling: ``p_power`` (default: |e_x_dot|_p^p added, as (22)) or ``none`` (A^T / (|A|^2 + rho_0), so that
+            (10) is realised to rho_0 / |A|^2).  Chosen by the matrix: after the 20 N push on the Panda (the end of
+            the push while the observer still holds it) ``none`` demands |A_s^+ B'| ~ |e_x_dot|^2 / |e_x| with
+            |e_x| = 4e-5 m, 2.5e3 N m, and the watchdog stops the run; the dynamic scaling bounds it, and every other
+            case tracks as with ``none`` (nominal 4.9e-6 m, masses x1.2 3.6e-5).  Its cost: A A_s^+ stays below
+            0.999 while the task moves, so y reaches phi there (docs/task_space.md).
         rho_0: the DSGI's floor [m^2, the units of |A|^2 with W = I and J in m/rad], which keeps it bounded at e_x = 0.
         task_damping: D_x [1/s], the damping of the task error's motion across e_x (None: 2 omega).
         guard: ``feedforward`` (w = M^-1 (C + G) + J_# (x_r_ddot - J_dot u) outside (10)) or ``none``.
@@ -54,7 +58,7 @@ class TaskParameters:
     a2: float = 200.0
     W: np.ndarray = None  # type: ignore[assignment]
     p: float = 4.0
-    scaling: str = "none"
+    scaling: str = "p_power"
     rho_0: float = 1e-10
     task_damping: float | None = None
     guard: str = "feedforward"
