@@ -76,6 +76,46 @@ class LoopStats:
         )
 
 
+class Imperfections:
+    """The loop between the controller and the plant (:class:`LoopOptions`): sensor noise on what the controller
+    measures, the torque applied ``delay`` ticks late and clipped to ``saturation``; it keeps the largest
+    commanded |F| per joint and the sum of |F_k+1 - F_k|^2 of the applied F (the chatter)."""
+
+    def __init__(self, robot, loop: LoopOptions):
+        self.robot = robot
+        self.rng = np.random.default_rng(loop.seed)
+        self.sq = np.broadcast_to(np.asarray(loop.noise_q, dtype=float), (robot.nv,))
+        self.su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (robot.nv,))
+        self.noisy = bool(self.sq.any() or self.su.any())
+        self.limits = None if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
+        if self.limits is not None and self.limits.shape != (robot.nv,):
+            raise ParameterError(f"loop.saturation: expected {robot.nv} limits ({', '.join(robot.joint_names)})")
+        self.delay = loop.delay
+        self.pending: deque[np.ndarray] = deque()
+        self.peak = np.zeros(robot.nv)
+        self.chatter_sum, self.previous = 0.0, None
+
+    def measure(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """What the controller sees of the state (q, u)."""
+        if not self.noisy:
+            return q, u
+        q_m = self.robot.integrate(q, self.sq * self.rng.standard_normal(self.robot.nv))
+        return q_m, u + self.su * self.rng.standard_normal(self.robot.nv)
+
+    def apply(self, F_cmd: np.ndarray) -> np.ndarray:
+        """The force the plant receives this tick, of the command F_cmd."""
+        self.peak = np.maximum(self.peak, np.abs(F_cmd))
+        self.pending.append(F_cmd)
+        F = self.pending[0] if len(self.pending) <= self.delay else self.pending.popleft()
+        if self.limits is not None:
+            F = np.clip(F, -self.limits, self.limits)
+        if self.previous is not None:
+            d = F - self.previous
+            self.chatter_sum += float(d @ d)
+        self.previous = F
+        return F
+
+
 def simulate_sampled(
     controller,
     plant,
@@ -97,13 +137,7 @@ def simulate_sampled(
     dt = 1.0 / options.control_rate
     n_ticks = max(1, math.ceil(options.duration / dt - 1e-9))
     log_every = max(1, round(options.log_interval / dt))
-    rng = np.random.default_rng(loop.seed)
-    sq = np.broadcast_to(np.asarray(loop.noise_q, dtype=float), (robot.nv,))
-    su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (robot.nv,))
-    noisy = bool(sq.any() or su.any())
-    limits = None if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
-    if limits is not None and limits.shape != (robot.nv,):
-        raise ParameterError(f"loop.saturation: expected {robot.nv} limits ({', '.join(robot.joint_names)})")
+    channel = Imperfections(robot, loop)  # checks the saturation's size before anything runs
     q0 = robot.check_vector(q0, robot.nq, "q0", finite=True)
     u0 = robot.check_vector(u0, robot.nv, "u0", finite=True)
     from . import compiled
@@ -116,9 +150,7 @@ def simulate_sampled(
     log = _Log(robot)
     start = time.perf_counter()
     times = np.empty(n_ticks)
-    pending: deque[np.ndarray] = deque()
-    peak = np.zeros(robot.nv)
-    chatter_sum, F_prev = 0.0, None
+    F_prev = None
     status, message, k = "ok", "", 0
     report_every = max(1, n_ticks // 200)
     with threadpool_limits(limits=1, user_api="blas"):
@@ -128,11 +160,7 @@ def simulate_sampled(
         for k in range(n_ticks):
             t = k * dt
             h = min(dt, options.duration - t) if k == n_ticks - 1 else dt
-            if noisy:
-                q_m = robot.integrate(q, sq * rng.standard_normal(robot.nv))
-                u_m = u + su * rng.standard_normal(robot.nv)
-            else:
-                q_m, u_m = q, u
+            q_m, u_m = channel.measure(q, u)
             try:
                 t0 = time.perf_counter()
                 F_cmd = controller.step(t, q_m, u_m, dt)
@@ -140,16 +168,9 @@ def simulate_sampled(
             except (GIDError, np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError) as exc:
                 status, message = "diverged", f"the controller refused at t = {t:.6g} s: {exc}"
                 break
-            peak = np.maximum(peak, np.abs(F_cmd))
-            pending.append(F_cmd)
-            F = pending[0] if len(pending) <= loop.delay else pending.popleft()
-            if limits is not None:
-                F = np.clip(F, -limits, limits)
+            F = channel.apply(F_cmd)
             if k % log_every == 0:
                 log.add(t, q, u, controller.last._replace(F=F))
-            if F_prev is not None:
-                d = F - F_prev
-                chatter_sum += float(d @ d)
             F_prev = F
             plant.advance(F, h)
             q, u = plant.q, plant.u
@@ -172,10 +193,10 @@ def simulate_sampled(
                 pass
     if progress:
         progress(1.0)
-    stats = LoopStats.measured(k, times, chatter_sum, peak)
+    stats = LoopStats.measured(k, times, channel.chatter_sum, channel.peak)
     res = log.result(status, message, k, time.perf_counter() - start)
     res.loop_stats = stats
     return res
 
 
-__all__ = ["LoopOptions", "LoopStats", "simulate_sampled"]
+__all__ = ["Imperfections", "LoopOptions", "LoopStats", "simulate_sampled"]

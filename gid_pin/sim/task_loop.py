@@ -16,7 +16,6 @@ import csv
 import io
 import os
 import time
-from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,7 +30,7 @@ from ..dynamics.frames import frame_state
 from ..errors import GIDError
 from .config import Run
 from .results import atomic_write, write_json
-from .sampled import LoopOptions, LoopStats
+from .sampled import Imperfections, LoopOptions, LoopStats
 
 
 @dataclass
@@ -97,19 +96,13 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
     task = getattr(controller, "inner", controller)  # a Compensated's controller, or the controller itself
     fid, frame = task.fid, task.frame
     lo, hi = robot.position_bounds()
-    rng = np.random.default_rng(loop.seed)
-    sq = np.broadcast_to(np.asarray(loop.noise_q, dtype=float), (robot.nv,))
-    su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (robot.nv,))
-    noisy = bool(sq.any() or su.any())
-    limits = None if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
+    channel = Imperfections(robot, loop)
     rows: dict[str, list] = {k: [] for k in ("t", "q", "x", "x_r", "F", "phi", "real", "margin", "w", "eo")}
     objectives: dict[str, list] = {}
     status, message = "ok", ""
     steps = max(1, int(round(duration * rate)))
     times = np.empty(steps)
-    pending: deque[np.ndarray] = deque()
-    peak = np.zeros(robot.nv)
-    chatter_sum, F_prev, k = 0.0, None, 0
+    k = 0
     report_every = max(1, steps // 200)
     start = time.perf_counter()
     with threadpool_limits(limits=1, user_api="blas"):
@@ -118,11 +111,7 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
         q, u = np.array(q0, dtype=float), np.array(u0, dtype=float)
         for k in range(steps):  # noqa: B007 - k after the loop: the ticks run
             t = k * dt
-            if noisy:
-                q_m = robot.integrate(q, sq * rng.standard_normal(robot.nv))
-                u_m = u + su * rng.standard_normal(robot.nv)
-            else:
-                q_m, u_m = q, u
+            q_m, u_m = channel.measure(q, u)
             try:
                 t0 = time.perf_counter()
                 F_cmd = np.array(controller.step(t, q_m, u_m, dt), dtype=float)
@@ -130,14 +119,7 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
             except GIDError as exc:
                 status, message = "diverged", f"the controller refused at t = {t:.6g} s: {exc}"
                 break
-            peak = np.maximum(peak, np.abs(F_cmd))
-            pending.append(F_cmd)
-            F = pending[0] if len(pending) <= loop.delay else pending.popleft()
-            if limits is not None:
-                F = np.clip(F, -limits, limits)
-            if F_prev is not None:
-                chatter_sum += float((F - F_prev) @ (F - F_prev))
-            F_prev = F
+            F = channel.apply(F_cmd)
             if k % every == 0:
                 s = controller.last
                 x = robot.coordinates(q)
@@ -176,7 +158,7 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
                       arr("x", 3), arr("x_r", 3), arr("F", n), np.array(rows["phi"]), np.array(rows["real"]),
                       np.array(rows["margin"]), np.array(rows["w"]),
                       {k: np.array(v, dtype=float) for k, v in objectives.items()},
-                      time.perf_counter() - start, LoopStats.measured(k, times, chatter_sum, peak), k,
+                      time.perf_counter() - start, LoopStats.measured(k, times, channel.chatter_sum, channel.peak), k,
                       np.array(rows["eo"]) if rows["eo"] else None)  # fmt: skip
 
 

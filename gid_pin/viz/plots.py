@@ -49,6 +49,19 @@ def _finish(fig, path: Path) -> Path:
     return path
 
 
+def forces_figure(t, F, names, kinds, effort, title: str, path: Path) -> Path:
+    """F per joint against t, with the effort limits dashed at +-limit (inf: none), into path."""
+    fig, axes = _joint_grid(len(names), title)
+    for i, ax in enumerate(axes):
+        ax.plot(t, F[:, i], color="C3", label=f"F {names[i]}")
+        if effort is not None and np.isfinite(effort[i]):
+            ax.axhline(effort[i], color="0.3", ls="--", lw=0.9, label=f"effort limit {effort[i]:g}")
+            ax.axhline(-effort[i], color="0.3", ls="--", lw=0.9)
+        ax.set_ylabel(f"F [{UNITS[kinds[i]]['F']}]")
+        ax.legend(loc="best", fontsize=8)
+    return _finish(fig, path)
+
+
 def write_plots(res: SimulationResult, out_dir: str | Path, kinds: list[str] | None = None,
                 effort: np.ndarray | None = None) -> list[Path]:  # fmt: skip
     """Write the figures of :data:`PLOT_FILES` into out_dir; returns their paths.
@@ -80,15 +93,8 @@ def write_plots(res: SimulationResult, out_dir: str | Path, kinds: list[str] | N
         ax.legend(loc="best", fontsize=8)
     paths.append(_finish(fig, out / "velocities.png"))
 
-    fig, axes = _joint_grid(n, "Control forces F = M tau_s")
-    for i, ax in enumerate(axes):
-        ax.plot(t, res.F[:, i], color="C3", label=f"F {res.joint_names[i]}")
-        if effort is not None and np.isfinite(effort[i]):
-            ax.axhline(effort[i], color="0.3", ls="--", lw=0.9, label=f"effort limit {effort[i]:g}")
-            ax.axhline(-effort[i], color="0.3", ls="--", lw=0.9)
-        ax.set_ylabel(f"F [{UNITS[kinds[i]]['F']}]")
-        ax.legend(loc="best", fontsize=8)
-    paths.append(_finish(fig, out / "forces.png"))
+    paths.append(forces_figure(t, res.F, res.joint_names, kinds, effort, "Control forces F = M tau_s",
+                               out / "forces.png"))  # fmt: skip
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.5, 5.2), sharex=True)
     fig.suptitle("Deviation and velocity error")

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .plots import UNITS, _finish, _joint_grid, plt
+from .plots import _finish, forces_figure, plt
 
 TASK_PLOT_FILES = ("task_error.png", "objectives.png", "margins.png", "forces.png")
 #: what each objective's measure is, for its axis
@@ -93,15 +93,7 @@ def write_task_plots(res, out_dir: str | Path, lower: np.ndarray, upper: np.ndar
         ax.grid(True, alpha=0.3)
     paths.append(_finish(fig, out / "margins.png"))
 
-    fig, axes = _joint_grid(n, "Applied forces F")
-    for i, ax in enumerate(axes):
-        ax.plot(t, res.F[:, i], color="C3", label=f"F {res.joint_names[i]}")
-        if effort is not None and np.isfinite(effort[i]):
-            ax.axhline(effort[i], color="0.3", ls="--", lw=0.9, label=f"effort limit {effort[i]:g}")
-            ax.axhline(-effort[i], color="0.3", ls="--", lw=0.9)
-        ax.set_ylabel(f"F [{UNITS[kinds[i]]['F']}]")
-        ax.legend(loc="best", fontsize=8)
-    paths.append(_finish(fig, out / "forces.png"))
+    paths.append(forces_figure(t, res.F, res.joint_names, kinds, effort, "Applied forces F", out / "forces.png"))
     return paths
 
 
