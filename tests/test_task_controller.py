@@ -83,7 +83,9 @@ def test_an_unknown_frame_is_a_one_line_error(panda):
 
 def _continuous(robot, objectives, duration, dt=1e-3, scaling="none"):
     """The law at every RK4 stage on the model itself (the continuous mode): phi(t) and the realisation factor."""
-    ctl = TaskSpaceGIDController(robot, FRAME, _circle(robot), TaskParameters(scaling=scaling), objectives)
+    # the floor of the measurement in the docstrings (rho_0 = 1e-10, the default then)
+    ctl = TaskSpaceGIDController(robot, FRAME, _circle(robot), TaskParameters(scaling=scaling, rho_0=1e-10),
+                                 objectives)  # fmt: skip
     q, u = robot.configuration(X0), np.zeros(robot.nv)
 
     def f(t, q_, u_):

@@ -49,6 +49,9 @@ class TaskParameters:
             case tracks as with ``none`` (nominal 4.9e-6 m, masses x1.2 3.6e-5).  Its cost: A A_s^+ stays below
             0.999 while the task moves, so y reaches phi there (docs/task_space.md).
         rho_0: the DSGI's floor [m^2, the units of |A|^2 with W = I and J in m/rad], which keeps it bounded at e_x = 0.
+            Chosen by the matrix with ``p_power``: 1e-10 (the default before) stops the realisation of (10) at
+            |e_x| ~ sqrt(rho_0) / (2 |J|), a few um, and left the Panda's tail at 4.9e-6 m, 3.5 x OSC's; 1e-14
+            gives 1.1e-6 (OSC 1.4e-6) and every case of the matrix stays bounded.
         task_damping: D_x [1/s], the damping of the task error's motion across e_x (None: 2 omega).
         guard: ``feedforward`` (w = M^-1 (C + G) + J_# (x_r_ddot - J_dot u) outside (10)) or ``none``.
         jacobian_damping: lambda of (J M^-1 J^T + lambda I)^-1.
@@ -59,7 +62,7 @@ class TaskParameters:
     W: np.ndarray = None  # type: ignore[assignment]
     p: float = 4.0
     scaling: str = "p_power"
-    rho_0: float = 1e-10
+    rho_0: float = 1e-14
     task_damping: float | None = None
     guard: str = "feedforward"
     jacobian_damping: float = law.DEFAULT_DAMPING
