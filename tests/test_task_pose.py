@@ -89,7 +89,7 @@ def _feedforward(ctl, t, q, u):
 def test_the_pose_config_holds_the_hands_orientation_on_the_circle():
     """configs/panda_task.yaml with task.kind: pose, 4 s on the Pinocchio plant (its compensation and the URDF's
     friction in the model): the hand on the circle within 5e-4 m and its start orientation within 1e-3 rad over the
-    last 2 s (measured 7.6e-6 m and 3.1e-6 rad over 2.5 s of 5 s)."""
+    last 2 s (measured 1.2e-6 m and 7.2e-7 rad over 2.5 s of 5 s)."""
     cfg = load_config(ROOT / "configs" / "panda_task.yaml", ["task.kind=pose", "simulation.duration=4"])
     robot = load_model(gp.find_robot("panda").urdf, cfg)
     run = cfg.build(robot)
@@ -103,7 +103,7 @@ def test_the_pose_config_holds_the_hands_orientation_on_the_circle():
 
 def test_a_tilted_orientation_is_reached():
     """task.orientation: {rpy: ...}: the hand turns 0.30 rad from its start onto it, within 1e-3 rad by 3 s (measured
-    2.0e-6 rad)."""
+    2.0e-7 rad)."""
     cfg = load_config(ROOT / "configs" / "panda_task.yaml", ["task.kind=pose", "simulation.duration=3",
                                                               "task.orientation={rpy: [3.14159, 0.2, 0.0]}"])
     robot = load_model(gp.find_robot("panda").urdf, cfg)
