@@ -132,22 +132,23 @@ class PinkGIDController(TaskController):
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, _state=None) -> TaskStep:
         s = self.joint(t, q, u, self.joint.reference_velocity)
-        return self._task_step(t, q, u, s.F, s.tau)
+        return self._task_step(t, q, u, s.F, s.tau, s.qd_r)
 
-    def _task_step(self, t, q, u, F, tau) -> TaskStep:
+    def _task_step(self, t, q, u, F, tau, qd_r) -> TaskStep:
+        """The frame's TaskStep beside the joint step's forces (qd_r: the joint reference's velocity it sampled)."""
         fs = frame_state(self.robot, self.fid, q, u)
         ref = self.reference(t)
         e_x, e_xd = fs.x - ref.x, fs.x_dot - ref.xd
         zero = np.zeros(self.robot.nv)
         return TaskStep(tau, F, fs.x, ref.x, ref.xd, e_x, e_xd, float(e_x @ e_x), float(2.0 * e_x @ e_xd), zero, zero,
-                        0.0, zero, {}, self.joint.reference(t).qd)  # fmt: skip
+                        0.0, zero, {}, qd_r)  # fmt: skip
 
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         if self.joint is None:
             raise ParameterError("call reset(t0, q0, u0) before step()")
         F = self.joint.step(t, q, u, dt)
         js = self.joint.last
-        out = self._task_step(t, q, u, F, js.tau)
+        out = self._task_step(t, q, u, F, js.tau, js.qd_r)
         wd = self.watchdog
         if wd is not None:
             bound = wd.bound(self._effort)
