@@ -49,8 +49,8 @@ from models import benchmark_models  # noqa: E402
 
 import gid_pin as gp  # noqa: E402
 from gid_pin.control import fastlaw, law, native  # noqa: E402
+from gid_pin.sim.loop import simulate_sampled  # noqa: E402
 from gid_pin.sim.plants import PinocchioPlant, PlantSpec  # noqa: E402
-from gid_pin.sim.sampled import simulate_sampled  # noqa: E402
 
 
 def per_call(fn, budget: float) -> float:
@@ -202,7 +202,7 @@ def task_rows(budget: float) -> list[tuple[str, float]]:
     """The Panda task of configs/panda_task.yaml: one step() of each task controller at a state on the circle (the
     watchdog's bounds infinite, so each does the same work every call), and the joint-space GID's step() on the
     compiled core with configs/panda.yaml's parameters, for the ratios the issue "Task space" asks."""
-    from gid_pin.sim.config import load_config, load_model
+    from gid_pin.config.config import load_config, load_model
 
     root = Path(__file__).resolve().parents[1]
     cfg = load_config(root / "configs" / "panda_task.yaml", ["controller.compensation=none",

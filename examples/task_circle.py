@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 
 import gid_pin as gp
+from gid_pin.config.config import load_model
 from gid_pin.control.task.objectives import JointLimits, Manipulability, Posture
 from gid_pin.control.task.peers import CartesianImpedanceController, OperationalSpaceController
 from gid_pin.dynamics.frames import frame_id, frame_position
-from gid_pin.sim.config import load_model
 from gid_pin.sim.task_loop import simulate_task
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -17,7 +17,7 @@ import importlib.util
 import numpy as np
 
 import gid_pin as gp
-from gid_pin.sim.config import load_config, load_model
+from gid_pin.config.config import load_config, load_model
 
 CONTROLLERS = ("gid", "gid+none", "operational_space", "cartesian_impedance", "task_qp", "pink_gid")
 

@@ -2,6 +2,8 @@
 
 __version__ = "0.1.0"
 
+from .config.config import Config, Run, from_mapping, load_config  # noqa: E402
+from .config.defaults import default_initial, default_reference  # noqa: E402
 from .control.baselines import ComputedTorqueController, PDGravityController  # noqa: E402
 from .control.compensation import (  # noqa: E402
     Compensated,
@@ -28,11 +30,9 @@ from .errors import (  # noqa: E402
 from .reference.task import Circle, Hold, TaskReference, Waypoints  # noqa: E402
 from .reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid  # noqa: E402
 from .shipped import config_names, examples_dir  # noqa: E402
-from .sim.config import Config, Run, from_mapping, load_config  # noqa: E402
-from .sim.defaults import default_initial, default_reference  # noqa: E402
+from .sim.continuous import SimulationOptions, SimulationResult, simulate  # noqa: E402
+from .sim.loop import LoopOptions, simulate_sampled  # noqa: E402
 from .sim.plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec, Push  # noqa: E402
-from .sim.sampled import LoopOptions, simulate_sampled  # noqa: E402
-from .sim.simulate import SimulationOptions, SimulationResult, simulate  # noqa: E402
 
 __all__ = [
     "Circle",

@@ -43,7 +43,7 @@ PANDA_X0 = (0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8)
 def panda():
     """The Panda of configs/panda.yaml (fingers locked: 7 joints)."""
     import gid_pin as gp
-    from gid_pin.sim.config import load_config, load_model
+    from gid_pin.config.config import load_config, load_model
 
     return load_model(gp.find_robot("panda").urdf, load_config(ROOT / "configs" / "panda.yaml"))
 

@@ -10,8 +10,8 @@ import pytest
 from conftest import ROOT, compiled_against_python
 
 import gid_pin as gp
+from gid_pin.config.config import load_config, load_model
 from gid_pin.control.compensation import Compensated, IntegralAction, ModelFriction, ModelTerms, MomentumObserver
-from gid_pin.sim.config import load_config, load_model
 from gid_pin.sim.plants import PinocchioPlant, PlantSpec
 
 UR5 = gp.find_robot("ur5").urdf

@@ -9,8 +9,8 @@ import gid_pin as gp
 from gid_pin.control import native
 from gid_pin.control.watchdog import Watchdog
 from gid_pin.sim import compiled
+from gid_pin.sim.loop import LoopOptions, simulate_sampled
 from gid_pin.sim.plants import Payload, PinocchioPlant, PlantSpec, last_link
-from gid_pin.sim.sampled import LoopOptions, simulate_sampled
 
 pytestmark = pytest.mark.skipif(not native.available(), reason=f"compiled core not in use: {native.reason()}")
 

@@ -9,8 +9,8 @@ import pytest
 import yaml
 from conftest import RP_CONFIG
 
+from gid_pin.config.config import SCHEMA, load_config
 from gid_pin.errors import ConfigError
-from gid_pin.sim.config import SCHEMA, load_config
 
 BASE = yaml.safe_load(RP_CONFIG.read_text())
 

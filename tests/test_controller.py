@@ -10,7 +10,7 @@ from conftest import Q0, U0
 import gid_pin as gp
 from gid_pin.control import law
 from gid_pin.errors import ParameterError
-from gid_pin.sim.simulate import SimulationOptions, simulate
+from gid_pin.sim.continuous import SimulationOptions, simulate
 
 
 def servo_residual(ctrl, t, q, u, u_r):

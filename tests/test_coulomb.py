@@ -9,10 +9,10 @@ import pytest
 from conftest import ROOT, compiled_against_python
 
 import gid_pin as gp
+from gid_pin.config.config import load_config, load_model
 from gid_pin.control.compensation import Compensated, ReversalCoulomb
 from gid_pin.control.compensation.coulomb import reversal_jump
 from gid_pin.errors import ConfigError
-from gid_pin.sim.config import load_config, load_model
 
 UR5 = gp.find_robot("ur5").urdf
 UR5_CONFIG = ROOT / "configs" / "ur5.yaml"

@@ -7,7 +7,7 @@ import pytest
 from conftest import RP_URDF
 
 import gid_pin as gp
-from gid_pin.sim.defaults import default_initial, default_reference, joint_kinds
+from gid_pin.config.defaults import default_initial, default_reference, joint_kinds
 
 
 def _models():

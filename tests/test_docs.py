@@ -8,9 +8,9 @@ import sys
 
 from conftest import ROOT
 
+from gid_pin.config.config import REFERENCE_KEYS, SCHEMA
+from gid_pin.config.docs import KEYS, markdown_table, render
 from gid_pin.control.controller import READINGS
-from gid_pin.sim.config import REFERENCE_KEYS, SCHEMA
-from gid_pin.sim.config_reference import KEYS, markdown_table, render
 
 README = (ROOT / "README.md").read_text()
 #: the docs site's pages and the README: what a user reads
@@ -29,7 +29,7 @@ def test_every_config_key_has_its_line_in_the_generated_reference():
 def test_the_committed_config_reference_is_the_generated_one():
     """docs/config.md holds the table as generated (a reader on a forge sees it); drift fails here."""
     page = (ROOT / "docs" / "config.md").read_text()
-    assert render(page) == page, "docs/config.md is stale: run python -m gid_pin.sim.config_reference docs/config.md"
+    assert render(page) == page, "docs/config.md is stale: run python -m gid_pin.config.docs docs/config.md"
     assert markdown_table() in page
 
 
@@ -78,9 +78,9 @@ def test_readme_quick_start_uses_the_shipped_files():
 
 def test_the_documented_output_paths_are_the_programs():
     """Each output path the docs name as an example is what the function that makes it returns."""
-    from gid_pin.cli.gid_sim import default_out
+    from gid_pin.cli.main import default_out
+    from gid_pin.config.config import load_config
     from gid_pin.dynamics.robots import find_robot
-    from gid_pin.sim.config import load_config
 
     cases = [
         (default_out(load_config(ROOT / "configs" / "default.yaml"), str(find_robot("ur10").urdf)), "docs/index.md"),

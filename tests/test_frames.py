@@ -8,9 +8,9 @@ import pytest
 from conftest import ROOT
 
 import gid_pin as gp
+from gid_pin.config.config import load_config, load_model
 from gid_pin.dynamics.frames import frame_id, frame_state
 from gid_pin.errors import ParameterError
-from gid_pin.sim.config import load_config, load_model
 
 
 @pytest.fixture(scope="module")

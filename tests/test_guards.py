@@ -7,9 +7,9 @@ import pytest
 from conftest import RP_URDF
 
 import gid_pin as gp
+from gid_pin.config.config import load_config
 from gid_pin.control import guards, law
 from gid_pin.reference.trajectories import Sinusoid
-from gid_pin.sim.config import load_config
 
 GUARDED = ("floor", "error_damping", "feedforward", "handoff")
 

@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 import gid_pin as gp
-from gid_pin.sim.defaults import joint_kinds
+from gid_pin.config.defaults import joint_kinds
 from gid_pin.viz.plots import PLOT_FILES, write_plots
 
 

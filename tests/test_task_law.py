@@ -8,11 +8,11 @@ import pytest
 from conftest import ROOT
 
 import gid_pin as gp
+from gid_pin.config.config import load_config, load_model
 from gid_pin.control import law as joint_law
 from gid_pin.control.task import law
 from gid_pin.dynamics.frames import frame_id, frame_state
 from gid_pin.reference.task import Circle
-from gid_pin.sim.config import load_config, load_model
 
 A1, A2 = 30.0, 200.0
 

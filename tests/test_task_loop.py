@@ -55,7 +55,7 @@ def test_a_diverging_run_is_reported_not_raised(panda):
 def test_the_loops_saturation_delay_and_noise_act_as_in_the_joint_space_loop(panda):
     """Saturation: the applied |F| stays at the limit while the command goes past it; a tick of delay: each applied
     F is the command of the tick before; noise: the run differs from the noiseless one, and repeats with its seed."""
-    from gid_pin.sim.sampled import LoopOptions
+    from gid_pin.sim.loop import LoopOptions
 
     lo, hi = panda.position_bounds()
 

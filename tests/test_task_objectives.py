@@ -8,6 +8,7 @@ import pytest
 from conftest import ROOT
 
 import gid_pin as gp
+from gid_pin.config.config import load_config, load_model
 from gid_pin.control.task.objectives import (
     Damping,
     GravityTorque,
@@ -17,7 +18,6 @@ from gid_pin.control.task.objectives import (
     Posture,
 )
 from gid_pin.dynamics.frames import frame_id, frame_state
-from gid_pin.sim.config import load_config, load_model
 
 
 @pytest.fixture(scope="module")

@@ -10,12 +10,12 @@ import pytest
 from conftest import PANDA_FRAME, PANDA_X0, ROOT, panda_circle
 
 import gid_pin as gp
+from gid_pin.config.config import from_mapping, load_config, load_model
 from gid_pin.control.task import law
 from gid_pin.control.task.controller import TaskParameters, TaskSpaceGIDController
 from gid_pin.dynamics.frames import frame_id, frame_pose_state
 from gid_pin.errors import ConfigError, ParameterError
 from gid_pin.reference.task import OrientationHold
-from gid_pin.sim.config import from_mapping, load_config, load_model
 
 
 @pytest.mark.parametrize("scale", [0.7, 1e-3, 1e-7, 0.0])

@@ -1,5 +1,5 @@
 """gid-sim, and a run directory written as a unit."""
 
-from .gid_sim import main
+from .main import main
 
 __all__ = ["main"]

@@ -2,6 +2,6 @@
 
 import sys
 
-from .gid_sim import main
+from .main import main
 
 sys.exit(main())

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..sim.task_loop import write_task_run
 from ..viz.task_plots import TASK_PLOT_FILES
-from .gid_sim import RUN_FILES, _only_view, _owner, _playback, _Progress, _without_view
+from .main import RUN_FILES, _only_view, _owner, _playback, _Progress, _without_view
 from .rundir import RunDir, write_error
 
 
@@ -37,7 +37,7 @@ def run_task(args, cfg, robot, spec, out: Path) -> int:
                                                      "controller": getattr(inner, "name", "gid"),
                                                      **({"compensation": report} if report else {})})  # fmt: skip
             if not args.no_plots:
-                from ..sim.defaults import joint_kinds
+                from ..config.defaults import joint_kinds
                 from ..viz.task_plots import write_task_plots
 
                 lo, hi = robot.position_bounds()

@@ -2,7 +2,7 @@
 
 Both track the same :class:`Reference` and are used exactly as :class:`GIDController`
 (``reset``/``step`` in a sampled loop, ``__call__`` in the continuous RK4 of
-:func:`gid_pin.sim.simulate`), so a comparison runs one config with one key changed
+:func:`gid_pin.sim.continuous`), so a comparison runs one config with one key changed
 (``controller.type``).  Their default gains match the servo-constraint's bandwidth:
 omega = the magnitude of the slowest root of s^2 + a1 s + a2 (10), K_p = omega^2, K_d = 2 omega.
 

@@ -154,7 +154,7 @@ class GIDController:
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
         """Start a run at time t0 [s] from configuration q0 (size nq) and velocity u0 (size nv).
 
-        The reference velocity state starts at u_r(t0) = q_r_dot(t0), as in :func:`gid_pin.sim.simulate`.
+        The reference velocity state starts at u_r(t0) = q_r_dot(t0), as in :func:`gid_pin.sim.continuous`.
         """
         arguments.number("t0", t0, unit="[s]")
         self.robot.check_vector(q0, self.robot.nq, "q0", finite=True)

@@ -4,7 +4,7 @@ The extension (``src/native``, built by ``pip install``) evaluates the same numb
 :mod:`gid_pin.control.fastlaw` from the same two Pinocchio calls, in one C++ call: the error (5),
 ``nonLinearEffects`` and ``computeRNEADerivatives``, a Cholesky solve of M, the closed-form gain
 (56) and the law (111) with every guard and reading.  It also runs the closed loops around the
-law (:func:`gid_pin.sim.simulate` with RK4, :func:`gid_pin.sim.sampled.simulate_sampled` with the
+law (:func:`gid_pin.sim.continuous` with RK4, :func:`gid_pin.sim.loop.simulate_sampled` with the
 Pinocchio plant) without coming back to Python between steps.
 
 The numba kernel stays the fallback: when the extension is missing (``available()`` is False,

@@ -1,6 +1,6 @@
 """The closed loops in C++ (:mod:`gid_pin.control.native`): the same runs as the Python loops, faster.
 
-:func:`gid_pin.sim.simulate` (RK4) and :func:`gid_pin.sim.sampled.simulate_sampled` (with a
+:func:`gid_pin.sim.continuous` (RK4) and :func:`gid_pin.sim.loop.simulate_sampled` (with a
 :class:`~gid_pin.sim.plants.PinocchioPlant`) hand a GID controller's run to the compiled core
 when it is in use (:func:`supported`).  The loop is the Python loop's, step for step: the same
 stages, the same checks, the same log rows; only where the arithmetic runs differs.  Python
@@ -47,7 +47,7 @@ def _logs(rows: int, nq: int, nv: int) -> tuple[np.ndarray, ...]:
 
 
 def _result(robot, logs, rows: int, status: str, message: str, steps: int, wall: float, extra=None):
-    from .simulate import SimulationResult
+    from .continuous import SimulationResult
 
     arr = {k: np.array(v[:rows]) for k, v in zip(_LOG_FIELDS, logs, strict=True)}
     if not robot.flat:
@@ -89,8 +89,8 @@ def _plant_core(robot):
 
 
 def simulate_rk4(controller: GIDController, plant, q0, u0, opt, progress: Callable[[float], None] | None):
-    """:func:`gid_pin.sim.simulate._simulate_rk4` in C++ (same arguments, same result)."""
-    from .simulate import _state_problem
+    """:func:`gid_pin.sim.continuous._simulate_rk4` in C++ (same arguments, same result)."""
+    from .continuous import _state_problem
 
     robot = controller.robot
     start = time.perf_counter()
@@ -157,9 +157,9 @@ def core_rk4(core, plant_core, q, u, ur, times, ref, k0, k1, log_every, threshol
 
 
 def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, progress):
-    """:func:`gid_pin.sim.sampled.simulate_sampled` with a Pinocchio plant, in C++ (same arguments, same result)."""
-    from .sampled import LoopStats
-    from .simulate import _state_problem
+    """:func:`gid_pin.sim.loop.simulate_sampled` with a Pinocchio plant, in C++ (same arguments, same result)."""
+    from .continuous import _state_problem
+    from .loop import LoopStats
 
     robot = controller.robot
     nv = robot.nv

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..signals import signals_blocked
-from .simulate import SimulationResult
+from .continuous import SimulationResult
 
 #: per-joint columns of trajectory.csv, in order
 JOINT_COLUMNS = ("q", "u", "u_r", "q_r", "qd_r", "F")

@@ -25,12 +25,12 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from .. import arguments
+from ..config.config import Run
 from ..control.task.objectives.manipulability import manipulability
 from ..dynamics.frames import frame_state
 from ..errors import GIDError
-from .config import Run
+from .loop import Imperfections, LoopOptions, LoopStats
 from .results import atomic_write, write_json
-from .sampled import Imperfections, LoopOptions, LoopStats
 
 
 @dataclass
@@ -84,7 +84,7 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
                   progress: Callable[[float], None] | None = None) -> TaskResult:  # fmt: skip
     """Run the controller against the plant for ``duration`` [s], one ``step`` per tick of 1 / ``control_rate``.
 
-    ``loop``: the sampled loop's imperfections, as in :func:`gid_pin.sim.sampled.simulate_sampled`: sensor noise
+    ``loop``: the sampled loop's imperfections, as in :func:`gid_pin.sim.loop.simulate_sampled`: sensor noise
     on the state the controller sees, the torque applied ``delay`` ticks late and clipped to ``saturation``.
     """
     duration = arguments.number("duration", duration, positive=True, unit="[s]")
@@ -163,7 +163,7 @@ def simulate_task(controller, plant, q0: np.ndarray, u0: np.ndarray, duration: f
 
 
 class TaskRun(Run):
-    """A task config's run (:func:`gid_pin.sim.task_config.build`): ``simulate`` is :func:`simulate_task` against the
+    """A task config's run (:func:`gid_pin.config.task.build`): ``simulate`` is :func:`simulate_task` against the
     config's sampled plant."""
 
     def simulate(self, progress=None) -> TaskResult:

@@ -25,11 +25,11 @@ from typing import Any
 
 import numpy as np
 
+from ..config.config import load_config, load_model
+from ..config.task import TASK_COMPENSATIONS, TASK_CONTROLLER_TYPES
 from ..control.baselines import CONTROLLER_TYPES
 from ..control.compensation import COMPENSATIONS
 from ..errors import GIDError
-from ..sim.config import load_config, load_model
-from ..sim.task_config import TASK_COMPENSATIONS, TASK_CONTROLLER_TYPES
 from .inputs import InputFiles
 
 #: the times at which |e_q| is reported [s]

@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from ..config.config import load_config
 from ..dynamics.model import RobotModel, load_urdf
-from ..sim.config import load_config
-from ..sim.simulate import SimulationOptions, simulate
+from ..sim.continuous import SimulationOptions, simulate
 from .executors import Executor, LocalPoolExecutor, SerialExecutor, guarded
 from .inputs import InputFiles
 

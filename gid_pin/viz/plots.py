@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..sim.simulate import SimulationResult  # noqa: E402
+from ..sim.continuous import SimulationResult  # noqa: E402
 
 PLOT_FILES = ("coordinates.png", "velocities.png", "forces.png", "errors.png", "realisation.png")
 UNITS = {

@@ -1,7 +1,7 @@
 """The config keys of a compensation (``controller.compensation`` and its gains), and the wrapped controller.
 
 A small parser of its own (STYLE.md: a config section that grows a family gets one), called by
-:class:`gid_pin.sim.config.Config` with its error reporting.  What the keys mean is in
+:class:`gid_pin.config.config.Config` with its error reporting.  What the keys mean is in
 :mod:`gid_pin.control.compensation`; the defaults were chosen by the robustness matrix
 (docs/robustness.md, "Model error").
 """
@@ -54,7 +54,7 @@ class CompensationSpec:
 
 
 def parse(cfg, sampled: bool) -> CompensationSpec:
-    """The controller section's compensation keys of ``cfg`` (a :class:`gid_pin.sim.config.Config`)."""
+    """The controller section's compensation keys of ``cfg`` (a :class:`gid_pin.config.config.Config`)."""
     c = cfg.section("controller")
     key = "controller."
     raw = c.get("compensation")

@@ -283,11 +283,11 @@ def _orientation(cfg, start: np.ndarray | None) -> np.ndarray | None:
 
 
 def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
-    """The task run of ``cfg`` on ``robot``: a :class:`TaskRun` (a :class:`gid_pin.sim.config.Run` whose simulate is the
-    task loop)."""
+    """The task run of ``cfg`` on ``robot``: a :class:`TaskRun` (a :class:`gid_pin.config.config.Run` whose simulate
+    is the task loop)."""
     from ..dynamics.ik import inverse_kinematics
-    from . import compensation_config
-    from .task_loop import TaskRun
+    from ..sim.task_loop import TaskRun
+    from . import compensation as compensation_config
 
     t, init = cfg.section("task"), cfg.section("initial")
     try:

@@ -106,7 +106,7 @@ class SimulationResult:
     realisation: np.ndarray  #: DSGI realisation factor A A_s^+ (96) [-]
     steps: int
     wall_time_s: float
-    loop_stats: object = None  #: a sampled run's :class:`gid_pin.sim.sampled.LoopStats` (None when continuous)
+    loop_stats: object = None  #: a sampled run's :class:`gid_pin.sim.loop.LoopStats` (None when continuous)
 
     @property
     def final_time(self) -> float:

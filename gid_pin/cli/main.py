@@ -31,13 +31,13 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..config.config import load_config, load_model
+from ..config.task import is_task
 from ..dynamics.model import load_urdf
 from ..errors import ConfigError, GIDError
 from ..limits import MAX_FRAMES, echo
 from ..shipped import config_path, shipped_urdf
-from ..sim.config import load_config, load_model
 from ..sim.results import atomic_write, write_json, write_run
-from ..sim.task_config import is_task
 from ..viz.plots import PLOT_FILES
 from ..viz.task_plots import TASK_PLOT_FILES
 from .rundir import RunDir, WriteError, write_error
@@ -343,7 +343,7 @@ def run(args: argparse.Namespace) -> int:
                              robot.effort_limits())  # fmt: skip
             lines: list[str] = []
             if not args.no_plots:
-                from ..sim.defaults import joint_kinds
+                from ..config.defaults import joint_kinds
                 from ..viz.plots import write_plots
 
                 write_plots(res, rundir.path, joint_kinds(robot), robot.effort_limits())

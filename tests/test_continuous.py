@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from conftest import Q0, RP_CONFIG, RP_URDF, U0
 
+from gid_pin.config.config import load_config
 from gid_pin.control.controller import GIDController, GIDParameters
 from gid_pin.dynamics.model import load_urdf
 from gid_pin.reference.trajectories import ExpressionReference
-from gid_pin.sim.config import load_config
-from gid_pin.sim.simulate import SimulationOptions, simulate
+from gid_pin.sim.continuous import SimulationOptions, simulate
 
 
 def test_rp_example_tracks_to_1e_3_by_40_s(rp_robot):

@@ -7,8 +7,8 @@ import pytest
 from conftest import RP_CONFIG, RP_URDF
 
 import gid_pin as gp
-from gid_pin.sim.config import load_config
-from gid_pin.sim.sampled import LoopOptions, simulate_sampled
+from gid_pin.config.config import load_config
+from gid_pin.sim.loop import LoopOptions, simulate_sampled
 
 
 @pytest.fixture(scope="module")

@@ -7,11 +7,11 @@ import pytest
 from conftest import PANDA_FRAME, PANDA_X0, ROOT
 
 import gid_pin as gp
+from gid_pin.config.config import from_mapping, load_config, load_model
 from gid_pin.control.compensation import Compensated
 from gid_pin.control.task.objectives import JointLimits, Posture
 from gid_pin.dynamics.frames import frame_id, frame_position
 from gid_pin.errors import ConfigError
-from gid_pin.sim.config import from_mapping, load_config, load_model
 from gid_pin.sim.task_loop import TaskRun
 
 PANDA_TASK = ROOT / "configs" / "panda_task.yaml"

@@ -19,7 +19,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..errors import GIDError, ParameterError
-from .simulate import SimulationOptions, SimulationResult, _Log, _state_problem
+from .continuous import SimulationOptions, SimulationResult, _Log, _state_problem
 
 
 @dataclass(frozen=True)
@@ -128,7 +128,7 @@ def simulate_sampled(
     """Run ``controller.step()`` at ``options.control_rate`` against ``plant`` from (q0, u0).
 
     ``plant`` is a :mod:`gid_pin.sim.plants` plant with the controller's joints.  The result has
-    the same rows as :func:`gid_pin.sim.simulate` (every ``log_interval``, which must be a
+    the same rows as :func:`gid_pin.sim.continuous` (every ``log_interval``, which must be a
     whole number of control periods) and, in ``loop_stats``, a :class:`LoopStats`.
     """
     robot = controller.robot

@@ -2,7 +2,7 @@
 
 Every mistake is reported as a :class:`ConfigError` naming the file, the dotted key and
 what was expected.  The schema, with units, is documented in docs/config.md, whose table is generated from
-:data:`SCHEMA` and :mod:`gid_pin.sim.config_reference` (a test checks every key is described).
+:data:`SCHEMA` and :mod:`gid_pin.config.docs` (a test checks every key is described).
 """
 
 from __future__ import annotations
@@ -27,11 +27,12 @@ from ..errors import ConfigError, ConfigWarning, ExpressionError, ParameterError
 from ..limits import MAX_CONFIG_BYTES, MAX_YAML_NODES, echo
 from ..reference.expression import Expression, depends_on_t, parse
 from ..reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
-from . import compensation_config, task_config
+from ..sim.continuous import SimulationOptions
+from ..sim.loop import LoopOptions
+from ..sim.plants import ENGINES, Payload, PlantSpec, Push
+from . import compensation as compensation_config
+from . import task as task_config
 from .defaults import default_initial, default_reference
-from .plants import ENGINES, Payload, PlantSpec, Push
-from .sampled import LoopOptions
-from .simulate import SimulationOptions
 
 REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "paper_rp": ("l",),
@@ -55,7 +56,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "design": ("q_lower", "q_upper", "velocity_bound", "samples", "seed"),
     "task": task_config.KEYS,
 }
-#: sections a config must have; without ``reference`` / ``initial`` the defaults of :mod:`gid_pin.sim.defaults` apply
+#: sections a config must have; without ``reference`` / ``initial`` the defaults of :mod:`gid_pin.config.defaults` apply
 REQUIRED = ("controller",)
 
 
@@ -96,15 +97,15 @@ class Run:
 
     def make_plant(self):
         """The sampled mode's plant: MuJoCo or Pinocchio, with the spec's perturbations."""
-        from .plants import make_plant
+        from ..sim.plants import make_plant
 
         base = self.plant_base if self.plant_base is not None else self.controller.robot
         return make_plant(base, base.source, self.locked_joints, self.plant_spec)  # MuJoCo reads base's URDF
 
     def simulate(self, progress=None):
         """Run the closed loop in the config's mode; a :class:`gid_pin.SimulationResult`."""
-        from .sampled import simulate_sampled
-        from .simulate import simulate
+        from ..sim.continuous import simulate
+        from ..sim.loop import simulate_sampled
 
         if self.options.mode == "sampled":
             return simulate_sampled(self.controller, self.make_plant(), self.q0, self.u0, self.options, self.loop,
@@ -417,7 +418,7 @@ class Config:
         return PlantSpec(**kw)
 
     def loop_options(self, robot: RobotModel | None) -> LoopOptions:
-        """The ``loop`` section as :class:`gid_pin.sim.sampled.LoopOptions`."""
+        """The ``loop`` section as :class:`gid_pin.sim.loop.LoopOptions`."""
         lp = self.section("loop")
         kw: dict[str, Any] = {}
         for name, unit in (("noise_q", "[rad or m]"), ("noise_u", "[rad/s or m/s]")):
@@ -450,7 +451,7 @@ class Config:
         return LoopOptions(**kw)
 
     def reference(self, robot: RobotModel) -> Reference:
-        """The reference of the config, or :func:`gid_pin.sim.defaults.default_reference` when it has none."""
+        """The reference of the config, or :func:`gid_pin.config.defaults.default_reference` when it has none."""
         if "reference" not in self.data or self.data["reference"] is None:
             return default_reference(robot)
         r = self.section("reference")
@@ -589,7 +590,7 @@ class Config:
         """The plant's spec (its links checked against the plant's model) and the continuous mode's plant model."""
         spec = self.plant_spec(robot)
         base = plant if plant is not None else robot
-        from .plants import link_names, perturbed_model
+        from ..sim.plants import link_names, perturbed_model
 
         for key, part in (("plant.payload.link", spec.payload), ("plant.push.link", spec.push)):
             if part is not None and part.link not in link_names(base):
@@ -598,7 +599,7 @@ class Config:
         return spec, (perturbed_model(base, spec) if perturbed else plant)
 
     def compensation(self, opt: SimulationOptions | None = None) -> compensation_config.CompensationSpec:
-        """controller.compensation and its gains (:mod:`gid_pin.sim.compensation_config`)."""
+        """controller.compensation and its gains (:mod:`gid_pin.config.compensation`)."""
         opt = opt or self.options()
         cache = self.__dict__.setdefault("_compensation", {})  # parsed once per mode: its warning is said once
         if opt.mode not in cache:

@@ -1,0 +1,1 @@
+"""The config: a YAML file read, checked section by section, and built into a run."""
