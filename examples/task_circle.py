@@ -26,7 +26,6 @@ from gid_pin.config.config import load_model
 from gid_pin.control.task.objectives import JointLimits, Manipulability, Posture
 from gid_pin.control.task.peers import CartesianImpedanceController, OperationalSpaceController
 from gid_pin.dynamics.frames import frame_id, frame_position
-from gid_pin.sim.task_loop import simulate_task
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the arm, its task frame, and its start: the Panda at configs/panda.yaml's reference offset, the UR5 at
@@ -67,7 +66,7 @@ def main(robot: str = "panda", controller: str = "gid", engine: str = "mujoco", 
         ctl = gp.Compensated(ctl, [gp.MomentumObserver(arm, 150.0, 300.0)], gp.ModelFriction.of(arm))
     plant = run.make_plant() if engine == "mujoco" else gp.PinocchioPlant(
         arm, dataclasses.replace(run.plant_spec, plant_dt=1e-3))  # fmt: skip
-    res = simulate_task(ctl, plant, q0, u0, duration)
+    res = gp.simulate_sampled(ctl, plant, q0, u0, gp.SimulationOptions(duration=duration))
     window = min(10.0, 0.5 * res.final_time)
     tail = res.t >= res.final_time - window - 1e-9
     out = {"status": res.status, "tail_max_e_x": res.tail_max(window), "min_margin": float(np.min(res.margin)),

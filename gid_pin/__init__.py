@@ -2,7 +2,7 @@
 
 __version__ = "0.1.0"
 
-from .config.config import Config, Run, from_mapping, load_config  # noqa: E402
+from .config.config import Config, from_mapping, load_config  # noqa: E402
 from .config.defaults import default_initial, default_reference  # noqa: E402
 from .control.baselines import ComputedTorqueController, PDGravityController  # noqa: E402
 from .control.compensation import (  # noqa: E402
@@ -30,9 +30,13 @@ from .errors import (  # noqa: E402
 from .reference.task import Circle, Hold, TaskReference, Waypoints  # noqa: E402
 from .reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid  # noqa: E402
 from .shipped import config_names, examples_dir  # noqa: E402
-from .sim.continuous import SimulationOptions, SimulationResult, simulate  # noqa: E402
-from .sim.loop import LoopOptions, simulate_sampled  # noqa: E402
+from .sim.continuous import simulate  # noqa: E402
+from .sim.imperfections import LoopOptions  # noqa: E402
+from .sim.loop import simulate_sampled  # noqa: E402
+from .sim.options import SimulationOptions  # noqa: E402
 from .sim.plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec, Push  # noqa: E402
+from .sim.result import SimulationResult  # noqa: E402
+from .sim.run import Run  # noqa: E402
 
 __all__ = [
     "Circle",

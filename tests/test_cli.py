@@ -12,7 +12,7 @@ import yaml
 from conftest import ROOT, RP_CONFIG, RP_URDF
 
 from gid_pin.cli import main
-from gid_pin.sim.results import read_trajectory, trajectory_header
+from gid_pin.sim.output import read_trajectory, trajectory_header
 
 
 def short_config(tmp_path, duration=0.205, **sim):

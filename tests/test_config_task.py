@@ -12,7 +12,7 @@ from gid_pin.control.compensation import Compensated
 from gid_pin.control.task.objectives import JointLimits, Posture
 from gid_pin.dynamics.frames import frame_id, frame_position
 from gid_pin.errors import ConfigError
-from gid_pin.sim.task_loop import TaskRun
+from gid_pin.sim.run import Run
 
 PANDA_TASK = ROOT / "configs" / "panda_task.yaml"
 
@@ -36,7 +36,7 @@ def _mapping(task=None, controller=None, **sections):
 def test_the_shipped_panda_task_config_builds_the_issues_circle(panda):
     cfg = load_config(PANDA_TASK)
     run = cfg.build(panda)
-    assert isinstance(run, TaskRun) and run.options.mode == "sampled"
+    assert isinstance(run, Run) and run.options.mode == "sampled"
     assert isinstance(run.controller, Compensated)  # the sampled default: observer and coulomb
     assert [m.name for m in run.controller.mechanisms] == ["observer", "coulomb"]
     ctl = run.controller.inner

@@ -78,7 +78,7 @@ def test_readme_quick_start_uses_the_shipped_files():
 
 def test_the_documented_output_paths_are_the_programs():
     """Each output path the docs name as an example is what the function that makes it returns."""
-    from gid_pin.cli.main import default_out
+    from gid_pin.cli.common import default_out
     from gid_pin.config.config import load_config
     from gid_pin.dynamics.robots import find_robot
 

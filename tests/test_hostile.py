@@ -758,7 +758,7 @@ def test_a_full_disk_is_exit_3_and_leaves_the_previous_run(arena, capsys, tiny_d
         assert snapshot(out) == before
         assert staging(tiny_disk) == []
         return
-    import gid_pin.sim.results as results  # no mount here: the same OSError, injected
+    import gid_pin.sim.output as results  # no mount here: the same OSError, injected
 
     def full(path, text):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))

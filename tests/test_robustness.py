@@ -108,7 +108,7 @@ def test_a_task_config_s_matrix_runs_the_task_controllers_and_reports_e_x(tmp_pa
         ("gid", "nominal_1kHz"), ("gid", "push"), ("operational_space+none", "nominal_1kHz"),
         ("operational_space+none", "push")]  # fmt: skip
     for o in data["outcomes"]:
-        assert o["bounded"] and o["final_time"] == pytest.approx(0.39)
+        assert o["bounded"] and o["final_time"] == pytest.approx(0.4)  # the last row is the final state
         assert o["tail_max"] == pytest.approx(0.05, rel=1e-6)  # the start, 5 cm off, inside the window
     gid = data["outcomes"][0]
     assert gid["estimates"] is not None and "coulomb" in gid["estimates"]  # the config's compensation reports

@@ -147,7 +147,8 @@ def test_the_joint_limit_objective_keeps_the_ur5s_wrist_inside():
     import gid_pin as gp
     from gid_pin.dynamics.frames import frame_position
     from gid_pin.dynamics.model import load_urdf
-    from gid_pin.sim.task_loop import simulate_task
+    from gid_pin.sim.loop import simulate_sampled
+    from gid_pin.sim.options import SimulationOptions
 
     ur5 = load_urdf(gp.find_robot("ur5").urdf)
     x0 = np.array([0.1, -1.0, 1.5, -1.5, -1.5, 0.1])
@@ -160,8 +161,8 @@ def test_the_joint_limit_objective_keeps_the_ur5s_wrist_inside():
     for with_limits in (False, True):
         objectives = [Posture(nominal, 10.0)] + ([JointLimits(lo, hi)] if with_limits else [])
         ctl = TaskSpaceGIDController(ur5, "tool0", circle, TaskParameters(), objectives)
-        res = simulate_task(ctl, PinocchioPlant(ur5, PlantSpec(plant_dt=1e-3)), ur5.configuration(x0), np.zeros(6),
-                            5.0)  # fmt: skip
+        res = simulate_sampled(ctl, PinocchioPlant(ur5, PlantSpec(plant_dt=1e-3)), ur5.configuration(x0),
+                               np.zeros(6), SimulationOptions(duration=5.0))  # fmt: skip
         assert res.status == "ok" and res.tail_max(2.0) < 5e-4
         margins[with_limits] = float(np.min(res.margin))
     assert margins[False] < 0.0 and margins[True] >= 0.1, margins

@@ -9,8 +9,9 @@ from conftest import PANDA_FRAME, PANDA_X0, panda_circle
 
 from gid_pin.control.task.pink_gid import SplineReference
 from gid_pin.dynamics.frames import frame_id, frame_position
+from gid_pin.sim.loop import simulate_sampled
+from gid_pin.sim.options import SimulationOptions
 from gid_pin.sim.plants import PinocchioPlant, PlantSpec
-from gid_pin.sim.task_loop import simulate_task
 
 
 def test_the_spline_reference_interpolates_with_its_derivatives_and_holds_at_the_end():
@@ -33,8 +34,8 @@ def pink_run(panda):
     from gid_pin.control.task.pink_gid import PinkGIDController
 
     ctl = PinkGIDController(panda, PANDA_FRAME, panda_circle(panda), 30.0, 200.0, duration=3.0, rate=1000.0)
-    res = simulate_task(ctl, PinocchioPlant(panda, PlantSpec(plant_dt=1e-3)), panda.configuration(PANDA_X0),
-                        np.zeros(7), 3.0)  # fmt: skip
+    res = simulate_sampled(ctl, PinocchioPlant(panda, PlantSpec(plant_dt=1e-3)), panda.configuration(PANDA_X0),
+                           np.zeros(7), SimulationOptions(duration=3.0))  # fmt: skip
     return ctl, res
 
 

@@ -12,7 +12,7 @@ import pytest
 from conftest import ROOT
 
 from gid_pin.cli.main import main
-from gid_pin.viz.task_plots import TASK_PLOT_FILES
+from gid_pin.viz.plots import TASK_PLOT_FILES
 
 PANDA_TASK = ROOT / "configs" / "panda_task.yaml"
 #: the path's points (PATH_COLOUR), as the browser draws them

@@ -18,7 +18,6 @@ import numpy as np
 import yaml
 
 from ..control.baselines import CONTROLLER_TYPES, ComputedTorqueController, PDGravityController, default_gains
-from ..control.control_step import Controller
 from ..control.controller import READINGS, GIDController, GIDParameters
 from ..control.watchdog import Watchdog
 from ..dynamics.model import RobotModel
@@ -27,9 +26,10 @@ from ..errors import ConfigError, ConfigWarning, ExpressionError, ParameterError
 from ..limits import MAX_CONFIG_BYTES, MAX_YAML_NODES, echo
 from ..reference.expression import Expression, depends_on_t, parse
 from ..reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
-from ..sim.continuous import SimulationOptions
-from ..sim.loop import LoopOptions
+from ..sim.imperfections import LoopOptions
+from ..sim.options import SimulationOptions
 from ..sim.plants import ENGINES, Payload, PlantSpec, Push
+from ..sim.run import Run
 from . import compensation as compensation_config
 from . import task as task_config
 from .defaults import default_initial, default_reference
@@ -74,43 +74,6 @@ def did_you_mean(name: object, valid) -> str:
         return ""
     close = difflib.get_close_matches(name, list(valid), n=1, cutoff=0.6)
     return f"did you mean {close[0]!r}?" if close else ""
-
-
-@dataclass
-class Run:
-    """What a config builds for one robot: the controller, the initial state, the options, the plant.
-
-    ``plant`` is the plant's Pinocchio model (robot.plant_urdf, or the controller's model, with
-    ``plant.mass_scale`` and ``plant.payload`` applied) for the continuous mode; the sampled
-    mode builds its engine from ``plant_spec`` (see :meth:`simulate`).
-    """
-
-    controller: Controller  #: a GIDController, ComputedTorqueController or PDGravityController
-    q0: np.ndarray
-    u0: np.ndarray
-    options: SimulationOptions
-    plant: RobotModel | None = None
-    plant_spec: PlantSpec = field(default_factory=PlantSpec)
-    loop: LoopOptions = field(default_factory=LoopOptions)
-    locked_joints: dict[str, float] = field(default_factory=dict)
-    plant_base: RobotModel | None = None  #: the unperturbed plant model (robot.plant_urdf), if not the controller's
-
-    def make_plant(self):
-        """The sampled mode's plant: MuJoCo or Pinocchio, with the spec's perturbations."""
-        from ..sim.plants import make_plant
-
-        base = self.plant_base if self.plant_base is not None else self.controller.robot
-        return make_plant(base, base.source, self.locked_joints, self.plant_spec)  # MuJoCo reads base's URDF
-
-    def simulate(self, progress=None):
-        """Run the closed loop in the config's mode; a :class:`gid_pin.SimulationResult`."""
-        from ..sim.continuous import simulate
-        from ..sim.loop import simulate_sampled
-
-        if self.options.mode == "sampled":
-            return simulate_sampled(self.controller, self.make_plant(), self.q0, self.u0, self.options, self.loop,
-                                    progress)  # fmt: skip
-        return simulate(self.controller, self.q0, self.u0, self.options, plant=self.plant, progress=progress)
 
 
 @dataclass

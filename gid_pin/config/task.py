@@ -283,10 +283,9 @@ def _orientation(cfg, start: np.ndarray | None) -> np.ndarray | None:
 
 
 def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
-    """The task run of ``cfg`` on ``robot``: a :class:`TaskRun` (a :class:`gid_pin.config.config.Run` whose simulate
-    is the task loop)."""
+    """The task run of ``cfg`` on ``robot``: a :class:`gid_pin.sim.run.Run` of a task controller."""
     from ..dynamics.ik import inverse_kinematics
-    from ..sim.task_loop import TaskRun
+    from ..sim.run import Run
     from . import compensation as compensation_config
 
     t, init = cfg.section("task"), cfg.section("initial")
@@ -349,7 +348,7 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
     opt = cfg.options()
     controller = compensation_config.wrap(controller, cfg.compensation(opt), prm.a1, prm.a2)
     spec, _ = cfg.plant_parts(robot, plant)
-    return TaskRun(controller, q0, u0, opt, None, spec, cfg.loop_options(robot), locked_joints=cfg.locked_joints,
+    return Run(controller, q0, u0, opt, None, spec, cfg.loop_options(robot), locked_joints=cfg.locked_joints,
                    plant_base=plant)  # fmt: skip
 
 

@@ -27,6 +27,8 @@ import numpy as np
 from ..control import native
 from ..control.controller import GIDController
 from ..errors import GIDError
+from .plants import PinocchioPlant
+from .result import REFUSALS, LoopStats, SimulationResult, state_problem
 
 #: steps (or ticks) per call into C++: progress is reported, and the reference sampled, per block
 BLOCK = 2000
@@ -41,14 +43,18 @@ def supported(controller) -> bool:
     return isinstance(controller, GIDController) and controller._core is not None
 
 
+def sampled_supported(controller, plant) -> bool:
+    """Can this sampled run go to C++: a :func:`supported` controller against a Pinocchio plant that does not change
+    with time (a pick-up or a push runs in Python)?"""
+    return supported(controller) and isinstance(plant, PinocchioPlant) and not plant.time_dependent
+
+
 def _logs(rows: int, nq: int, nv: int) -> tuple[np.ndarray, ...]:
     widths = (None, nq, nv, nv, nv, nv, nv, nv, None, None, None)
     return tuple(np.empty(rows) if w is None else np.empty((rows, w)) for w in widths)
 
 
 def _result(robot, logs, rows: int, status: str, message: str, steps: int, wall: float, extra=None):
-    from .continuous import SimulationResult
-
     arr = {k: np.array(v[:rows]) for k, v in zip(_LOG_FIELDS, logs, strict=True)}
     if not robot.flat:
         arr["q"] = np.array([robot.coordinates(x) for x in arr["q"]]).reshape(rows, robot.nv)
@@ -90,7 +96,6 @@ def _plant_core(robot):
 
 def simulate_rk4(controller: GIDController, plant, q0, u0, opt, progress: Callable[[float], None] | None):
     """:func:`gid_pin.sim.continuous._simulate_rk4` in C++ (same arguments, same result)."""
-    from .continuous import _state_problem
 
     robot = controller.robot
     start = time.perf_counter()
@@ -132,7 +137,7 @@ def simulate_rk4(controller: GIDController, plant, q0, u0, opt, progress: Callab
             status, message = "diverged", f"the law failed at t = {times[k - k0]:.6g} s: {ref_error}"
             break
         if code == LOOP_STATE:
-            problem = _state_problem(tuple(bad_state), opt.divergence_threshold)
+            problem = state_problem(tuple(bad_state), opt.divergence_threshold)
             status, message = "diverged", f"{problem} at t = {t_fail:.6g} s"
             break
         if progress:
@@ -158,8 +163,6 @@ def core_rk4(core, plant_core, q, u, ur, times, ref, k0, k1, log_every, threshol
 
 def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, progress):
     """:func:`gid_pin.sim.loop.simulate_sampled` with a Pinocchio plant, in C++ (same arguments, same result)."""
-    from .continuous import _state_problem
-    from .loop import LoopStats
 
     robot = controller.robot
     nv = robot.nv
@@ -208,13 +211,13 @@ def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, pr
             try:
                 controller.step(t_fail, q_m, u_m, dt)
                 message = "the compiled step refused a state the Python step() accepts"
-            except (GIDError, np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError) as exc:
+            except REFUSALS as exc:
                 message = f"the controller refused at t = {t_fail:.6g} s: {exc}"
             controller._u_r = ur
             status = "diverged"
             break
         if code == LOOP_STATE:
-            problem = _state_problem((q, u, ur), options.divergence_threshold)
+            problem = state_problem((q, u, ur), options.divergence_threshold)
             status, message = "diverged", f"{problem} at t = {t_fail:.6g} s"
             break
         if progress:
@@ -240,4 +243,4 @@ def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, pr
     return res
 
 
-__all__ = ["BLOCK", "simulate_rk4", "simulate_sampled", "supported"]
+__all__ = ["BLOCK", "sampled_supported", "simulate_rk4", "simulate_sampled", "supported"]

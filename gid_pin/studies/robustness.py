@@ -221,7 +221,7 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
     effort = robot.effort_limits().tolist()
     if res is None:  # the plant could not be built: nothing ran
         return _nothing_ran(spec, message, effort)
-    e = res.e_q_norm
+    e = res.error_norm
     bounded = res.status == "ok"
     e_at = {f"{t:g}": (res.error_norm_at(t) if t <= res.final_time + 1e-9 else None) for t in REPORT_TIMES}
     tail = res.t >= res.final_time - TAIL - 1e-9

@@ -24,7 +24,8 @@ import numpy as np
 
 from ..config.config import load_config
 from ..dynamics.model import RobotModel, load_urdf
-from ..sim.continuous import SimulationOptions, simulate
+from ..sim.continuous import simulate
+from ..sim.options import SimulationOptions
 from .executors import Executor, LocalPoolExecutor, SerialExecutor, guarded
 from .inputs import InputFiles
 

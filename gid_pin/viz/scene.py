@@ -27,7 +27,7 @@ from pinocchio.visualize import MeshcatVisualizer
 from ..dynamics.model import RobotModel
 from ..errors import GIDError, URDFError
 from ..limits import echo
-from ..sim.results import atomic_write
+from ..sim.output import atomic_write
 
 #: the reference ghost: RGBA
 GHOST_COLOUR = (0.2, 0.8, 0.3, 0.35)

@@ -1,4 +1,9 @@
-"""Run outputs: ``trajectory.csv`` and ``summary.json``, written whole or not at all."""
+"""A run's files: ``trajectory.csv`` and ``summary.json``, written whole or not at all, and read back.
+
+One writer for every run: the columns and the summary's keys are those of the parts the result holds
+(:class:`gid_pin.sim.result.SimulationResult`): a joint-space run's reference and errors, a task run's
+frame, x and x_r, margins, manipulability and objectives.
+"""
 
 from __future__ import annotations
 
@@ -12,22 +17,45 @@ from typing import Any
 import numpy as np
 
 from ..signals import signals_blocked
-from .continuous import SimulationResult
+from .result import SimulationResult
 
-#: per-joint columns of trajectory.csv, in order
+#: per-joint columns of a joint-space run's trajectory.csv, in order
 JOINT_COLUMNS = ("q", "u", "u_r", "q_r", "qd_r", "F")
+#: the window at the end of a run over which the tail's largest error is taken [s] (half a shorter run)
+TAIL_WINDOW = 10.0
 
 
 def trajectory_header(joint_names: list[str]) -> list[str]:
-    """``t``, then q[j], u[j], u_r[j], q_r[j], qd_r[j], F[j] for each joint j, then ``phi``, ``e_u_norm``,
-    ``realisation``."""
+    """A joint-space run's columns: ``t``, then q[j], u[j], u_r[j], q_r[j], qd_r[j], F[j] for each joint j, then
+    ``phi``, ``e_u_norm``, ``realisation``."""
     cols = ["t"]
     for j in joint_names:
         cols += [f"{c}[{j}]" for c in JOINT_COLUMNS]
     return cols + ["phi", "e_u_norm", "realisation"]
 
 
+def task_trajectory_header(res: SimulationResult) -> list[str]:
+    """A task run's columns: ``t``, q[j] and F[j] per joint, ``x[0..2]``, ``x_r[0..2]``, then phi, e_x_norm (the
+    position's), realisation, margin, manipulability, a pose task's orientation_error [rad], and each objective's
+    measure (``objective[NAME]``)."""
+    cols = ["t"] + [f"q[{j}]" for j in res.joint_names] + [f"F[{j}]" for j in res.joint_names]
+    cols += [f"x[{i}]" for i in range(3)] + [f"x_r[{i}]" for i in range(3)]
+    cols += ["phi", "e_x_norm", "realisation", "margin", "manipulability"]
+    cols += ["orientation_error"] if res.orientation_error is not None else []
+    return cols + [f"objective[{k}]" for k in res.objectives]
+
+
+def header(res: SimulationResult) -> list[str]:
+    """The columns of the run's trajectory.csv."""
+    return task_trajectory_header(res) if res.task else trajectory_header(res.joint_names)
+
+
 def trajectory_rows(res: SimulationResult) -> np.ndarray:
+    """The rows of trajectory.csv, in the order of :func:`header`."""
+    if res.task:
+        pose = [] if res.orientation_error is None else [res.orientation_error]
+        return np.column_stack([res.t, res.q, res.F, res.x, res.x_r, res.phi, res.e_x_norm, res.realisation,
+                                res.margin, res.manipulability, *pose, *res.objectives.values()])  # fmt: skip
     n = len(res.joint_names)
     blocks = [getattr(res, c) for c in JOINT_COLUMNS]
     per_joint = np.stack(blocks, axis=2).reshape(len(res.t), n * len(JOINT_COLUMNS))
@@ -44,27 +72,48 @@ def effort_exceeded(res: SimulationResult, effort: np.ndarray) -> dict[str, floa
             if np.isfinite(effort[i]) and peak[i] > effort[i]}  # fmt: skip
 
 
+def tail_window(res: SimulationResult) -> float:
+    """The tail the summary judges [s]: the last :data:`TAIL_WINDOW` seconds, or the last half of a shorter run."""
+    return min(TAIL_WINDOW, 0.5 * res.final_time)
+
+
 def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str, Any]:
     """The run's summary (the keys of summary.json).
 
-    final_error_norm = |e_q(T)|, final_velocity_error_norm = |u(T) - q_r_dot(T)| (tracking
-    velocity error), rms_error = sqrt(mean over logged rows of |e_q|^2), max_abs_force per joint.
-    With the URDF's ``effort`` limits: effort_limit per joint, and effort_exceeded, the joints whose
-    largest |F| passed it (that |F| over the limit; {} when none did).
+    Every run: status, message, final_time, steps, wall_time_s, max_abs_force per joint, the tail's window
+    ``tail_window_s`` (:func:`tail_window`), and a sampled run's ``loop``.  A joint-space run: final_error_norm =
+    |e_q(T)|, final_velocity_error_norm = |u(T) - q_r_dot(T)| (tracking velocity error), final_e_u_norm,
+    rms_error = sqrt(mean over logged rows of |e_q|^2), tail_max_error_norm.  A task run: frame,
+    final_task_error_norm = |e_x(T)|, tail_max_task_error_norm, min_joint_limit_margin, min_manipulability, and a
+    pose task's final and tail orientation errors.  With the URDF's ``effort`` limits: effort_limit per joint, and
+    effort_exceeded, the joints whose largest |F| passed it (that |F| over the limit; {} when none did).
     """
-    e_q = res.e_q_norm
-    out = {
-        "status": res.status,
-        "message": res.message,
-        "final_time": res.final_time,
-        "final_error_norm": float(e_q[-1]),
-        "final_velocity_error_norm": float(np.linalg.norm(res.u[-1] - res.qd_r[-1])),
-        "final_e_u_norm": float(res.e_u_norm[-1]),
-        "rms_error": float(np.sqrt(np.mean(e_q**2))),
-        "max_abs_force": {j: float(np.max(np.abs(res.F[:, i]))) for i, j in enumerate(res.joint_names)},
-        "steps": int(res.steps),
-        "wall_time_s": float(res.wall_time_s),
-    }
+    rows = len(res.t) > 0
+    window = tail_window(res)
+    out: dict[str, Any] = {"status": res.status, "message": res.message}
+    if res.task:
+        e = res.e_x_norm
+        out.update({"frame": res.frame, "final_time": res.final_time,
+                    "final_task_error_norm": float(e[-1]) if rows else None, "tail_window_s": window,
+                    "tail_max_task_error_norm": res.tail_max(window) if rows else None,
+                    "min_joint_limit_margin": float(np.min(res.margin)) if rows else None,
+                    "min_manipulability": float(np.min(res.manipulability)) if rows else None})  # fmt: skip
+        if res.orientation_error is not None and rows:
+            tail = res.t >= res.final_time - window - 1e-9
+            out["final_orientation_error"] = float(res.orientation_error[-1])
+            out["tail_max_orientation_error"] = float(np.max(res.orientation_error[tail]))
+    else:
+        e_q = res.e_q_norm
+        out.update({"final_time": res.final_time, "final_error_norm": float(e_q[-1]) if rows else None,
+                    "final_velocity_error_norm": float(np.linalg.norm(res.u[-1] - res.qd_r[-1])) if rows else None,
+                    "final_e_u_norm": float(res.e_u_norm[-1]) if rows else None,
+                    "rms_error": float(np.sqrt(np.mean(e_q**2))) if rows else None,
+                    "tail_window_s": window,
+                    "tail_max_error_norm": res.tail_max(window) if rows else None})  # fmt: skip
+    out["max_abs_force"] = {j: float(np.max(np.abs(res.F[:, i]))) if rows else None
+                            for i, j in enumerate(res.joint_names)}  # fmt: skip
+    out["steps"] = int(res.steps)
+    out["wall_time_s"] = float(res.wall_time_s)
     st = res.loop_stats
     if st is not None:  # a sampled run: what happened between the logged rows
         out["loop"] = {
@@ -103,7 +152,7 @@ def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str
     out.mkdir(parents=True, exist_ok=True)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(trajectory_header(res.joint_names))
+    w.writerow(header(res))
     for row in trajectory_rows(res):
         w.writerow([repr(float(x)) for x in row])
     atomic_write(out / "trajectory.csv", buf.getvalue())
@@ -150,3 +199,8 @@ def read_run(run_dir: str | os.PathLike) -> tuple[dict[str, Any], list[str], np.
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Write data as indented JSON, atomically."""
     atomic_write(Path(path), json.dumps(data, indent=2) + "\n")
+
+
+__all__ = ["JOINT_COLUMNS", "TAIL_WINDOW", "atomic_write", "effort_exceeded", "header", "read_run", "read_trajectory",
+           "summary", "tail_window", "task_trajectory_header", "trajectory_header", "trajectory_rows", "write_json",
+           "write_run"]

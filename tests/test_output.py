@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from gid_pin.sim.continuous import SimulationResult
-from gid_pin.sim.results import read_trajectory, summary, trajectory_header, write_run
+from gid_pin.sim.output import read_trajectory, summary, trajectory_header, write_run
+from gid_pin.sim.result import SimulationResult
 
 
 def fake_result():

@@ -1,0 +1,100 @@
+"""``gid-sim robustness``: controllers x cases of the sampled loop -> robustness.json, .md, .png."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..config.config import load_config, load_model
+from ..config.task import is_task
+from ..errors import GIDError
+from ..sim.output import atomic_write, write_json
+from .common import (
+    Parser,
+    Progress,
+    common_args,
+    default_out,
+    executor_args,
+    make_executor,
+    names,
+    urdf_path,
+    write_files,
+)
+from .rundir import RunDir
+
+
+def parser() -> argparse.ArgumentParser:
+    from ..studies.robustness import CASE_NAMES, DEFAULT_CONTROLLERS, DEFAULT_TASK_CONTROLLERS
+
+    p = Parser(
+        prog="gid-sim robustness",
+        description="Controllers x cases of the sampled loop (rates, noise, model error, payload, saturation, delay).",
+    )
+    common_args(p)
+    p.add_argument("--duration", type=float, default=30.0, help="simulated time per run [s] (default 30)")
+    p.add_argument("--engine", choices=("pinocchio", "mujoco"), help="the plant (default: the config's plant.engine)")
+    p.add_argument("--controllers",
+                   help="comma-separated controllers: a controller.type (with the config's compensation) or "
+                   f"TYPE+COMPENSATION, e.g. computed_torque+none (default: {','.join(DEFAULT_CONTROLLERS)}; for a "
+                   f"task config {','.join(DEFAULT_TASK_CONTROLLERS)})")  # fmt: skip
+    p.add_argument("--cases", default=",".join(CASE_NAMES), help="comma-separated case names")
+    executor_args(p)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..sim.plants import last_link
+    from ..studies.executors import guarded
+    from ..studies.inputs import InputFiles
+    from ..studies.robustness import (
+        CASE_NAMES,
+        RobustnessResult,
+        controller_labels,
+        default_controllers,
+        make_specs,
+        markdown,
+        plot,
+        run_cell,  # fmt: skip
+    )
+
+    if not (args.duration > 0 and args.duration < float("inf")):
+        raise GIDError(f"--duration: expected a time > 0 [s], got {args.duration}")
+    pool = make_executor(args, Progress())
+    case_names = names(args.cases, CASE_NAMES, "--cases")
+    cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
+    task = is_task(cfg)
+    chosen = args.controllers if args.controllers is not None else ",".join(default_controllers(task))
+    controllers = names(chosen, controller_labels(task), "--controllers")
+    args.urdf = urdf_path(args)
+    robot = load_model(args.urdf, cfg)
+    engine = args.engine or cfg.plant_spec(robot).engine
+    # everything a run needs is checked here once, before any run starts
+    cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"plant.engine={engine}"])
+    spec = cfg.build(robot)
+    spec.make_plant()
+    specs = make_specs(str(Path(args.urdf).resolve()), str(Path(args.config).resolve()), last_link(robot),
+                       args.duration, engine, controllers, case_names, args.set,
+                       InputFiles.read(args.urdf, args.config, cfg.plant_urdf), cfg.rated_payload,
+                       robot.effort_limits().tolist())  # fmt: skip
+    out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_robustness")
+    with RunDir(out) as rundir:
+        outcomes = pool.map(guarded(run_cell), specs)
+        result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes, "e_x" if task else "e_q")
+        table = markdown(result)
+
+        def write() -> None:
+            write_json(rundir.file("robustness.json"), {"urdf": str(args.urdf), "config": str(args.config),
+                                                        "overrides": list(args.set), **result.to_dict()})  # fmt: skip
+            atomic_write(rundir.file("robustness.md"), table)
+            plot(result, rundir.file("robustness.png"))
+
+        write_files(rundir, out, write)
+    print(table, end="")
+    for o in outcomes:
+        if not o.bounded:
+            print(f"failed: {o.controller} {o.case} at t = {o.failure_time:.6g} s: {o.message}")
+    print(f"wrote   {out / 'robustness.json'}, {out / 'robustness.md'}, {out / 'robustness.png'}")
+    return 0
+
+
+__all__ = ["parser", "run"]

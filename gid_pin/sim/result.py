@@ -1,0 +1,231 @@
+"""What a run gives back: :class:`SimulationResult`, one row per logged time, and the log that fills it.
+
+Every run logs t, q, u, the applied F, phi and the realisation factor A A_s^+ (96).  The rest comes from
+the controller's step record (STYLE.md, "One loop"): a joint-space record (:class:`ControlStep`: the GID,
+computed torque, PD + gravity) adds the reference u_r, q_r, q_r_dot, the error e_q and |e_u|; a task-space
+record (:class:`gid_pin.control.task.controller.TaskStep`) adds the frame's x (of the true state) and x_r,
+the smallest joint-limit margin, the manipulability, each objective's measure and, for a pose task, the
+orientation error.  The parts a run does not have are None.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..control.task.objectives.manipulability import manipulability
+from ..dynamics.frames import frame_id, frame_state
+from ..dynamics.model import RobotModel
+from ..errors import GIDError
+
+#: what a law or a controller that refuses raises: each ends a run as "diverged", with its message
+REFUSALS = (GIDError, np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError)
+#: the joint-space part's per-row fields (a :class:`ControlStep`'s run)
+JOINT_PART = ("u_r", "q_r", "qd_r", "e_q", "e_u_norm")
+#: the task-space part's per-row fields (a TaskStep's run; ``objectives`` and ``orientation_error`` beside them)
+TASK_PART = ("x", "x_r", "margin", "manipulability")
+
+
+@dataclass
+class LoopStats:
+    """Per-tick numbers of a sampled run that a log row does not hold."""
+
+    ticks: int
+    chatter: float  #: tick-to-tick RMS of |F_k+1 - F_k| of the applied F [N m or N]
+    step_time_mean_s: float  #: mean wall time of one ``step()`` [s], the first tick (compilation) left out
+    step_time_p99_s: float  #: 99th percentile of it [s]
+    peak_command: np.ndarray  #: the largest |F| per joint that the controller commanded (before saturation)
+
+    @classmethod
+    def measured(cls, ticks: int, step_times: np.ndarray, chatter_sum: float, peak: np.ndarray) -> LoopStats:
+        """The stats of ``ticks`` ticks: step_times[k] the wall time of tick k's step [s], chatter_sum the sum of
+        |F_k+1 - F_k|^2 of the applied F.  The first tick (it includes one-time compilation) is left out of the
+        times."""
+        done = step_times[1:ticks] if ticks > 1 else step_times[:ticks]
+        return cls(
+            ticks=ticks,
+            chatter=math.sqrt(chatter_sum / max(1, ticks - 1)),
+            step_time_mean_s=float(np.mean(done)) if done.size else float("nan"),
+            step_time_p99_s=float(np.percentile(done, 99)) if done.size else float("nan"),
+            peak_command=np.array(peak),
+        )
+
+
+@dataclass
+class SimulationResult:
+    """A logged closed-loop run; arrays have one row per log time.  The joint-space part (u_r .. e_u_norm) is None
+    in a task run, the task-space part (frame .. orientation_error) None in a joint-space run."""
+
+    status: str  #: "ok" or "diverged"
+    message: str
+    joint_names: list[str]
+    t: np.ndarray
+    q: np.ndarray  #: joint coordinates [rad or m]
+    u: np.ndarray
+    u_r: np.ndarray | None
+    q_r: np.ndarray | None
+    qd_r: np.ndarray | None
+    F: np.ndarray  #: the applied control forces (4) [N or N m]
+    e_q: np.ndarray | None  #: tangent-space error q - q_r (5)
+    phi: np.ndarray
+    e_u_norm: np.ndarray | None
+    realisation: np.ndarray  #: DSGI realisation factor A A_s^+ (96) [-]
+    steps: int
+    wall_time_s: float
+    loop_stats: LoopStats | None = None  #: a sampled run's (None when continuous)
+    frame: str | None = None  #: the task's frame (a link of the URDF)
+    x: np.ndarray | None = None  #: the frame's position, of the true state (rows x 3) [m]
+    x_r: np.ndarray | None = None  #: its reference (rows x 3) [m]
+    margin: np.ndarray | None = None  #: the smallest margin to the URDF's joint limits [rad or m]
+    manipulability: np.ndarray | None = None  #: sqrt(det J J^T) of the frame's linear Jacobian
+    objectives: dict[str, np.ndarray] = field(default_factory=dict)  #: each objective's measure per row
+    orientation_error: np.ndarray | None = None  #: a pose task's |e_o| = |log3(R R_r^T)| [rad]
+
+    @property
+    def task(self) -> bool:
+        """Is this a task-space run (the frame's x and x_r logged)?"""
+        return self.x is not None
+
+    @property
+    def error_name(self) -> str:
+        """What the run's tracking error is: ``e_q`` (joint space) or ``e_x`` (the frame's position)."""
+        return "e_x" if self.task else "e_q"
+
+    @property
+    def final_time(self) -> float:
+        return float(self.t[-1]) if len(self.t) else 0.0
+
+    @property
+    def e_q_norm(self) -> np.ndarray | None:
+        """|e_q| per row (None in a task run)."""
+        return None if self.e_q is None else np.linalg.norm(self.e_q, axis=1)
+
+    @property
+    def e_x_norm(self) -> np.ndarray | None:
+        """|x - x_r| per row [m] (None in a joint-space run)."""
+        return None if self.x is None else np.linalg.norm(self.x - self.x_r, axis=1)
+
+    @property
+    def error_norm(self) -> np.ndarray:
+        """The run's tracking error per row: |e_x| [m] of a task run, |e_q| [rad or m] of a joint-space one."""
+        return self.e_x_norm if self.task else self.e_q_norm
+
+    def error_norm_at(self, t: float) -> float:
+        """The tracking error's norm at the logged time nearest to t."""
+        return float(self.error_norm[int(np.argmin(np.abs(self.t - t)))])
+
+    def tail_max(self, window: float = 10.0) -> float:
+        """The largest tracking error's norm over the last ``window`` seconds of the run."""
+        e = self.error_norm
+        return float(np.max(e[self.t >= self.final_time - window - 1e-9]))
+
+    def summary(self) -> dict:
+        """The run's summary, as written to summary.json (see :func:`gid_pin.sim.output.summary`)."""
+        from .output import summary
+
+        return summary(self)
+
+
+def state_problem(y_parts: tuple[np.ndarray, np.ndarray, np.ndarray | None], threshold: float) -> str | None:
+    """Why the loop cannot go on from (q, u, u_r) (u_r None: a controller without one), or None: a non-finite part,
+    or |u| or |u_r| above ``threshold``."""
+    q, u, ur = y_parts
+    # the common case in three reductions (a NaN fails every comparison and falls through)
+    if (float(np.abs(u).max()) <= threshold and (ur is None or float(np.abs(ur).max()) <= threshold)
+            and math.isfinite(float(q @ q))):  # fmt: skip
+        return None
+    for name, v in zip(("q", "u", "u_r"), y_parts, strict=True):
+        if v is None:
+            continue
+        if not np.all(np.isfinite(v)):
+            return f"non-finite {name}"
+        if name != "q" and np.max(np.abs(v)) > threshold:
+            return f"runaway {name} (|{name}| > {threshold:g})"
+    return None
+
+
+class Log:
+    """The rows of a run.  ``add(t, q, u, step, F)`` logs the true state (q, u), the applied F and what the step
+    record holds; the record's type decides the parts (a :class:`ControlStep`'s joint part, a TaskStep's task part,
+    for which ``frame`` names the frame)."""
+
+    def __init__(self, robot: RobotModel, frame: str | None = None):
+        self.robot, self.frame = robot, frame
+        self.rows: dict[str, list] = {k: [] for k in ("t", "q", "u", "F", "phi", "realisation")}
+        self.objectives: dict[str, list] = {}
+        self.kind: str | None = None  #: ``joint`` or ``task``, from the first record
+        self._fid = None
+        self._bounds = None
+
+    def _start(self, step) -> None:
+        if hasattr(step, "x_r"):
+            if self.frame is None:
+                raise ValueError("a task step record needs the log's frame")
+            self.kind = "task"
+            self._fid = frame_id(self.robot, self.frame)
+            self._bounds = self.robot.position_bounds()
+            self.rows.update({k: [] for k in (*TASK_PART, "orientation_error")})
+        else:
+            self.kind = "joint"
+            self.rows.update({k: [] for k in JOINT_PART})
+
+    def add(self, t: float, q: np.ndarray, u: np.ndarray, step, F: np.ndarray | None = None) -> None:
+        """One row: the state (q, u) at t, the step record of the law there, and the F applied (default the step's)."""
+        if self.kind is None:
+            self._start(step)
+        r = self.rows
+        x = self.robot.coordinates(q)
+        r["t"].append(t)
+        r["q"].append(x)
+        r["u"].append(np.array(u, dtype=float))
+        r["F"].append(step.F if F is None else F)
+        r["phi"].append(step.phi)
+        r["realisation"].append(step.realisation)
+        if self.kind == "joint":
+            r["u_r"].append(np.array(step.u_r, dtype=float))
+            r["q_r"].append(step.q_r)
+            r["qd_r"].append(step.qd_r)
+            r["e_q"].append(step.e_q)
+            r["e_u_norm"].append(float(np.linalg.norm(step.e_u)))
+            return
+        lo, hi = self._bounds
+        fs = frame_state(self.robot, self._fid, q, u)  # the true state's, not the measured one's
+        r["x"].append(fs.x)
+        r["x_r"].append(step.x_r)
+        r["margin"].append(float(np.min(np.minimum(x - lo, hi - x))))
+        r["manipulability"].append(manipulability(fs.J))
+        if len(step.e_x) == 6:  # a pose task: its orientation error (of the measured state)
+            r["orientation_error"].append(float(np.linalg.norm(step.e_x[3:])))
+        for name, v in step.objectives.items():
+            self.objectives.setdefault(name, []).append(v)
+
+    @property
+    def last_time(self) -> float | None:
+        return self.rows["t"][-1] if self.rows["t"] else None
+
+    def result(self, status: str, message: str, steps: int, wall: float, stats: LoopStats | None = None
+               ) -> SimulationResult:  # fmt: skip
+        n = self.robot.nv
+        r = self.rows
+
+        def arr(key: str, width: int | None = n) -> np.ndarray:
+            if width is None:
+                return np.array(r[key], dtype=float).reshape(-1)
+            return np.array(r[key], dtype=float).reshape(-1, width) if r[key] else np.zeros((0, width))
+
+        joint = self.kind != "task"
+        part = (lambda k, w=n: arr(k, w)) if joint else (lambda k, w=n: None)  # noqa: E731
+        res = SimulationResult(status, message, self.robot.joint_names, arr("t", None), arr("q"), arr("u"),
+                               part("u_r"), part("q_r"), part("qd_r"), arr("F"), part("e_q"), arr("phi", None),
+                               part("e_u_norm", None), arr("realisation", None), steps, wall, stats)  # fmt: skip
+        if not joint:
+            res.frame, res.x, res.x_r = self.frame, arr("x", 3), arr("x_r", 3)
+            res.margin, res.manipulability = arr("margin", None), arr("manipulability", None)
+            res.objectives = {k: np.array(v, dtype=float) for k, v in self.objectives.items()}
+            res.orientation_error = arr("orientation_error", None) if r["orientation_error"] else None
+        return res
+
+
+__all__ = ["JOINT_PART", "REFUSALS", "Log", "LoopStats", "SimulationResult", "TASK_PART", "state_problem"]
