@@ -15,6 +15,16 @@ import numpy as np
 from .errors import ParameterError
 
 
+def did_you_mean(name: object, valid) -> str:
+    """'did you mean X?' for the closest valid name (difflib), or ''."""
+    import difflib
+
+    if not isinstance(name, str):
+        return ""
+    close = difflib.get_close_matches(name, list(valid), n=1, cutoff=0.6)
+    return f"did you mean {close[0]!r}?" if close else ""
+
+
 def number(key: str, v: object, *, positive: bool = False, nonneg: bool = False, at_least: float | None = None,
            at_most: float | None = None, unit: str = "") -> float:  # fmt: skip
     """A finite real number (not a bool), with an optional bound; returned as float."""
@@ -104,4 +114,4 @@ def spd_matrix(key: str, v: object, n: int | None = None) -> np.ndarray:
     return Q
 
 
-__all__ = ["choice", "number", "spd_matrix", "tick", "vector"]
+__all__ = ["did_you_mean", "choice", "number", "spd_matrix", "tick", "vector"]

@@ -1,7 +1,7 @@
 """The config keys of a compensation (``controller.compensation`` and its gains), and the wrapped controller.
 
-A small parser of its own (STYLE.md: a config section that grows a family gets one), called by
-:class:`gid_pin.config.config.Config` with its error reporting.  What the keys mean is in
+A small parser of its own (STYLE.md: a config section that grows a family gets one), with the error
+reporting of :class:`gid_pin.config.base.ConfigData`.  What the keys mean is in
 :mod:`gid_pin.control.compensation`; the defaults were chosen by the robustness matrix
 (docs/robustness.md, "Model error").
 """
@@ -53,8 +53,17 @@ class CompensationSpec:
         return bool(self.mechanisms) or self.model_friction
 
 
+def spec(cfg, opt) -> CompensationSpec:
+    """The compensation of ``cfg`` in the mode of ``opt`` (:class:`gid_pin.sim.options.SimulationOptions`), parsed
+    once per mode (its warning is said once)."""
+    cache = cfg.cache.setdefault("compensation", {})
+    if opt.mode not in cache:
+        cache[opt.mode] = parse(cfg, opt.mode == "sampled")
+    return cache[opt.mode]
+
+
 def parse(cfg, sampled: bool) -> CompensationSpec:
-    """The controller section's compensation keys of ``cfg`` (a :class:`gid_pin.config.config.Config`)."""
+    """The controller section's compensation keys of ``cfg`` (a :class:`gid_pin.config.base.ConfigData`)."""
     c = cfg.section("controller")
     key = "controller."
     raw = c.get("compensation")
@@ -86,7 +95,7 @@ def parse(cfg, sampled: bool) -> CompensationSpec:
             if name == "observer_filter" and (v is None or v == "none"):
                 kw[name] = None
                 continue
-            kw[name] = cfg._number(v, key + name, positive=True, unit=unit)
+            kw[name] = cfg.number(v, key + name, positive=True, unit=unit)
     if "adapted_parameters" in c:
         v = c["adapted_parameters"]
         if v not in ("mass", "all"):
@@ -130,4 +139,4 @@ def wrap(controller, spec: CompensationSpec, a1: float, a2: float):
 
 
 __all__ = ["CompensationSpec", "DEFAULT_OBSERVER_FILTER", "DEFAULT_OBSERVER_GAIN", "DEFAULT_SAMPLED", "KEYS",
-           "integral_gain", "parse", "wrap"]  # fmt: skip
+           "integral_gain", "parse", "spec", "wrap"]  # fmt: skip

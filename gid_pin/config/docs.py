@@ -9,7 +9,7 @@ so the reference cannot drift from the loader.
 
 from __future__ import annotations
 
-from .config import SCHEMA
+from .schema import SCHEMA
 
 #: dotted key -> (default, meaning), Markdown
 KEYS: dict[str, tuple[str, str]] = {

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..arguments import did_you_mean
 from ..control.guards import servo_bandwidth
 from ..control.task.controller import TaskParameters, TaskSpaceGIDController
 from ..control.task.objectives import OBJECTIVES, JointLimits, Posture
@@ -33,6 +34,12 @@ from ..dynamics.frames import frame_id, frame_position
 from ..dynamics.model import RobotModel
 from ..errors import GIDError, ParameterError
 from ..reference.task import Circle, Hold, Offset, TaskExpression, TaskReference, Waypoints
+from ..sim.run import Run
+from . import compensation, loop, simulation
+from . import controller as controller_config
+from . import plant as plant_config
+from . import robot as robot_config
+from .base import is_task
 
 #: the keys of the task section
 KEYS = ("frame", "kind", "origin", "W", "reference", "orientation", "objectives", "task_damping", "jacobian_damping",
@@ -62,10 +69,6 @@ DEFAULT_OBJECTIVES = ("posture", "joint_limits")
 JOINT_ONLY = ("Q", "gamma", "beta", "delta", "kappa", "epsilon")
 #: the compensations a task controller takes (the others act on the joint-space error)
 TASK_COMPENSATIONS = ("observer", "coulomb", "none")
-
-
-def is_task(cfg) -> bool:
-    return cfg.data.get("task") is not None
 
 
 def check(cfg) -> None:
@@ -104,7 +107,7 @@ def check(cfg) -> None:
         if isinstance(x, str) and x not in TASK_COMPENSATIONS:
             raise cfg.error("controller.compensation", f"{', '.join(TASK_COMPENSATIONS)} in a task config ({x} acts "
                             "on the joint-space error)", comp)  # fmt: skip
-    if cfg.options().mode != "sampled":
+    if simulation.options(cfg).mode != "sampled":
         raise cfg.error("simulation.mode", "sampled in a task config (the task loop is the sampled one)",
                         cfg.section("simulation").get("mode"))  # fmt: skip
     parameters(cfg)
@@ -116,9 +119,9 @@ def check(cfg) -> None:
     reference(cfg)
     for k in ("kp", "kd"):
         if k in c:
-            cfg._number(c[k], f"controller.{k}", positive=True, unit="[1/s^2]" if k == "kp" else "[1/s]")
+            cfg.number(c[k], f"controller.{k}", positive=True, unit="[1/s^2]" if k == "kp" else "[1/s]")
     if "null_stiffness" in t:
-        cfg._number(t["null_stiffness"], "task.null_stiffness", nonneg=True, unit="[1/s^2]")
+        cfg.number(t["null_stiffness"], "task.null_stiffness", nonneg=True, unit="[1/s^2]")
 
 
 def parameters(cfg) -> TaskParameters:
@@ -128,12 +131,12 @@ def parameters(cfg) -> TaskParameters:
     kw: dict[str, Any] = {}
     for name in ("a1", "a2", "p", "rho_0"):
         if name in c:
-            kw[name] = cfg._number(c[name], f"controller.{name}")
+            kw[name] = cfg.number(c[name], f"controller.{name}")
     if "guard" in c:
         kw["guard"] = c["guard"]
     for name in ("task_damping", "jacobian_damping"):
         if name in t:
-            kw[name] = cfg._number(t[name], f"task.{name}")
+            kw[name] = cfg.number(t[name], f"task.{name}")
     if "scaling" in t:
         kw["scaling"] = t["scaling"]
     pose = t.get("kind", "position") == "pose"
@@ -141,9 +144,9 @@ def parameters(cfg) -> TaskParameters:
         W = t["W"]
         sizes = (3, 6) if pose else (3,)
         if isinstance(W, (int, float, str)) and not isinstance(W, bool):
-            kw["W"] = cfg._number(W, "task.W", positive=True) * np.eye(sizes[-1])
+            kw["W"] = cfg.number(W, "task.W", positive=True) * np.eye(sizes[-1])
         elif isinstance(W, list) and len(W) in sizes and all(isinstance(r, list) and len(r) == len(W) for r in W):
-            kw["W"] = np.array([[cfg._number(x, f"task.W[{i}][{j}]") for j, x in enumerate(r)]
+            kw["W"] = np.array([[cfg.number(x, f"task.W[{i}][{j}]") for j, x in enumerate(r)]
                                 for i, r in enumerate(W)])  # fmt: skip
         else:
             what = "a 3x3 (the position's) or 6x6" if pose else "a 3x3"
@@ -171,8 +174,6 @@ def _objective_items(cfg) -> list[tuple[str, dict]]:
     out = []
     for name, keys in objs.items():
         if name not in OBJECTIVE_KEYS:
-            from .config import did_you_mean
-
             raise cfg.error(f"task.objectives.{name}", f"an objective ({', '.join(OBJECTIVE_KEYS)})",
                             hint=did_you_mean(name, OBJECTIVE_KEYS))  # fmt: skip
         keys = keys or {}
@@ -184,7 +185,7 @@ def _objective_items(cfg) -> list[tuple[str, dict]]:
                 raise cfg.error(f"task.objectives.{name}.{k}", f"a key of {name} ({', '.join(OBJECTIVE_KEYS[name])})")
         for k in ("weight", "activation"):
             if k in keys:
-                cfg._number(keys[k], f"task.objectives.{name}.{k}", positive=True)
+                cfg.number(keys[k], f"task.objectives.{name}.{k}", positive=True)
         out.append((name, dict(keys)))
     return out
 
@@ -195,11 +196,11 @@ def objectives(cfg, robot: RobotModel, start: np.ndarray) -> list:
     out = []
     for name, keys in _objective_items(cfg):
         key = f"task.objectives.{name}"
-        kw = {k: cfg._number(keys[k], f"{key}.{k}", positive=True) for k in ("weight", "activation") if k in keys}
+        kw = {k: cfg.number(keys[k], f"{key}.{k}", positive=True) for k in ("weight", "activation") if k in keys}
         if name == "posture":
             nominal = start
             if "nominal" in keys:
-                nominal = np.array(cfg._vector(keys["nominal"], f"{key}.nominal", robot.nv, robot, unit="[rad or m]"))
+                nominal = np.array(cfg.vector(keys["nominal"], f"{key}.nominal", robot.nv, robot, unit="[rad or m]"))
             out.append(Posture(nominal, **kw))
         elif name == "joint_limits":
             out.append(JointLimits(lo, hi, **kw))
@@ -227,10 +228,10 @@ def reference(cfg, origin: np.ndarray | None = None) -> TaskReference:
 
     def point(name, default=None):
         v = r.get(name, default)
-        return np.array(cfg._vector(v, key + name, 3, unit="[m]"))
+        return np.array(cfg.vector(v, key + name, 3, unit="[m]"))
 
     def num(name, default=None, **kw):
-        return cfg._number(r.get(name, default), key + name, **kw)
+        return cfg.number(r.get(name, default), key + name, **kw)
 
     try:
         if kind == "circle":
@@ -245,10 +246,10 @@ def reference(cfg, origin: np.ndarray | None = None) -> TaskReference:
             pts = r["points"]
             if not isinstance(pts, list) or len(pts) < 2:
                 raise cfg.error(key + "points", "a list of at least two points [m]", pts)
-            ps = [np.array(cfg._vector(p, f"{key}points[{i}]", 3, unit="[m]")) for i, p in enumerate(pts)]
+            ps = [np.array(cfg.vector(p, f"{key}points[{i}]", 3, unit="[m]")) for i, p in enumerate(pts)]
             d = r["durations"]
-            ds = cfg._number(d, key + "durations", positive=True) if not isinstance(d, list) else [
-                cfg._number(x, f"{key}durations[{i}]", positive=True) for i, x in enumerate(d)]  # fmt: skip
+            ds = cfg.number(d, key + "durations", positive=True) if not isinstance(d, list) else [
+                cfg.number(x, f"{key}durations[{i}]", positive=True) for i, x in enumerate(d)]  # fmt: skip
             ref = Waypoints(ps, ds, num("t0", 0.0))
         elif kind == "hold":
             need("point")
@@ -279,14 +280,12 @@ def _orientation(cfg, start: np.ndarray | None) -> np.ndarray | None:
                         "yaw]} [rad]", v)  # fmt: skip
     import pinocchio as pin
 
-    return np.array(pin.rpy.rpyToMatrix(*cfg._vector(v["rpy"], "task.orientation.rpy", 3, unit="[rad]")))
+    return np.array(pin.rpy.rpyToMatrix(*cfg.vector(v["rpy"], "task.orientation.rpy", 3, unit="[rad]")))
 
 
 def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
     """The task run of ``cfg`` on ``robot``: a :class:`gid_pin.sim.run.Run` of a task controller."""
     from ..dynamics.ik import inverse_kinematics
-    from ..sim.run import Run
-    from . import compensation as compensation_config
 
     t, init = cfg.section("task"), cfg.section("initial")
     try:
@@ -295,7 +294,7 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
         raise cfg.error("task.frame", exc.expected or "", t["frame"]) from None
     lo, hi = robot.position_bounds()
     if "q" in init:
-        x0 = np.array(cfg._vector(init["q"], "initial.q", robot.nv, robot, unit="[rad or m]"))
+        x0 = np.array(cfg.vector(init["q"], "initial.q", robot.nv, robot, unit="[rad or m]"))
     else:  # the middle of the joint ranges (0 where a joint has no range), then IK to the path's start
         x0 = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (np.nan_to_num(lo) + np.nan_to_num(hi)), 0.0)
     origin = frame_position(robot, fid, robot.configuration(x0)) if t.get("origin", "world") == "start" else None
@@ -307,7 +306,7 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
             q0 = inverse_kinematics(robot, fid, ref(0.0).x, x0)
         except GIDError as exc:
             raise cfg.error("task.reference", f"a path whose start the frame reaches ({exc})") from None
-    u0 = np.array(cfg._vector(init["u"], "initial.u", robot.nv, robot, unit="[rad/s or m/s]")) if "u" in init \
+    u0 = np.array(cfg.vector(init["u"], "initial.u", robot.nv, robot, unit="[rad/s or m/s]")) if "u" in init \
         else np.zeros(robot.nv)
     if t.get("kind", "position") == "pose":  # the orientation held beside the path
         from ..dynamics.frames import frame_pose_state
@@ -317,14 +316,14 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
     prm = parameters(cfg)
     c = cfg.section("controller")
     kind = c.get("type", "gid")
-    watchdog = cfg.watchdog()
+    watchdog = controller_config.watchdog(cfg)
     start = robot.coordinates(q0)
     if kind == "gid":
         controller = TaskSpaceGIDController(robot, t["frame"], ref, prm, objectives(cfg, robot, start), watchdog)
     elif kind == "pink_gid":
         from ..control.task.pink_gid import PinkGIDController
 
-        opt = cfg.options()
+        opt = simulation.options(cfg)
         try:
             controller = PinkGIDController(robot, t["frame"], ref, prm.a1, prm.a2, opt.duration, opt.control_rate,
                                            watchdog=watchdog)  # fmt: skip
@@ -332,9 +331,9 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
             raise cfg.error("controller.type", str(exc), kind) from None
     else:
         omega = servo_bandwidth(prm.a1, prm.a2)
-        kp = cfg._number(c["kp"], "controller.kp", positive=True) if "kp" in c else omega * omega
-        kd = cfg._number(c["kd"], "controller.kd", positive=True) if "kd" in c else 2.0 * omega
-        k_n = cfg._number(t.get("null_stiffness", 10.0), "task.null_stiffness", nonneg=True)
+        kp = cfg.number(c["kp"], "controller.kp", positive=True) if "kp" in c else omega * omega
+        kd = cfg.number(c["kd"], "controller.kd", positive=True) if "kd" in c else 2.0 * omega
+        k_n = cfg.number(t.get("null_stiffness", 10.0), "task.null_stiffness", nonneg=True)
         if kind == "task_qp":
             from ..control.task.task_qp import TaskQPController
 
@@ -345,11 +344,11 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
         else:
             cls = OperationalSpaceController if kind == "operational_space" else CartesianImpedanceController
             controller = cls(robot, t["frame"], ref, kp, kd, start, k_n, watchdog)
-    opt = cfg.options()
-    controller = compensation_config.wrap(controller, cfg.compensation(opt), prm.a1, prm.a2)
-    spec, _ = cfg.plant_parts(robot, plant)
-    return Run(controller, q0, u0, opt, None, spec, cfg.loop_options(robot), locked_joints=cfg.locked_joints,
-                   plant_base=plant)  # fmt: skip
+    opt = simulation.options(cfg)
+    controller = compensation.wrap(controller, compensation.spec(cfg, opt), prm.a1, prm.a2)
+    spec, _ = plant_config.plant_parts(cfg, robot, plant)
+    return Run(controller, q0, u0, opt, None, spec, loop.loop_options(cfg, robot),
+               locked_joints=robot_config.locked_joints(cfg), plant_base=plant)  # fmt: skip
 
 
 __all__ = ["DEFAULT_OBJECTIVES", "KEYS", "OBJECTIVE_KEYS", "TASK_CONTROLLER_TYPES", "TASK_REFERENCE_KEYS", "build",

@@ -1,0 +1,28 @@
+"""A config built against a robot: the :class:`gid_pin.sim.run.Run` of a joint-space config, or of a task config
+(:func:`gid_pin.config.task.build`)."""
+
+from __future__ import annotations
+
+from ..dynamics.model import RobotModel
+from ..sim.run import Run
+from . import compensation, controller, initial, loop, plant, reference, robot, simulation, task
+from .base import ConfigData, is_task
+
+
+def build(cfg: ConfigData, model: RobotModel, plant_model: RobotModel | None = None) -> Run:
+    """Resolve sizes and joint names against ``model`` (the controller's) and build the run; ``plant_model``: the
+    plant's own model (robot.plant_urdf), if not the controller's."""
+    if is_task(cfg):
+        return task.build(cfg, model, plant_model)
+    params = controller.parameters(cfg, model.nv)
+    ref = reference.reference(cfg, model)
+    q0, u0 = initial.joint_start(cfg, model, ref(0.0).q)
+    law = controller.joint_controller(cfg, model, ref, params, q0)
+    opt = simulation.options(cfg)
+    law = compensation.wrap(law, compensation.spec(cfg, opt), params.a1, params.a2)
+    spec, continuous_plant = plant.plant_parts(cfg, model, plant_model)
+    return Run(law, q0, u0, opt, continuous_plant, spec, loop.loop_options(cfg, model),
+               locked_joints=robot.locked_joints(cfg), plant_base=plant_model)  # fmt: skip
+
+
+__all__ = ["build"]

@@ -1,0 +1,97 @@
+"""The ``reference:`` section of a joint-space config: q_r(t) of the paper's RP example, a sinusoid, a quintic or an
+expression in t per joint; without it, :func:`gid_pin.config.defaults.default_reference`."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+from ..dynamics.model import RobotModel
+from ..errors import ExpressionError
+from ..reference.expression import Expression
+from ..reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
+from .base import ConfigData
+from .defaults import default_reference
+
+#: each reference type and its keys
+REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
+    "paper_rp": ("l",),
+    "sinusoid": ("offset", "amplitude", "frequency", "phase"),
+    "quintic": ("start", "goal", "duration", "t0"),
+    "expression": ("expressions",),
+}
+KEYS = ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v}))
+
+
+def reference(cfg: ConfigData, robot: RobotModel) -> Reference:
+    """The reference of the config, or :func:`gid_pin.config.defaults.default_reference` when it has none."""
+    if "reference" not in cfg.data or cfg.data["reference"] is None:
+        return default_reference(robot)
+    r = cfg.section("reference")
+    n = robot.nv
+    kind = r.get("type")
+    if not isinstance(kind, str) or kind not in REFERENCE_KEYS:
+        raise cfg.error("reference.type", f"one of {', '.join(REFERENCE_KEYS)}", kind)
+    for k in r:
+        if k != "type" and k not in REFERENCE_KEYS[kind]:
+            raise cfg.error(f"reference.{k}", f"a key of a {kind} reference ({', '.join(REFERENCE_KEYS[kind])})")
+    if kind == "paper_rp":
+        if n != 2:
+            raise cfg.error(
+                "reference.type", f"paper_rp only for a 2-joint RP arm; the model has {n} joints", kind
+            )
+        return PaperRPReference(cfg.number(r.get("l", 1.0), "reference.l", positive=True, unit="[m]"))
+    if kind == "sinusoid":
+
+        def vec(name, default, **kw):
+            v = r.get(name, default)
+            if isinstance(v, (int, float, str)) and not isinstance(v, bool):
+                return [cfg.number(v, f"reference.{name}", **kw)] * n
+            return cfg.vector(v, f"reference.{name}", n, robot, **kw)
+
+        return Sinusoid(
+            vec("offset", 0.0), vec("amplitude", 0.0), vec("frequency", 0.0, nonneg=True), vec("phase", 0.0)
+        )
+    if kind == "quintic":
+        for k in ("start", "goal", "duration"):
+            if k not in r:
+                raise cfg.error(f"reference.{k}", "this key for a quintic reference")
+        return Quintic(
+            cfg.vector(r["start"], "reference.start", n, robot),
+            cfg.vector(r["goal"], "reference.goal", n, robot),
+            cfg.number(r["duration"], "reference.duration", positive=True, unit="[s]"),
+            cfg.number(r.get("t0", 0.0), "reference.t0", unit="[s]"),
+        )
+    exprs = r.get("expressions")
+    if isinstance(exprs, Mapping):
+        names = robot.joint_names
+        for k in exprs:
+            if k not in names:
+                raise cfg.error(f"reference.expressions.{k}", f"a joint of the model ({', '.join(names)})")
+        missing = [k for k in names if k not in exprs]
+        if missing:
+            raise cfg.error(
+                "reference.expressions", f"an expression for every joint; missing {', '.join(missing)}"
+            )
+        items = [(f"reference.expressions.{k}", exprs[k]) for k in names]
+    elif isinstance(exprs, list) and len(exprs) == n:
+        items = [(f"reference.expressions[{i}]", e) for i, e in enumerate(exprs)]
+    else:
+        raise cfg.error(
+            "reference.expressions", f"a list of {n} expressions in t or a mapping joint -> expression", exprs
+        )
+    texts = []
+    for key, e in items:
+        text = str(e) if isinstance(e, (int, float)) and not isinstance(e, bool) else e
+        try:
+            ex = Expression(text)
+            ok = all(math.isfinite(f(0.0)) for f in (ex, ex.d1, ex.d2))
+        except (ExpressionError, ValueError, ZeroDivisionError, OverflowError) as exc:
+            raise cfg.error(key, "an expression in t such as pi*sin(pi/6*t)", f"{e} ({exc})") from None
+        if not ok:
+            raise cfg.error(key, "an expression finite at t = 0 with its derivatives", e)
+        texts.append(text)
+    return ExpressionReference(texts)
+
+
+__all__ = ["KEYS", "REFERENCE_KEYS", "reference"]

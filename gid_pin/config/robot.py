@@ -1,0 +1,93 @@
+"""The ``robot:`` section: how the URDF is loaded (locked joints, gravity, inertias, mesh packages), the plant's
+own URDF, and the arm's rated payload."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from ..arguments import did_you_mean
+from ..dynamics.model import RobotModel
+from ..dynamics.urdf_check import NONPHYSICAL_INERTIA
+from ..errors import JointNotFound, ParameterError
+from .base import ConfigData
+
+KEYS = ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs", "rated_payload")
+
+
+def locked_joints(cfg: ConfigData) -> dict[str, float]:
+    """robot.locked_joints: joint name -> the coordinate it is locked at [rad or m]."""
+    locked = cfg.section("robot").get("locked_joints") or {}
+    return {str(k): cfg.number(v, f"robot.locked_joints.{k}") for k, v in locked.items()}
+
+
+def gravity(cfg: ConfigData) -> list[float] | None:
+    """robot.gravity [m/s^2], or None (the URDF loader's default)."""
+    g = cfg.section("robot").get("gravity")
+    if g is None:
+        return None
+    return cfg.vector(g, "robot.gravity", 3, unit="[m/s^2]")
+
+
+def nonphysical_inertia(cfg: ConfigData) -> str:
+    v = cfg.section("robot").get("nonphysical_inertia", "error")
+    if not isinstance(v, str) or v not in NONPHYSICAL_INERTIA:
+        raise cfg.error("robot.nonphysical_inertia", f"one of {', '.join(NONPHYSICAL_INERTIA)}", v)
+    return v
+
+
+def package_dirs(cfg: ConfigData) -> list[Path]:
+    """robot.package_dirs: the directories the user names for ``package://`` meshes (relative to the config)."""
+    v = cfg.section("robot").get("package_dirs")
+    if v is None:
+        return []
+    if not isinstance(v, list) or not all(isinstance(x, str) and x for x in v):
+        raise cfg.error("robot.package_dirs", "a list of directories (relative to the config file)", v)
+    return [Path(x) if Path(x).is_absolute() else cfg.base_dir / x for x in v]
+
+
+def rated_payload(cfg: ConfigData) -> float | None:
+    """robot.rated_payload [kg]: the payload the arm is rated for (the robustness matrix's payload_rated case)."""
+    v = cfg.section("robot").get("rated_payload")
+    return None if v is None else cfg.number(v, "robot.rated_payload", positive=True, unit="[kg]")
+
+
+def plant_urdf(cfg: ConfigData) -> Path | None:
+    """robot.plant_urdf: the plant's own URDF (relative to the config), or None (the controller's)."""
+    p = cfg.section("robot").get("plant_urdf")
+    return None if p is None else (cfg.base_dir / p if not Path(p).is_absolute() else Path(p))
+
+
+def check(cfg: ConfigData) -> None:
+    """Every key of the section that needs no robot."""
+    locked = cfg.section("robot").get("locked_joints")
+    if locked is not None and not isinstance(locked, Mapping):
+        raise cfg.error("robot.locked_joints", "a mapping joint name -> coordinate [rad or m]", locked)
+    locked_joints(cfg)
+    gravity(cfg)
+    nonphysical_inertia(cfg)
+    package_dirs(cfg)
+    rated_payload(cfg)
+    plant = cfg.section("robot").get("plant_urdf")
+    if plant is not None and not isinstance(plant, str):
+        raise cfg.error("robot.plant_urdf", "a path to a URDF file", plant)
+
+
+def load_model(urdf: str | Path, cfg: ConfigData) -> RobotModel:
+    """The URDF loaded with the config's locked joints and gravity (a bad locked joint names the config's key)."""
+    from ..dynamics.model import load_urdf
+
+    try:
+        return load_urdf(urdf, locked_joints(cfg), gravity(cfg), package_dirs=package_dirs(cfg),
+                         nonphysical_inertia=nonphysical_inertia(cfg))  # fmt: skip
+    except JointNotFound as exc:
+        raise cfg.error("robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name,
+                        did_you_mean(exc.name, exc.valid)) from None  # fmt: skip
+    except ParameterError as exc:
+        if exc.key is None or not exc.key.startswith("package_dirs"):
+            raise
+        raise cfg.error(f"robot.{exc.key}", exc.expected or "", exc.got) from None
+
+
+__all__ = ["KEYS", "check", "gravity", "load_model", "locked_joints", "nonphysical_inertia", "package_dirs",
+           "plant_urdf", "rated_payload"]  # fmt: skip

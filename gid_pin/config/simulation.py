@@ -1,0 +1,38 @@
+"""The ``simulation:`` section: the run's duration, the loop (continuous or sampled) and its steps."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..errors import ParameterError
+from ..sim.options import SimulationOptions
+from .base import ConfigData, is_task
+
+KEYS = ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step", "mode",
+        "control_rate", "plant_dt")  # fmt: skip
+
+
+def options(cfg: ConfigData) -> SimulationOptions:
+    """The section as :class:`SimulationOptions` (a task config runs sampled unless it says otherwise, which
+    :func:`gid_pin.config.task.check` refuses); ``plant_dt`` is checked here and read by :mod:`.plant`."""
+    s = cfg.section("simulation")
+    key = "simulation."
+    kw: dict[str, Any] = {}
+    for name in ("duration", "dt", "log_interval", "divergence_threshold", "rtol", "atol", "max_step",
+                 "control_rate"):  # fmt: skip
+        if name in s:
+            kw[name] = cfg.number(s[name], key + name)
+    for name in ("integrator", "mode"):
+        if name in s:
+            kw[name] = s[name]
+    if "mode" not in s and is_task(cfg):
+        kw["mode"] = "sampled"  # the task loop is the sampled one
+    if "plant_dt" in s:
+        cfg.number(s["plant_dt"], key + "plant_dt", positive=True, unit="[s]")
+    try:
+        return SimulationOptions(**kw)
+    except ParameterError as exc:
+        raise cfg.error(key + (exc.key or ""), exc.expected or str(exc), s.get(exc.key)) from None
+
+
+__all__ = ["KEYS", "options"]
