@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 import gid_pin as gp
-from gid_pin.dynamics.robots import UnknownRobot, find_robot, package_dirs_for, robot_names
+from gid_pin.dynamics.packages import package_dirs_for
+from gid_pin.dynamics.robots import UnknownRobot, find_robot, robot_names
 
 
 def test_names_are_the_fixed_base_urdf_models():
@@ -28,56 +27,6 @@ def test_find_robot_gives_an_existing_urdf_and_package_dirs_that_resolve_its_mes
     assert any((d / rest).is_file() for d in entry.package_dirs), mesh
     assert [d.name for d in package_dirs_for(entry.urdf)] == ["example-robot-data"]  # nothing wider
     assert any((d / rest).is_file() for d in package_dirs_for(entry.urdf)), mesh
-
-
-def _package(root, name: str, xml: bool):
-    """A ROS-style package root/name with urdf/arm.urdf (the RP arm) and meshes/part.stl."""
-    from conftest import RP_URDF
-
-    pkg = root / name
-    (pkg / "urdf").mkdir(parents=True)
-    (pkg / "meshes").mkdir()
-    if xml:
-        (pkg / "package.xml").write_text(f"<package format='3'><name>{name}</name></package>")
-    (pkg / "meshes" / "part.stl").write_text(STL)
-    urdf = pkg / "urdf" / "arm.urdf"
-    urdf.write_text(RP_URDF.read_text())
-    return pkg, urdf
-
-
-STL = ("solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1 0 0\nvertex 0 0.1 0\nendloop\nendfacet\n"
-       "endsolid s\n")
-
-
-def test_a_ros_package_above_the_urdf_is_its_package_directory(tmp_path):
-    pkg, urdf = _package(tmp_path, "my_arm_description", xml=True)
-    dirs = package_dirs_for(urdf)
-    assert dirs[0] == pkg.resolve() and tmp_path.resolve() not in dirs  # the package, not its parent
-
-
-def test_a_directory_named_after_a_mesh_package_is_that_package(tmp_path):
-    pkg, urdf = _package(tmp_path, "arm_meshes", xml=False)
-    assert pkg.resolve() not in package_dirs_for(urdf)  # no package.xml and no mesh names it: not a package
-    assert package_dirs_for(urdf, packages={"arm_meshes"})[0] == pkg.resolve()
-
-
-def test_package_directories_are_never_bare_ancestors_nor_too_wide(tmp_path):
-    from gid_pin.dynamics.robots import too_wide
-
-    urdf = tmp_path / "a" / "b" / "arm.urdf"
-    urdf.parent.mkdir(parents=True)
-    urdf.write_text("<robot/>")
-    dirs = package_dirs_for(urdf)
-    assert not any(urdf.resolve().is_relative_to(d) for d in dirs)  # no ancestor of the URDF is a package
-    for d in ("/", "/tmp", "/home", "/root", "/home/someone", str(Path.home())):
-        assert too_wide(Path(d)), d
-    assert not too_wide(tmp_path)
-    (tmp_path / "package.xml").write_text("<package/>")
-    assert package_dirs_for(urdf)[0] == tmp_path.resolve()  # a package.xml above: that package
-    with pytest.raises(gp.ParameterError, match=r"package_dirs\[0\]: expected a package's directory, not /"):
-        package_dirs_for(urdf, named=["/"])
-    with pytest.raises(gp.ParameterError, match=r"package_dirs\[0\]: expected an existing directory"):
-        package_dirs_for(urdf, named=[tmp_path / "nowhere"])
 
 
 def test_unknown_name_lists_the_valid_ones():

@@ -77,7 +77,7 @@ def mesh_args(p: argparse.ArgumentParser) -> None:
 
 def add_package_dirs(cfg, dirs: list[str]) -> None:
     """--package-dir DIR: checked here (an error names the flag), then added to the config's robot.package_dirs."""
-    from ..dynamics.robots import too_wide
+    from ..dynamics.packages import too_wide
 
     absolute = []
     for d in dirs:

@@ -49,7 +49,7 @@ class RobotModel:
     model: pin.Model
     source: str = "<model>"
     #: where ``package://`` meshes of the URDF resolve, and (with the URDF's directory) the only places a mesh is read
-    #: from (visualisation; :func:`gid_pin.dynamics.robots.package_dirs_for`)
+    #: from (visualisation; :func:`gid_pin.dynamics.packages.package_dirs_for`)
     package_dirs: tuple[str, ...] = ()
     #: load meshes outside the URDF's and the package directories (--allow-mesh-outside)
     allow_mesh_outside: bool = False
@@ -293,7 +293,7 @@ def load_urdf(
         package_dirs: directories in which ``package://`` meshes resolve, and from which (with the
             URDF's own directory) meshes may be read (only the viewer loads meshes), besides
             example-robot-data's package and the ROS package the URDF lies in (see
-            :func:`gid_pin.dynamics.robots.package_dirs_for`).
+            :func:`gid_pin.dynamics.packages.package_dirs_for`).
         nonphysical_inertia: ``error`` (default) or ``warn`` for a moving link whose inertia no
             rigid body has (see :func:`gid_pin.dynamics.urdf_check.check_urdf`).
 
@@ -341,7 +341,7 @@ def load_urdf(
             raise URDFError(str(path), "every joint is locked: nothing is left to control")
     g = arguments.vector("gravity", DEFAULT_GRAVITY if gravity is None else gravity, 3, "[m/s^2]")
     model.gravity.linear = g
-    from .robots import package_dirs_for
+    from .packages import package_dirs_for
     from .urdf_check import mesh_packages
 
     dirs = package_dirs_for(path, package_dirs or (), mesh_packages(urdf))

@@ -4,13 +4,11 @@ example-robot-data-loaders describes each model by a loader class (``robots_load
 We read only the class attributes (the URDF path and whether the model has a free-flyer
 base), never instantiate the loader: that would build the geometry and the collision
 pairs, which the law does not need.  ``package://`` meshes resolve through
-:func:`package_dirs_for`, which also bounds where a mesh may be read from.
+:func:`gid_pin.dynamics.packages.package_dirs_for`, which also bounds where a mesh may be read from.
 """
 
 from __future__ import annotations
 
-import os
-from collections.abc import Collection
 from dataclasses import dataclass
 from os.path import join, normpath
 from pathlib import Path
@@ -109,73 +107,4 @@ def load_with_locks(urdf: str | Path, max_locks: int = 40, nonphysical_inertia: 
     raise URDFError(str(urdf), f"still does not load after locking {len(locked)} joints")
 
 
-def too_wide(d: Path) -> bool:
-    """Is d a directory that must never count as a package as a whole: ``/``, a top-level directory such as
-    ``/tmp`` or ``/home``, or a home directory (the user's own, or any directly under /home, /Users, or /root)?"""
-    d = Path(os.path.abspath(d))
-    if len(d.parts) < 3 or d == Path("/root"):
-        return True
-    homes = {Path(os.path.abspath(Path.home()))}
-    return d in homes or (len(d.parts) == 3 and d.parts[1] in ("home", "Users"))
-
-
-def erd_package_dir() -> Path | None:
-    """example-robot-data's own package directory (``share/example-robot-data``), where its
-    ``package://example-robot-data/robots/...`` meshes resolve; None where it is not installed."""
-    try:
-        from example_robot_data.robots_loader import getModelPath
-
-        model_path = Path(normpath(getModelPath(join("panda_description", "urdf", "panda.urdf"))))
-    except Exception:  # noqa: BLE001 - example-robot-data is optional for a URDF given by path
-        return None
-    return model_path.parent  # model_path is share/example-robot-data/robots
-
-
-def ros_packages_above(urdf: Path, names: Collection[str] = ()) -> list[Path]:
-    """The ROS packages a URDF lies in: the nearest ancestor holding a ``package.xml``, and for each package name
-    its ``package://`` meshes use, the nearest ancestor of that name; never a directory that is :func:`too_wide`."""
-    found: list[Path] = []
-    wanted = set(names)
-    have_xml = False
-    for d in Path(urdf).resolve().parents:
-        if too_wide(d):
-            break
-        if not have_xml and (d / "package.xml").is_file():
-            found.append(d)
-            have_xml = True
-        if d.name in wanted:
-            found.append(d)
-            wanted.discard(d.name)
-    return found
-
-
-def package_dirs_for(urdf: str | Path, named: Collection[str | os.PathLike] = (),
-                     packages: Collection[str] = ()) -> tuple[Path, ...]:  # fmt: skip
-    """The package directories of a URDF given by path: where its ``package://`` meshes resolve, and the only
-    places (with the URDF's own directory) from which a mesh is read.
-
-    They are the directories the user names (``named``: robot.package_dirs, --package-dir), example-robot-data's
-    package directory, and the ROS convention (:func:`ros_packages_above`; ``packages`` are the names the URDF's
-    ``package://`` meshes use).  Never a bare ancestor of the URDF, and never ``/`` or a home directory as a whole
-    (:func:`too_wide`): a named one is refused with :class:`~gid_pin.errors.ParameterError`.
-    """
-    from ..errors import ParameterError
-
-    dirs: list[Path] = []
-    for i, d in enumerate(named):
-        p = Path(d).expanduser().resolve()
-        if not p.is_dir():
-            raise ParameterError.invalid(f"package_dirs[{i}]", "an existing directory", str(d))
-        if too_wide(p):
-            raise ParameterError.invalid(f"package_dirs[{i}]", "a package's directory, not / or a top-level or "
-                                         "home directory as a whole", str(d))  # fmt: skip
-        dirs.append(p)
-    dirs += ros_packages_above(Path(urdf), packages)
-    erd = erd_package_dir()
-    if erd is not None:
-        dirs.append(erd)
-    return tuple(dict.fromkeys(dirs))
-
-
-__all__ = ["RobotEntry", "UnknownRobot", "erd_package_dir", "find_robot", "free_flyer_names", "load_with_locks",
-           "package_dirs_for", "robot_names", "ros_packages_above", "too_wide", "urdf_of"]
+__all__ = ["RobotEntry", "UnknownRobot", "find_robot", "free_flyer_names", "load_with_locks", "robot_names", "urdf_of"]

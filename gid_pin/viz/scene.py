@@ -58,7 +58,7 @@ def _inside(path: Path, roots: list[Path]) -> bool:
 def mesh_roots(urdf: Path, package_dirs: tuple[str, ...]) -> list[Path]:
     """The directories a mesh may be read from: the URDF's own (unless it is ``/`` or a home directory as a
     whole) and the package directories."""
-    from ..dynamics.robots import too_wide
+    from ..dynamics.packages import too_wide
 
     own = urdf.resolve().parent
     return [*([] if too_wide(own) else [own]), *(Path(d) for d in package_dirs)]
