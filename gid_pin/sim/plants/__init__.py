@@ -1,0 +1,47 @@
+"""Plants for a sampled loop: the simulated robot that a controller's held torque drives.
+
+A plant integrates (3)-(4), M(q) u_dot + C(q, u) u + G(q) = F + F_friction, with its own
+step ``plant_dt``, over one control period during which F is held (zero-order hold).
+
+- :class:`PinocchioPlant`: ABA of Pinocchio, RK4 with step ``plant_dt``.
+- :class:`MuJoCoPlant`: MuJoCo (the optional extra ``gid_pin[mujoco]``) built from the same
+  URDF, visuals and collisions stripped, contacts and joint limits off, RK4 with step
+  ``plant_dt``.  At load it checks M(q) and C(q, u) u + G(q) against Pinocchio.
+
+Both take the same :class:`PlantSpec` of perturbations: masses and inertias scaled, a point
+payload at a named link, and joint friction (viscous and Coulomb) on top of the URDF's own
+``<dynamics damping friction>``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ...dynamics.model import RobotModel
+from .mujoco import MuJoCoPlant, mujoco_urdf
+from .pinocchio import PinocchioPlant
+from .spec import (
+    COM_SHIFT_DIRECTION,
+    ENGINES,
+    MUJOCO_TOLERANCE,
+    PAYLOAD_INERTIA,
+    Payload,
+    PlantError,
+    PlantSpec,
+    Push,
+    last_link,
+    link_names,
+    perturbed_model,
+)
+
+
+def make_plant(robot: RobotModel, urdf: str | Path, locked_joints: dict[str, float] | None, spec: PlantSpec):
+    """The plant of ``spec.engine`` for the controller's model ``robot`` (loaded from ``urdf``)."""
+    if spec.engine == "mujoco":
+        return MuJoCoPlant(robot, urdf, locked_joints, spec)
+    return PinocchioPlant(robot, spec)
+
+
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "MuJoCoPlant", "PAYLOAD_INERTIA", "Payload",
+           "PinocchioPlant", "PlantError", "PlantSpec", "Push", "last_link", "link_names", "make_plant", "mujoco_urdf",
+           "perturbed_model"]  # fmt: skip

@@ -1,0 +1,110 @@
+"""The plant integrated by RK4 on Pinocchio's ABA, with the spec's friction, payload (or pick-up) and push."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ...dynamics.model import RobotModel
+from .spec import PlantSpec, Push, joint_frictions, perturbed_model
+
+
+class PinocchioPlant:
+    """The robot integrated by RK4 on Pinocchio's ABA, with step ``plant_dt``, F held over each period."""
+
+    engine = "pinocchio"
+
+    def __init__(self, robot: RobotModel, spec: PlantSpec = PlantSpec()):
+        self.spec = spec
+        self.robot = perturbed_model(robot, spec)  #: the plant's model (with its payload, once picked up)
+        pickup = spec.payload is not None and spec.payload.at is not None
+        #: the model before the pick-up, and the time of it (None: the payload is there from the start)
+        self._before = perturbed_model(robot, spec, with_payload=False) if pickup else None
+        self.viscous, self.coulomb = joint_frictions(self.robot, spec)
+        self._has_friction = bool(self.viscous.any() or self.coulomb.any())
+        self._push = _PushForces(self.robot, spec.push) if spec.push is not None else None
+        self.q = self.robot.neutral.copy()
+        self.u = np.zeros(self.robot.nv)
+        self.t = 0.0  #: the plant's time [s]
+
+    @property
+    def time_dependent(self) -> bool:
+        """Does the plant change with time (a pick-up, a push)? Then only the Python loop runs it."""
+        return self._before is not None or self._push is not None
+
+    def reset(self, q: np.ndarray, u: np.ndarray) -> None:
+        self.q = np.array(q, dtype=float)
+        self.u = np.array(u, dtype=float)
+        self.t = 0.0
+
+    def model_at(self, t: float) -> RobotModel:
+        """The plant's model at time t: before the pick-up, or with the payload."""
+        if self._before is not None and t < self.spec.payload.at:
+            return self._before
+        return self.robot
+
+    def friction(self, u: np.ndarray) -> np.ndarray:
+        """Joint friction force [N m or N]: -b u - c tanh(u / coulomb_velocity)."""
+        return -self.viscous * u - self.coulomb * np.tanh(u / self.spec.coulomb_velocity)
+
+    def acceleration(self, q: np.ndarray, u: np.ndarray, F: np.ndarray, t: float | None = None) -> np.ndarray:
+        """u_dot at (q, u) with F applied (and the friction, the push and the payload of time t, when given)."""
+        if self._has_friction:
+            F = F + self.friction(u)
+        if t is None:
+            return self.robot.forward_dynamics(q, u, F)
+        robot = self.model_at(t)
+        if self._push is not None and self._push.push.active(t):
+            return self._push.acceleration(robot, q, u, F)
+        return robot.forward_dynamics(q, u, F)
+
+    def advance(self, F: np.ndarray, duration: float) -> None:
+        """Integrate over ``duration`` [s] with F held, in RK4 steps of at most plant_dt.
+
+        A push or a pick-up changes the plant between the steps of RK4, at the step's start time: the
+        events fall on the plant's step grid."""
+        n = max(1, math.ceil(duration / self.spec.plant_dt - 1e-9))
+        h = duration / n
+        integrate = self.robot.integrate
+        timed = self.time_dependent
+        q, u = self.q, self.u
+        for j in range(n):
+            t = self.t + j * h if timed else None
+            acc = self.acceleration
+            a1 = acc(q, u, F, t)
+            u2 = u + h / 2 * a1
+            a2 = acc(integrate(q, h / 2 * u), u2, F, t)
+            u3 = u + h / 2 * a2
+            a3 = acc(integrate(q, h / 2 * u2), u3, F, t)
+            u4 = u + h * a3
+            a4 = acc(integrate(q, h * u3), u4, F, t)
+            q = integrate(q, h / 6 * (u + 2 * u2 + 2 * u3 + u4))
+            u = u + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        self.q, self.u = q, u
+        self.t += duration
+
+
+class _PushForces:
+    """A push as Pinocchio's external forces: the world force at the carrying body's centre of mass, in the local
+    frame of its joint, for ABA."""
+
+    def __init__(self, robot: RobotModel, push: Push):
+        self.push = push
+        frame = robot.model.frames[robot.model.getFrameId(push.link)]
+        self.joint = frame.parentJoint
+        self.force = np.asarray(push.force, dtype=float)
+
+    def acceleration(self, robot: RobotModel, q: np.ndarray, u: np.ndarray, F: np.ndarray) -> np.ndarray:
+        model, data = robot.model, robot.data
+        pin.forwardKinematics(model, data, q)
+        f_local = data.oMi[self.joint].rotation.T @ self.force
+        c = model.inertias[self.joint].lever  # the body's centre of mass, in the joint frame
+        fext = pin.StdVec_Force()
+        for i in range(model.njoints):
+            fext.append(pin.Force(f_local, np.cross(c, f_local)) if i == self.joint else pin.Force.Zero())
+        return pin.aba(model, data, q, u, F, fext).copy()
+
+
+__all__ = ["PinocchioPlant"]
