@@ -62,3 +62,75 @@ def test_nothing_imports_upward():
             if RANK[dst] > RANK[src] or (src, dst) in PEERS_APART:
                 bad.append(f"{path.relative_to(ROOT)} imports {mod}")
     assert bad == [], "\n".join(bad)
+
+
+def import_graph() -> dict[str, set[str]]:
+    """gid_pin's modules (a package is its __init__) -> the gid_pin modules each imports, lazy imports included; an
+    import of a name inside a module is an edge to that module."""
+    modules = {}
+    for path in PKG.rglob("*.py"):
+        modules["gid_pin." + ".".join(path.relative_to(PKG).with_suffix("").parts).removesuffix(".__init__")] = path
+    graph = {}
+    for name, path in modules.items():
+        if name == "gid_pin":
+            continue  # the package's API gathers every layer
+        deps = set()
+        for mod in imports(path):
+            while mod not in modules and "." in mod:  # from .x import name: the module x
+                mod = mod.rsplit(".", 1)[0]
+            if mod in modules and mod not in (name, "gid_pin"):
+                deps.add(mod)
+        graph[name] = deps
+    return graph
+
+
+def circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan): each is an import circle."""
+    index, low, stack, on, found = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                found.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_the_circle_finder_finds_a_circle():
+    assert circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert circles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_module_imports_a_module_that_imports_it_back():
+    """No import circle anywhere in gid_pin (STYLE.md: a helper two modules need lives below both)."""
+    found = circles(import_graph())
+    assert found == [], "import circles: " + "; ".join(" <-> ".join(c) for c in found)
+
+
+#: the largest a module may grow [lines] (STYLE.md: small modules, one concept each)
+MAX_MODULE_LINES = 500
+
+
+def test_no_module_is_longer_than_the_limit():
+    long = {str(p.relative_to(ROOT)): n for p in PKG.rglob("*.py") if (n := len(p.read_text().splitlines()))
+            > MAX_MODULE_LINES}  # fmt: skip
+    assert long == {}, f"modules over {MAX_MODULE_LINES} lines: {long}"

@@ -17,12 +17,10 @@ from typing import Any
 import numpy as np
 
 from ..signals import signals_blocked
-from .result import SimulationResult
+from .result import SimulationResult, summary
 
 #: per-joint columns of a joint-space run's trajectory.csv, in order
 JOINT_COLUMNS = ("q", "u", "u_r", "q_r", "qd_r", "F")
-#: the window at the end of a run over which the tail's largest error is taken [s] (half a shorter run)
-TAIL_WINDOW = 10.0
 
 
 def trajectory_header(joint_names: list[str]) -> list[str]:
@@ -60,74 +58,6 @@ def trajectory_rows(res: SimulationResult) -> np.ndarray:
     blocks = [getattr(res, c) for c in JOINT_COLUMNS]
     per_joint = np.stack(blocks, axis=2).reshape(len(res.t), n * len(JOINT_COLUMNS))
     return np.column_stack([res.t, per_joint, res.phi, res.e_u_norm, res.realisation])
-
-
-def effort_exceeded(res: SimulationResult, effort: np.ndarray) -> dict[str, float]:
-    """The joints whose largest |F| (applied, or commanded before a saturation) exceeded the URDF's effort limit:
-    joint -> that |F| over the limit."""
-    peak = np.max(np.abs(res.F), axis=0) if len(res.t) else np.zeros(len(res.joint_names))
-    if res.loop_stats is not None:
-        peak = np.maximum(peak, res.loop_stats.peak_command)
-    return {j: float(peak[i] / effort[i]) for i, j in enumerate(res.joint_names)
-            if np.isfinite(effort[i]) and peak[i] > effort[i]}  # fmt: skip
-
-
-def tail_window(res: SimulationResult) -> float:
-    """The tail the summary judges [s]: the last :data:`TAIL_WINDOW` seconds, or the last half of a shorter run."""
-    return min(TAIL_WINDOW, 0.5 * res.final_time)
-
-
-def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str, Any]:
-    """The run's summary (the keys of summary.json).
-
-    Every run: status, message, final_time, steps, wall_time_s, max_abs_force per joint, the tail's window
-    ``tail_window_s`` (:func:`tail_window`), and a sampled run's ``loop``.  A joint-space run: final_error_norm =
-    |e_q(T)|, final_velocity_error_norm = |u(T) - q_r_dot(T)| (tracking velocity error), final_e_u_norm,
-    rms_error = sqrt(mean over logged rows of |e_q|^2), tail_max_error_norm.  A task run: frame,
-    final_task_error_norm = |e_x(T)|, tail_max_task_error_norm, min_joint_limit_margin, min_manipulability, and a
-    pose task's final and tail orientation errors.  With the URDF's ``effort`` limits: effort_limit per joint, and
-    effort_exceeded, the joints whose largest |F| passed it (that |F| over the limit; {} when none did).
-    """
-    rows = len(res.t) > 0
-    window = tail_window(res)
-    out: dict[str, Any] = {"status": res.status, "message": res.message}
-    if res.task:
-        e = res.e_x_norm
-        out.update({"frame": res.frame, "final_time": res.final_time,
-                    "final_task_error_norm": float(e[-1]) if rows else None, "tail_window_s": window,
-                    "tail_max_task_error_norm": res.tail_max(window) if rows else None,
-                    "min_joint_limit_margin": float(np.min(res.margin)) if rows else None,
-                    "min_manipulability": float(np.min(res.manipulability)) if rows else None})  # fmt: skip
-        if res.orientation_error is not None and rows:
-            tail = res.t >= res.final_time - window - 1e-9
-            out["final_orientation_error"] = float(res.orientation_error[-1])
-            out["tail_max_orientation_error"] = float(np.max(res.orientation_error[tail]))
-    else:
-        e_q = res.e_q_norm
-        out.update({"final_time": res.final_time, "final_error_norm": float(e_q[-1]) if rows else None,
-                    "final_velocity_error_norm": float(np.linalg.norm(res.u[-1] - res.qd_r[-1])) if rows else None,
-                    "final_e_u_norm": float(res.e_u_norm[-1]) if rows else None,
-                    "rms_error": float(np.sqrt(np.mean(e_q**2))) if rows else None,
-                    "tail_window_s": window,
-                    "tail_max_error_norm": res.tail_max(window) if rows else None})  # fmt: skip
-    out["max_abs_force"] = {j: float(np.max(np.abs(res.F[:, i]))) if rows else None
-                            for i, j in enumerate(res.joint_names)}  # fmt: skip
-    out["steps"] = int(res.steps)
-    out["wall_time_s"] = float(res.wall_time_s)
-    st = res.loop_stats
-    if st is not None:  # a sampled run: what happened between the logged rows
-        out["loop"] = {
-            "ticks": int(st.ticks),
-            "chatter": float(st.chatter),
-            "step_time_mean_s": float(st.step_time_mean_s),
-            "step_time_p99_s": float(st.step_time_p99_s),
-            "peak_command": {j: float(st.peak_command[i]) for i, j in enumerate(res.joint_names)},
-        }
-    if effort is not None:
-        out["effort_limit"] = {j: (float(e) if np.isfinite(e) else None) for j, e in zip(res.joint_names, effort,
-                                                                                         strict=True)}  # fmt: skip
-        out["effort_exceeded"] = effort_exceeded(res, effort)
-    return out
 
 
 def atomic_write(path: Path, text: str) -> None:
@@ -201,6 +131,5 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
     atomic_write(Path(path), json.dumps(data, indent=2) + "\n")
 
 
-__all__ = ["JOINT_COLUMNS", "TAIL_WINDOW", "atomic_write", "effort_exceeded", "header", "read_run", "read_trajectory",
-           "summary", "tail_window", "task_trajectory_header", "trajectory_header", "trajectory_rows", "write_json",
-           "write_run"]
+__all__ = ["JOINT_COLUMNS", "atomic_write", "header", "read_run", "read_trajectory", "summary",
+           "task_trajectory_header", "trajectory_header", "trajectory_rows", "write_json", "write_run"]

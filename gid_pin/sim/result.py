@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -24,6 +25,8 @@ from ..errors import GIDError
 REFUSALS = (GIDError, np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError)
 #: the joint-space part's per-row fields (a :class:`ControlStep`'s run)
 JOINT_PART = ("u_r", "q_r", "qd_r", "e_q", "e_u_norm")
+#: the window at the end of a run over which the tail's largest error is taken [s] (half a shorter run)
+TAIL_WINDOW = 10.0
 #: the task-space part's per-row fields (a TaskStep's run; ``objectives`` and ``orientation_error`` beside them)
 TASK_PART = ("x", "x_r", "margin", "manipulability")
 
@@ -122,10 +125,76 @@ class SimulationResult:
         return float(np.max(e[self.t >= self.final_time - window - 1e-9]))
 
     def summary(self) -> dict:
-        """The run's summary, as written to summary.json (see :func:`gid_pin.sim.output.summary`)."""
-        from .output import summary
-
+        """The run's summary, as written to summary.json (see :func:`summary`)."""
         return summary(self)
+
+
+def effort_exceeded(res: SimulationResult, effort: np.ndarray) -> dict[str, float]:
+    """The joints whose largest |F| (applied, or commanded before a saturation) exceeded the URDF's effort limit:
+    joint -> that |F| over the limit."""
+    peak = np.max(np.abs(res.F), axis=0) if len(res.t) else np.zeros(len(res.joint_names))
+    if res.loop_stats is not None:
+        peak = np.maximum(peak, res.loop_stats.peak_command)
+    return {j: float(peak[i] / effort[i]) for i, j in enumerate(res.joint_names)
+            if np.isfinite(effort[i]) and peak[i] > effort[i]}  # fmt: skip
+
+
+def tail_window(res: SimulationResult) -> float:
+    """The tail the summary judges [s]: the last :data:`TAIL_WINDOW` seconds, or the last half of a shorter run."""
+    return min(TAIL_WINDOW, 0.5 * res.final_time)
+
+
+def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str, Any]:
+    """The run's summary (the keys of summary.json).
+
+    Every run: status, message, final_time, steps, wall_time_s, max_abs_force per joint, the tail's window
+    ``tail_window_s`` (:func:`tail_window`), and a sampled run's ``loop``.  A joint-space run: final_error_norm =
+    |e_q(T)|, final_velocity_error_norm = |u(T) - q_r_dot(T)| (tracking velocity error), final_e_u_norm,
+    rms_error = sqrt(mean over logged rows of |e_q|^2), tail_max_error_norm.  A task run: frame,
+    final_task_error_norm = |e_x(T)|, tail_max_task_error_norm, min_joint_limit_margin, min_manipulability, and a
+    pose task's final and tail orientation errors.  With the URDF's ``effort`` limits: effort_limit per joint, and
+    effort_exceeded, the joints whose largest |F| passed it (that |F| over the limit; {} when none did).
+    """
+    rows = len(res.t) > 0
+    window = tail_window(res)
+    out: dict[str, Any] = {"status": res.status, "message": res.message}
+    if res.task:
+        e = res.e_x_norm
+        out.update({"frame": res.frame, "final_time": res.final_time,
+                    "final_task_error_norm": float(e[-1]) if rows else None, "tail_window_s": window,
+                    "tail_max_task_error_norm": res.tail_max(window) if rows else None,
+                    "min_joint_limit_margin": float(np.min(res.margin)) if rows else None,
+                    "min_manipulability": float(np.min(res.manipulability)) if rows else None})  # fmt: skip
+        if res.orientation_error is not None and rows:
+            tail = res.t >= res.final_time - window - 1e-9
+            out["final_orientation_error"] = float(res.orientation_error[-1])
+            out["tail_max_orientation_error"] = float(np.max(res.orientation_error[tail]))
+    else:
+        e_q = res.e_q_norm
+        out.update({"final_time": res.final_time, "final_error_norm": float(e_q[-1]) if rows else None,
+                    "final_velocity_error_norm": float(np.linalg.norm(res.u[-1] - res.qd_r[-1])) if rows else None,
+                    "final_e_u_norm": float(res.e_u_norm[-1]) if rows else None,
+                    "rms_error": float(np.sqrt(np.mean(e_q**2))) if rows else None,
+                    "tail_window_s": window,
+                    "tail_max_error_norm": res.tail_max(window) if rows else None})  # fmt: skip
+    out["max_abs_force"] = {j: float(np.max(np.abs(res.F[:, i]))) if rows else None
+                            for i, j in enumerate(res.joint_names)}  # fmt: skip
+    out["steps"] = int(res.steps)
+    out["wall_time_s"] = float(res.wall_time_s)
+    st = res.loop_stats
+    if st is not None:  # a sampled run: what happened between the logged rows
+        out["loop"] = {
+            "ticks": int(st.ticks),
+            "chatter": float(st.chatter),
+            "step_time_mean_s": float(st.step_time_mean_s),
+            "step_time_p99_s": float(st.step_time_p99_s),
+            "peak_command": {j: float(st.peak_command[i]) for i, j in enumerate(res.joint_names)},
+        }
+    if effort is not None:
+        out["effort_limit"] = {j: (float(e) if np.isfinite(e) else None) for j, e in zip(res.joint_names, effort,
+                                                                                         strict=True)}  # fmt: skip
+        out["effort_exceeded"] = effort_exceeded(res, effort)
+    return out
 
 
 def state_problem(y_parts: tuple[np.ndarray, np.ndarray, np.ndarray | None], threshold: float) -> str | None:
@@ -228,4 +297,5 @@ class Log:
         return res
 
 
-__all__ = ["JOINT_PART", "REFUSALS", "Log", "LoopStats", "SimulationResult", "TASK_PART", "state_problem"]
+__all__ = ["JOINT_PART", "REFUSALS", "TAIL_WINDOW", "TASK_PART", "Log", "LoopStats", "SimulationResult",
+           "effort_exceeded", "state_problem", "summary", "tail_window"]
