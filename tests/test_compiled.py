@@ -155,3 +155,49 @@ def test_a_reference_that_stops_being_defined_stops_both_loops_alike(rp_robot, m
     # continuous: step 499 fails, its last stage needs t = 0.5; sampled: tick 500 at t = 0.5
     assert a.status == "diverged" and "log" in a.message and a.steps in (499, 500)
     _same_run(a, b, 1e-10)
+
+
+def _rp_sampled(*overrides):
+    from conftest import RP_URDF
+
+    from gid_pin.config.config import load_config, load_model
+
+    cfg = load_config(gp.shipped.config_path("rp_sampled"), ["simulation.duration=2", *overrides])
+    return cfg.build(load_model(RP_URDF, cfg))
+
+
+def _python_loop(monkeypatch, run):
+    """The run on the Python loop: the same controller object (its compensation's compiled core included)."""
+    with monkeypatch.context() as m:
+        m.setattr(compiled, "sampled_supported", lambda controller, plant: False)
+        return run.simulate()
+
+
+@pytest.mark.parametrize("overrides", [(), ("simulation.duration=12", "plant.mass_scale=1.2",
+                                            "plant.coulomb_friction=[5, 2]", "loop.noise_q=1e-4", "loop.delay=1")])
+def test_the_default_compensation_runs_on_the_compiled_loop_with_the_python_loops_rows(monkeypatch, overrides):
+    """The shipped default ([observer, coulomb] around the GID) goes to the compiled loop: the same rows as the
+    Python loop to the last bit, and the same friction learnt."""
+    run = _rp_sampled(*overrides)
+    assert compiled.compensation_core(run.controller) is not None
+    assert compiled.sampled_supported(run.controller, run.make_plant())
+    a = run.simulate()
+    learnt_a = run.controller.report()["coulomb"]["coulomb"]
+    b = _python_loop(monkeypatch, run)
+    _same_run(a, b, 0.0)
+    assert a.loop_stats.chatter == b.loop_stats.chatter
+    np.testing.assert_array_equal(a.loop_stats.peak_command, b.loop_stats.peak_command)
+    assert learnt_a == run.controller.report()["coulomb"]["coulomb"]
+    assert (max(learnt_a) > 0) == bool(overrides)  # the plant's Coulomb friction learnt, where it has some
+
+
+def test_a_refusal_of_the_compensation_stops_both_loops_with_the_same_message(monkeypatch):
+    """Unmodelled friction of 300 N m: the law's F is within 0.9 x the effort limits where F plus the observer's
+    estimate is not; both loops stop at the same tick with the watchdog's words."""
+    over = ("controller.watchdog_force_factor=0.9", "plant.coulomb_friction=300")
+    run = _rp_sampled(*over)
+    a, b = run.simulate(), _python_loop(monkeypatch, run)
+    assert a.status == "diverged" and "watchdog" in a.message and "|F| =" in a.message, a.message
+    _same_run(a, b, 0.0)
+    bare = _rp_sampled(*over, "controller.compensation=none").simulate()
+    assert bare.final_time > a.final_time  # the law alone was not refused there

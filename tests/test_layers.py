@@ -8,7 +8,7 @@ from conftest import ROOT
 
 PKG = ROOT / "gid_pin"
 #: rank of each layer: a module may import its own layer and lower ranks only
-RANK = {"": 0, "dynamics": 1, "reference": 1, "control": 2, "sim": 3, "config": 3, "studies": 4, "viz": 4, "cli": 5}
+RANK = {"": 0, "dynamics": 1, "reference": 1, "control": 2, "sim": 3, "config": 4, "studies": 5, "viz": 5, "cli": 6}
 #: peers of one rank that may not import each other
 PEERS_APART = {("dynamics", "reference"), ("reference", "dynamics"), ("studies", "viz"), ("viz", "studies")}
 

@@ -154,3 +154,28 @@ def test_mujoco_joint_limits_only_when_asked():
     assert ends[False] > 3.54 and ends[True] < 3.52, ends  # measured 3.557 and 3.509 (a soft constraint)
     with pytest.raises(gp.GIDError, match="joint_limits"):
         PlantSpec(joint_limits=True)  # Pinocchio's plant has no limit constraints
+
+
+def test_the_compiled_plant_advances_as_the_python_rk4():
+    """A period's RK4 steps in one C++ call (the plant does not change with time): the same state as the Python
+    steps, bit for bit, with friction and a mass error."""
+    from gid_pin.control import native
+
+    if not native.available():
+        pytest.skip(native.reason())
+    robot = gp.load_urdf(gp.find_robot("ur5").urdf)
+    spec = PlantSpec(mass_scale=1.2, viscous=(0.3,) * 6, coulomb=(1.0,) * 6, plant_dt=2.5e-4)
+    fast, slow = PinocchioPlant(robot, spec), PinocchioPlant(robot, spec)
+    slow._core = False  # the Python steps
+    rng = np.random.default_rng(0)
+    q0, u0 = robot.configuration(rng.uniform(-1, 1, 6)), rng.uniform(-1, 1, 6)
+    for p in (fast, slow):
+        p.reset(q0, u0)
+    for _ in range(5):
+        F = rng.uniform(-20, 20, 6)
+        fast.advance(F, 1e-3)
+        slow.advance(F, 1e-3)
+    assert fast._compiled() is not None and slow._compiled() is None
+    np.testing.assert_array_equal(fast.q, slow.q)
+    np.testing.assert_array_equal(fast.u, slow.u)
+    assert fast.t == slow.t == pytest.approx(5e-3)

@@ -34,7 +34,7 @@ from .result import REFUSALS, LoopStats, SimulationResult, state_problem
 BLOCK = 2000
 
 _LOG_FIELDS = ("t", "q", "u", "u_r", "q_r", "qd_r", "F", "e_q", "phi", "e_u_norm", "realisation")
-LOOP_OK, LOOP_LAW, LOOP_STATE, LOOP_TICK = 0, 1, 2, 3
+LOOP_OK, LOOP_LAW, LOOP_STATE, LOOP_TICK, LOOP_COMP = 0, 1, 2, 3, 4
 LOOP_REFERENCE = -1  #: (Python side) the reference cannot be evaluated at a time the loop needs
 
 
@@ -43,10 +43,22 @@ def supported(controller) -> bool:
     return isinstance(controller, GIDController) and controller._core is not None
 
 
+def compensation_core(controller):
+    """The compiled core of a compensation around a :func:`supported` controller (Compensated's friction, momentum
+    observer and learnt Coulomb friction in one C++ object), or None: no compensation, or one the core lacks."""
+    inner = getattr(controller, "inner", None)
+    if inner is None or not supported(inner):
+        return None
+    return getattr(controller, "_core", None)
+
+
 def sampled_supported(controller, plant) -> bool:
-    """Can this sampled run go to C++: a :func:`supported` controller against a Pinocchio plant that does not change
-    with time (a pick-up or a push runs in Python)?"""
-    return supported(controller) and isinstance(plant, PinocchioPlant) and not plant.time_dependent
+    """Can this sampled run go to C++: a :func:`supported` controller, bare or inside a compensation that has its
+    compiled core (the default, ``[observer, coulomb]``), against a Pinocchio plant that does not change with time
+    (a pick-up or a push runs in Python)?"""
+    if not (isinstance(plant, PinocchioPlant) and not plant.time_dependent):
+        return False
+    return supported(controller) or compensation_core(controller) is not None
 
 
 def _logs(rows: int, nq: int, nv: int) -> tuple[np.ndarray, ...]:
@@ -161,9 +173,11 @@ def core_rk4(core, plant_core, q, u, ur, times, ref, k0, k1, log_every, threshol
     return native.module().rk4(core, plant_core, q, u, ur, times, ref, k0, k1, log_every, threshold, logs, row)
 
 
-def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, progress):
-    """:func:`gid_pin.sim.loop.simulate_sampled` with a Pinocchio plant, in C++ (same arguments, same result)."""
-
+def simulate_sampled(controller, plant, q0, u0, options, loop, progress):
+    """:func:`gid_pin.sim.loop.simulate_sampled` with a Pinocchio plant, in C++ (same arguments, same result): a GID
+    controller, or one inside its compiled compensation (:func:`sampled_supported`)."""
+    comp = compensation_core(controller)
+    law = controller.inner if comp is not None else controller  # the GID controller, whose u_r the loop integrates
     robot = controller.robot
     nv = robot.nv
     dt = 1.0 / options.control_rate
@@ -174,16 +188,18 @@ def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, pr
     su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (nv,)).copy()
     noisy = bool(sq.any() or su.any())
     limits = np.zeros(0) if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
-    wd = controller.watchdog
+    wd = law.watchdog
     if wd is not None:
-        bound, error_bound = wd.bound(controller._effort), wd.error_bound
+        bound, error_bound = wd.bound(law._effort), wd.error_bound
     else:
-        bound, error_bound = controller._inf, math.inf
+        bound, error_bound = law._inf, math.inf
     mod = native.module()
     pc = mod.Plant(native.model_text(plant.robot), plant.viscous, plant.coulomb, plant.spec.coulomb_velocity,
                    plant.spec.plant_dt)  # fmt: skip
-    sampler = mod.Sampler(controller._core, pc, dt, options.duration, options.divergence_threshold, error_bound,
+    sampler = mod.Sampler(law._core, pc, dt, options.duration, options.divergence_threshold, error_bound,
                           n_ticks, log_every, loop.delay, np.asarray(bound, dtype=float), limits, sq, su)  # fmt: skip
+    if comp is not None:
+        sampler.set_compensation(comp)
     rows_max = (n_ticks + log_every - 1) // log_every
     logs = _logs(rows_max, robot.nq, nv)
     step_times = np.zeros(n_ticks)
@@ -202,19 +218,21 @@ def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, pr
         z = rng.standard_normal((2 * (k1 - k0), nv)) if noisy else empty
         code, k, law_status, row, t_fail, q, u, ur, q_m, u_m = sampler.run(q, u, ur, ref, z, k0, k1, step_times,
                                                                            logs, row)  # fmt: skip
+        law._u_r = ur
         if code == LOOP_OK and bad is not None:
-            controller._u_r = ur
             status, message = "diverged", f"the controller refused at t = {k1 * dt:.6g} s: {ref_error}"
             break
-        controller._u_r = ur
         if code in (LOOP_LAW, LOOP_TICK):  # the Python step() at that state words the refusal
             try:
-                controller.step(t_fail, q_m, u_m, dt)
+                law.step(t_fail, q_m, u_m, dt)
                 message = "the compiled step refused a state the Python step() accepts"
             except REFUSALS as exc:
                 message = f"the controller refused at t = {t_fail:.6g} s: {exc}"
-            controller._u_r = ur
+            law._u_r = ur
             status = "diverged"
+            break
+        if code == LOOP_COMP:  # Compensated.step's words for the same refusal
+            status, message = "diverged", _compensation_refusal(controller, law_status, t_fail, sampler)
             break
         if code == LOOP_STATE:
             problem = state_problem((q, u, ur), options.divergence_threshold)
@@ -243,4 +261,18 @@ def simulate_sampled(controller: GIDController, plant, q0, u0, options, loop, pr
     return res
 
 
-__all__ = ["BLOCK", "sampled_supported", "simulate_rk4", "simulate_sampled", "supported"]
+def _compensation_refusal(controller, status: int, t: float, sampler) -> str:
+    """The message of the Python loop where Compensated.step refuses at t: non-finite forces (status 1), or the
+    watchdog's on the compensated force (status 2)."""
+    what = f"the compensation gave non-finite forces at t = {t:.6g} s; the loop has diverged"
+    if status == 2:
+        try:
+            controller.watchdog.check(t, sampler.failed_command, sampler.failed_error, controller._effort,
+                                      lambda: controller.robot.joint_names, controller._bound)  # fmt: skip
+            what = "the compiled compensation refused a force its watchdog accepts"
+        except GIDError as exc:
+            what = str(exc)
+    return f"the controller refused at t = {t:.6g} s: {what}"
+
+
+__all__ = ["BLOCK", "compensation_core", "sampled_supported", "simulate_rk4", "simulate_sampled", "supported"]

@@ -90,7 +90,8 @@ else()
   find_library(PINOCCHIO_DEFAULT pinocchio_default PATHS "${CMEEL_PREFIX}/lib" NO_DEFAULT_PATH REQUIRED)
   find_library(BOOST_SERIALIZATION boost_serialization PATHS "${CMEEL_PREFIX}/lib" NO_DEFAULT_PATH REQUIRED)
 
-  nanobind_add_module(_native NB_STATIC NOMINSIZE coulomb.cpp law.cpp loops.cpp module.cpp observer.cpp pinocchio_calls.cpp task_law.cpp)
+  nanobind_add_module(_native NB_STATIC NOMINSIZE bind_observer.cpp bind_task.cpp coulomb.cpp law.cpp loops.cpp module.cpp
+                      observer.cpp pinocchio_calls.cpp task_law.cpp)
   target_include_directories(_native SYSTEM PRIVATE "${CMEEL_PREFIX}/include" "${EIGEN_INCLUDE}")
   # the compile definitions of pinocchio::pinocchio_default (its CMake config in the wheel)
   target_compile_definitions(_native PRIVATE

@@ -122,7 +122,34 @@ static void plant_acceleration(const pinocchio::Model& plant, pinocchio::Data& p
   }
 }
 
-LoopStop sampled(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, const PlantParams& pp,
+void advance(const pinocchio::Model& plant, pinocchio::Data& pd, const PlantParams& pp, VectorXd& q, VectorXd& u,
+             const VectorXd& F, double h) {
+  const int nv = plant.nv;
+  VectorXd Ff(nv), a1(nv), a2(nv), a3(nv), a4(nv), u2(nv), u3(nv), u4(nv), qa(q.size()), qb(q.size()), dv(nv);
+  const long m = std::max(1L, static_cast<long>(std::ceil(h / pp.plant_dt - 1e-9)));
+  const double hh = h / m;
+  for (long j = 0; j < m; ++j) {
+    plant_acceleration(plant, pd, pp, q, u, F, Ff, a1);
+    u2 = u + hh / 2 * a1;
+    dv = hh / 2 * u;
+    gid::integrate(plant, q, dv, qa);
+    plant_acceleration(plant, pd, pp, qa, u2, F, Ff, a2);
+    u3 = u + hh / 2 * a2;
+    dv = hh / 2 * u2;
+    gid::integrate(plant, q, dv, qa);
+    plant_acceleration(plant, pd, pp, qa, u3, F, Ff, a3);
+    u4 = u + hh * a3;
+    dv = hh * u3;
+    gid::integrate(plant, q, dv, qa);
+    plant_acceleration(plant, pd, pp, qa, u4, F, Ff, a4);
+    dv = hh / 6 * (u + 2 * u2 + 2 * u3 + u4);
+    gid::integrate(plant, q, dv, qb);
+    q.swap(qb);
+    u = u + hh / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+  }
+}
+
+LoopStop sampled(Law& law, Observer* comp, const pinocchio::Model& plant, pinocchio::Data& pd, const PlantParams& pp,
                  const TickParams& tp, TickState& st, VectorXd& q, VectorXd& u, VectorXd& u_r, VectorXd& q_m,
                  VectorXd& u_m, const RefView& ref, const double* z, long k0, long k1, double* step_times,
                  LogView& log, long row) {
@@ -132,8 +159,7 @@ LoopStop sampled(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, c
   const bool noisy = tp.noise_q.cwiseAbs().maxCoeff() > 0.0 || tp.noise_u.cwiseAbs().maxCoeff() > 0.0;
   const bool clip = tp.saturation.size() == nv;
   LawOut s;
-  VectorXd qr(nv), qdr(nv), qddr(nv), F(nv), Ff(nv), a1(nv), a2(nv), a3(nv), a4(nv), u2(nv), u3(nv), u4(nv);
-  VectorXd qa(q.size()), qb(q.size()), dv(nv);
+  VectorXd qr(nv), qdr(nv), qddr(nv), F(nv), Fc(nv), dv(nv);
   for (long k = k0; k < k1; ++k) {
     const long b = k - k0;
     const double t = k * tp.dt;
@@ -170,9 +196,27 @@ LoopStop sampled(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, c
       return stop;
     }
     u_r += tp.dt * s.u_r_dot;
+    const VectorXd* command = &s.F;
+    if (comp != nullptr) {  // Compensated.step: F + the friction and the corrections, then its force bound
+      int cs = comp->step(t, q_m, u_m, s.qd_r, tp.dt, s.F, Fc);
+      const VectorXd& cb = comp->bound();
+      for (int i = 0; i < nv && cs == 0; ++i)
+        if (!(std::abs(Fc[i]) <= cb[i])) cs = 2;
+      if (cs != 0) {
+        st.F_fail = Fc;
+        st.e_fail = s.e_q;
+        stop.code = LOOP_COMP;
+        stop.law_status = cs;
+        stop.k = k;
+        stop.t_fail = t;
+        stop.rows = row;
+        return stop;
+      }
+      command = &Fc;
+    }
     step_times[k] = std::chrono::duration<double>(clock::now() - c0).count();
-    st.peak = st.peak.cwiseMax(s.F.cwiseAbs());
-    st.pending.push_back(s.F);
+    st.peak = st.peak.cwiseMax(command->cwiseAbs());
+    st.pending.push_back(*command);
     if (static_cast<int>(st.pending.size()) <= tp.delay) {
       F = st.pending.front();
     } else {
@@ -184,28 +228,7 @@ LoopStop sampled(Law& law, const pinocchio::Model& plant, pinocchio::Data& pd, c
     if (st.has_prev) st.chatter_sum += (F - st.F_prev).squaredNorm();
     st.F_prev = F;
     st.has_prev = true;
-    // PinocchioPlant.advance: RK4 steps of at most plant_dt with F held
-    const long m = std::max(1L, static_cast<long>(std::ceil(h / pp.plant_dt - 1e-9)));
-    const double hh = h / m;
-    for (long j = 0; j < m; ++j) {
-      plant_acceleration(plant, pd, pp, q, u, F, Ff, a1);
-      u2 = u + hh / 2 * a1;
-      dv = hh / 2 * u;
-      gid::integrate(plant, q, dv, qa);
-      plant_acceleration(plant, pd, pp, qa, u2, F, Ff, a2);
-      u3 = u + hh / 2 * a2;
-      dv = hh / 2 * u2;
-      gid::integrate(plant, q, dv, qa);
-      plant_acceleration(plant, pd, pp, qa, u3, F, Ff, a3);
-      u4 = u + hh * a3;
-      dv = hh * u3;
-      gid::integrate(plant, q, dv, qa);
-      plant_acceleration(plant, pd, pp, qa, u4, F, Ff, a4);
-      dv = hh / 6 * (u + 2 * u2 + 2 * u3 + u4);
-      gid::integrate(plant, q, dv, qb);
-      q.swap(qb);
-      u = u + hh / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
-    }
+    advance(plant, pd, pp, q, u, F, h);  // PinocchioPlant.advance: RK4 steps of at most plant_dt with F held
     if (!state_ok(q, u, u_r, tp.threshold)) {
       stop.code = LOOP_STATE;
       stop.k = k + 1;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "law.hpp"
+#include "observer.hpp"
 
 namespace gid {
 
@@ -27,7 +28,8 @@ struct RefView {
   void get(long row, VectorXd& q, VectorXd& qd, VectorXd& qdd) const;
 };
 
-enum LoopCode { LOOP_OK = 0, LOOP_LAW = 1, LOOP_STATE = 2, LOOP_TICK = 3 };
+// LOOP_COMP: the compensation refused the tick (law_status 1: its force not finite, 2: past its bound)
+enum LoopCode { LOOP_OK = 0, LOOP_LAW = 1, LOOP_STATE = 2, LOOP_TICK = 3, LOOP_COMP = 4 };
 
 // Where a chunk of a loop stopped.
 struct LoopStop {
@@ -69,16 +71,23 @@ struct TickParams {
 struct TickState {
   std::deque<VectorXd> pending;
   VectorXd peak, F_prev;
+  VectorXd F_fail, e_fail;  // the compensated command and e_q of a tick the compensation refused (LOOP_COMP)
   double chatter_sum = 0.0;
   bool has_prev = false;
 };
 
-// The sampled loop of sampled.simulate_sampled with the Pinocchio plant, ticks k0 <= k < k1.  ref has
+// The sampled loop of gid_pin/sim/loop.py with the Pinocchio plant, ticks k0 <= k < k1.  ref has
 // one row per tick; z has rows 2 (k - k0) and 2 (k - k0) + 1 of standard normals (noise on q, on u).
-// step_times[k] receives the wall time [s] of the law and its checks at tick k.
-LoopStop sampled(Law& law, const pinocchio::Model& plant, pinocchio::Data& plant_data, const PlantParams& pp,
-                 const TickParams& tp, TickState& st, VectorXd& q, VectorXd& u, VectorXd& u_r, VectorXd& q_m,
-                 VectorXd& u_m, const RefView& ref, const double* z, long k0, long k1, double* step_times,
-                 LogView& log, long row);
+// comp: the compensation of gid_pin/control/compensation (the model's friction, the momentum observer and the
+// learnt Coulomb friction, Compensated's compiled core), or nullptr.  step_times[k] receives the wall time [s]
+// of the law, its checks and the compensation at tick k.
+LoopStop sampled(Law& law, Observer* comp, const pinocchio::Model& plant, pinocchio::Data& plant_data,
+                 const PlantParams& pp, const TickParams& tp, TickState& st, VectorXd& q, VectorXd& u, VectorXd& u_r,
+                 VectorXd& q_m, VectorXd& u_m, const RefView& ref, const double* z, long k0, long k1,
+                 double* step_times, LogView& log, long row);
+
+// PinocchioPlant.advance: RK4 steps of at most pp.plant_dt over h [s] with F held, (q, u) updated in place.
+void advance(const pinocchio::Model& plant, pinocchio::Data& plant_data, const PlantParams& pp, VectorXd& q,
+             VectorXd& u, const VectorXd& F, double h);
 
 }  // namespace gid

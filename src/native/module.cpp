@@ -1,5 +1,6 @@
 // gid_pin._native: the compiled core (see gid_pin/control/native.py for how Python uses it).
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -14,15 +15,15 @@
 #include "observer.hpp"
 #include "pinocchio_calls.hpp"
 #include "reference.hpp"
-#include "task_law.hpp"
+#include "bindings.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-using Vec = nb::DRef<const VectorXd>;
-using Arr = nb::ndarray<double, nb::c_contig, nb::device::cpu>;
-using CArr = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
+using gid_bind::Arr;
+using gid_bind::CArr;
+using gid_bind::Vec;
 
 namespace {
 
@@ -121,6 +122,7 @@ gid::LogView log_view(nb::tuple logs, int nq, int nv, long rows_needed) {
 struct Sampler {
   Core& core;
   Plant& plant;
+  gid::Observer* comp = nullptr;  // Compensated's compiled core (set_compensation), or none
   gid::TickParams tp;
   gid::TickState st;
   Sampler(Core& c, Plant& p, double dt, double duration, double threshold, double error_bound, long n_ticks,
@@ -139,53 +141,6 @@ struct Sampler {
     tp.noise_q = noise_q;
     tp.noise_u = noise_u;
     st.peak = VectorXd::Zero(c.law.nv());
-  }
-};
-
-struct TaskCore {
-  gid::TaskLaw law;
-  gid::TaskOut out;
-  gid::TaskRef ref;
-  Eigen::Vector3d x_r, xd_r, xdd_r;
-  TaskCore(const std::string& text, long frame, const VectorXd& params, const MatrixXd& W, const VectorXd& nominal,
-           double posture_weight, const VectorXd& lower, const VectorXd& upper, const VectorXd& limits,
-           double damping_weight)
-      : law(load_model(text), static_cast<pinocchio::FrameIndex>(frame), task_params(params, W),
-            task_objectives(nominal, posture_weight, lower, upper, limits, damping_weight)) {}
-
-  static gid::TaskParams task_params(const VectorXd& v, const MatrixXd& W) {
-    if (v.size() != 8 || W.rows() != 3 || W.cols() != 3)
-      throw std::invalid_argument("gid_pin._native: expected the 8 task parameters and W 3 x 3");
-    gid::TaskParams p;
-    p.a1 = v[0];
-    p.a2 = v[1];
-    p.p = v[2];
-    p.scaling = static_cast<int>(v[3]);
-    p.rho_0 = v[4];
-    p.task_damping = v[5];
-    p.guard = static_cast<int>(v[6]);
-    p.jacobian_damping = v[7];
-    p.W = W;
-    return p;
-  }
-
-  // nominal empty: no posture; limits = (weight, activation, floor), empty: no barrier
-  static gid::TaskObjectives task_objectives(const VectorXd& nominal, double posture_weight, const VectorXd& lower,
-                                             const VectorXd& upper, const VectorXd& limits, double damping_weight) {
-    gid::TaskObjectives o;
-    o.posture = nominal.size() > 0;
-    o.nominal = nominal;
-    o.posture_weight = posture_weight;
-    o.limits = limits.size() == 3;
-    o.lower = lower;
-    o.upper = upper;
-    if (o.limits) {
-      o.limits_weight = limits[0];
-      o.activation = limits[1];
-      o.floor = limits[2];
-    }
-    o.damping_weight = damping_weight;
-    return o;
   }
 };
 
@@ -305,133 +260,27 @@ NB_MODULE(_native, m) {
           },
           "q"_a, "u"_a, "F"_a, "reps"_a, "Seconds per ABA call, in C++.");
 
-  nb::class_<TaskCore>(m, "TaskCore")
-      .def(nb::init<const std::string&, long, const VectorXd&, const MatrixXd&, const VectorXd&, double,
-                    const VectorXd&, const VectorXd&, const VectorXd&, double>(),
-           "model_text"_a, "frame"_a, "params"_a, "W"_a, "nominal"_a, "posture_weight"_a, "lower"_a, "upper"_a,
-           "limits"_a, "damping_weight"_a)
-      .def(
-          "set_reference",
-          [](TaskCore& c, int kind, Vec center, Vec e1, Vec e2, double radius, double omega, double phase) {
-            if (center.size() != 3 || e1.size() != 3 || e2.size() != 3)
-              throw std::invalid_argument("gid_pin._native: the path's centre and axes have 3 values");
-            c.ref.kind = kind;
-            c.ref.center = center;
-            c.ref.e1 = e1;
-            c.ref.e2 = e2;
-            c.ref.radius = radius;
-            c.ref.omega = omega;
-            c.ref.phase = phase;
-          },
-          "kind"_a, "center"_a, "e1"_a, "e2"_a, "radius"_a, "omega"_a, "phase"_a,
-          "Sample the path in C++ (1: a circle, 2: a hold at center; 0: the caller passes each sample).")
-      .def_prop_ro("has_reference", [](const TaskCore& c) { return c.ref.kind != 0; })
-      .def(
-          "step",
-          [](TaskCore& c, double t, Vec q, Vec u, Vec sample, Vec bound, double error_bound, Arr out) {
-            const long n = c.law.nv();
-            if (q.size() != c.law.nq() || u.size() != n || bound.size() != n ||
-                (sample.size() != 9 && !(sample.size() == 0 && c.ref.kind != 0)))
-              throw std::invalid_argument("gid_pin._native: q has size nq, u and bound nv, the sample 9 (or 0 with "
-                                          "a path set)");
-            if (static_cast<long>(out.size()) != 7 * n + 15)
-              throw std::invalid_argument("gid_pin._native: out must have 7 nv + 15 values");
-            if (!(q.allFinite() && u.allFinite())) return nb::make_tuple(3, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-            if (sample.size() == 9) {
-              c.x_r = sample.segment<3>(0);
-              c.xd_r = sample.segment<3>(3);
-              c.xdd_r = sample.segment<3>(6);
-            } else {
-              gid::sample_task_reference(c.ref, t, c.x_r, c.xd_r, c.xdd_r);
-            }
-            gid::TaskOut& o = c.out;
-            c.law.evaluate(q, u, c.x_r, c.xd_r, c.xdd_r, o);
-            if (o.status != 0) return nb::make_tuple(o.status, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-            double* p = out.data();
-            const VectorXd* rows[7] = {&o.tau, &o.F, &o.A, &o.A_s, &o.y, &o.qd_r, &o.x_coords};
-            for (int r = 0; r < 7; ++r) std::copy(rows[r]->data(), rows[r]->data() + n, p + r * n);
-            const Eigen::Vector3d* tail[5] = {&o.x, &o.e_x, &o.e_xd, &c.x_r, &c.xd_r};
-            for (int r = 0; r < 5; ++r) std::copy(tail[r]->data(), tail[r]->data() + 3, p + 7 * n + 3 * r);
-            int code = 0;  // 1 F not finite, 2 |F| past the bound, 3 |e_x| past the error bound
-            for (long i = 0; i < n && code == 0; ++i) {
-              if (!std::isfinite(o.F[i])) code = 1;
-            }
-            for (long i = 0; i < n && code == 0; ++i) {
-              if (!(std::abs(o.F[i]) <= bound[i])) code = 2;
-            }
-            if (code == 0 && !(o.e_x.norm() <= error_bound)) code = 3;
-            return nb::make_tuple(0, code, o.B, o.phi, o.phi_dot, o.posture_value, o.limits_value, o.damping_value);
-          },
-          "t"_a, "q"_a, "u"_a, "sample"_a, "bound"_a, "error_bound"_a, "out"_a,
-          "The task-space law at time t and (q, u), the path's sample (x_r, xd_r, xdd_r) given (9 values) or "
-          "sampled in C++ (none given, set_reference), and step()'s checks: rows tau, F, A, A_s, y, qd_r, x (joint "
-          "coordinates) of nv, then the frame's x, e_x, e_x_dot, and x_r, xd_r, into out; returns (status: 0 ok, "
-          "2 M not positive definite, 3 q or u not finite; code: 0, 1 F not finite, 2 |F| past bound, 3 |e_x| past "
-          "error_bound; B, phi, phi_dot, the posture's, the limits' and the damping's measures).");
-
-  nb::class_<gid::Observer>(m, "Observer")
-      .def(
-          "__init__",
-          [](gid::Observer* self, const std::string& text, double gain, double filter, const VectorXd& viscous,
-             const VectorXd& coulomb, double coulomb_velocity) {
-            pinocchio::Model model = load_model(text);
-            if (viscous.size() != model.nv || coulomb.size() != model.nv)
-              throw std::invalid_argument("gid_pin._native.Observer: friction needs one value per joint");
-            new (self) gid::Observer(model, gain, filter, viscous, coulomb, coulomb_velocity);
-          },
-          "model_text"_a, "gain"_a, "filter"_a, "viscous"_a, "coulomb"_a, "coulomb_velocity"_a)
-      .def(
-          "reset",
-          [](gid::Observer& o, Vec q0, Vec u0) {
-            if (q0.size() != o.nq() || u0.size() != o.nv())
-              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u nv");
-            o.reset(q0, u0);
-          },
-          "q0"_a, "u0"_a)
-      .def(
-          "step",
-          [](gid::Observer& o, double t, Vec q, Vec u, Vec qd_r, double dt, Vec F, Arr out) {
-            if (q.size() != o.nq() || u.size() != o.nv() || qd_r.size() != o.nv() || F.size() != o.nv() ||
-                static_cast<long>(out.size()) != o.nv())
-              throw std::invalid_argument("gid_pin._native.Observer: q has size nq, u, qd_r, F and out nv");
-            VectorXd& F_out = o.out_buffer();
-            int status = o.step(t, q, u, qd_r, dt, F, F_out);
-            std::copy(F_out.data(), F_out.data() + o.nv(), out.data());
-            const VectorXd& bound = o.bound();
-            for (long i = 0; i < o.nv() && status == 0; ++i)
-              if (!(std::abs(F_out[i]) <= bound[i])) status = 2;
-            return status;
-          },
-          "t"_a, "q"_a, "u"_a, "qd_r"_a, "dt"_a, "F"_a, "out"_a,
-          "One tick: out = F + f(u) - r_f (the friction and the observer's filtered residual), plus the learnt "
-          "Coulomb feedforward on qd_r where learn_coulomb was called; 0, 1 where out is not finite, 2 where "
-          "|out_i| > bound_i (set_bound).")
-      .def(
-          "set_bound",
-          [](gid::Observer& o, Vec bound) {
-            if (bound.size() != o.nv()) throw std::invalid_argument("gid_pin._native.Observer: bound has size nv");
-            o.set_bound(bound);
-          },
-          "bound"_a, "The force bound that step() checks (+inf: none).")
-      .def(
-          "learn_coulomb",
-          [](gid::Observer& o, Vec limit, double window, double gap_velocity, double z) {
-            if (limit.size() != o.nv()) throw std::invalid_argument("gid_pin._native.Observer: limit has size nv");
-            o.learn_coulomb(limit, window, gap_velocity, z);
-          },
-          "limit"_a, "window"_a, "gap_velocity"_a, "z"_a,
-          "Learn the Coulomb friction at the reversals of qd_r and feed it forward (coulomb.py's ReversalCoulomb).")
-      .def_prop_ro("coulomb",
-                   [](const gid::Observer& o) {
-                     return o.coulomb() ? VectorXd(o.coulomb()->c()) : VectorXd::Zero(o.nv());
-                   })
-      .def_prop_ro("feedforward", [](const gid::Observer& o) { return VectorXd(o.feedforward()); })
-      .def_prop_ro("r", [](const gid::Observer& o) { return VectorXd(o.r()); })
-      .def_prop_ro("r_f", [](const gid::Observer& o) { return VectorXd(o.r_f()); });
+  gid_bind::bind_task(m);
+  gid_bind::bind_observer(m);
 
   nb::class_<Plant>(m, "Plant")
       .def(nb::init<const std::string&, const VectorXd&, const VectorXd&, double, double>(), "model_text"_a,
-           "viscous"_a, "coulomb"_a, "coulomb_velocity"_a, "plant_dt"_a);
+           "viscous"_a, "coulomb"_a, "coulomb_velocity"_a, "plant_dt"_a)
+      .def(
+          "advance",
+          [](Plant& p, Vec q0, Vec u0, Vec F, double h) {
+            if (q0.size() != p.model.nq || u0.size() != p.model.nv || F.size() != p.model.nv)
+              throw std::invalid_argument("gid_pin._native.Plant.advance: q has size nq, u and F nv");
+            if (!(h > 0.0) || !std::isfinite(h))
+              throw std::invalid_argument("gid_pin._native.Plant.advance: expected a duration > 0 [s]");
+            VectorXd q = q0, u = u0;
+            const VectorXd f = F;
+            gid::advance(p.model, p.data, p.params, q, u, f, h);
+            return nb::make_tuple(q, u);
+          },
+          "q"_a, "u"_a, "F"_a, "h"_a,
+          "(q, u) after h [s] with F held: RK4 steps of at most plant_dt on ABA with the joint friction "
+          "(plants.PinocchioPlant.advance).");
 
   m.def(
       "rk4",
@@ -464,6 +313,17 @@ NB_MODULE(_native, m) {
       .def(nb::init<Core&, Plant&, double, double, double, double, long, long, int, const VectorXd&,
                     const VectorXd&, const VectorXd&, const VectorXd&>(),
            nb::keep_alive<1, 2>(), nb::keep_alive<1, 3>())
+      .def(
+          "set_compensation",
+          [](Sampler& s, gid::Observer& o) {
+            if (o.nv() != s.core.law.nv() || o.nq() != s.core.law.model().nq)
+              throw std::invalid_argument("gid_pin._native.Sampler: the compensation has another model's size");
+            s.comp = &o;
+          },
+          "observer"_a, nb::keep_alive<1, 2>(),
+          "Add the compensation's force to the law's each tick (Compensated.step), its bound checked.")
+      .def_prop_ro("failed_command", [](const Sampler& s) { return VectorXd(s.st.F_fail); })
+      .def_prop_ro("failed_error", [](const Sampler& s) { return VectorXd(s.st.e_fail); })
       .def_prop_ro("peak", [](const Sampler& s) { return VectorXd(s.st.peak); })
       .def_prop_ro("chatter_sum", [](const Sampler& s) { return s.st.chatter_sum; })
       .def_prop_ro("last_applied",
@@ -490,8 +350,8 @@ NB_MODULE(_native, m) {
             gid::LoopStop s;
             {
               nb::gil_scoped_release release;
-              s = gid::sampled(c.law, sm.plant.model, sm.plant.data, sm.plant.params, sm.tp, sm.st, q, u, ur, q_m,
-                               u_m, rv, z.data(), k0, k1, step_times.data(), log, row);
+              s = gid::sampled(c.law, sm.comp, sm.plant.model, sm.plant.data, sm.plant.params, sm.tp, sm.st, q, u, ur,
+                               q_m, u_m, rv, z.data(), k0, k1, step_times.data(), log, row);
             }
             return nb::make_tuple(s.code, s.k, s.law_status, s.rows, s.t_fail, q, u, ur, q_m, u_m);
           },

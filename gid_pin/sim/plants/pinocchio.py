@@ -1,4 +1,8 @@
-"""The plant integrated by RK4 on Pinocchio's ABA, with the spec's friction, payload (or pick-up) and push."""
+"""The plant integrated by RK4 on Pinocchio's ABA, with the spec's friction, payload (or pick-up) and push.
+
+Where the compiled core is in use and the plant does not change with time, a period's RK4 steps run in one
+C++ call (``gid_pin._native.Plant.advance``, the same steps as :meth:`PinocchioPlant.advance` here).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from ...control import native
 from ...dynamics.model import RobotModel
 from .spec import PlantSpec, Push, joint_frictions, perturbed_model
 
@@ -28,6 +33,20 @@ class PinocchioPlant:
         self.q = self.robot.neutral.copy()
         self.u = np.zeros(self.robot.nv)
         self.t = 0.0  #: the plant's time [s]
+        self._core = None  #: the compiled plant (built at the first advance where it applies), or False: none
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_core"] = None  # a C++ object: rebuilt where the plant is unpickled
+        return state
+
+    def _compiled(self):
+        """The compiled plant, where the core is in use and the plant does not change with time; else None."""
+        if self._core is None:
+            ok = native.available() and not self.time_dependent
+            self._core = native.module().Plant(native.model_text(self.robot), self.viscous, self.coulomb,
+                                               self.spec.coulomb_velocity, self.spec.plant_dt) if ok else False
+        return self._core or None
 
     @property
     def time_dependent(self) -> bool:
@@ -65,6 +84,11 @@ class PinocchioPlant:
 
         A push or a pick-up changes the plant between the steps of RK4, at the step's start time: the
         events fall on the plant's step grid."""
+        core = self._compiled()
+        if core is not None:
+            self.q, self.u = core.advance(self.q, self.u, np.asarray(F, dtype=float), duration)
+            self.t += duration
+            return
         n = max(1, math.ceil(duration / self.spec.plant_dt - 1e-9))
         h = duration / n
         integrate = self.robot.integrate
