@@ -150,3 +150,13 @@ def test_the_ur5_task_config_tracks_with_its_three_free_joints():
     res = cfg.build(robot).simulate()
     assert res.status == "ok" and res.frame == "tool0"
     assert res.tail_max(1.0) < 1e-3
+
+
+def test_empty_objectives_drop_the_potentials_and_keep_the_self_motions_damping(panda):
+    """`objectives: {}`: no posture and no limits; the controller still adds its Damping (docs/task_space.md)."""
+    from gid_pin.control.task.objectives import Damping
+
+    run = load_config(ROOT / "configs" / "panda_task.yaml", ["task.objectives={}",
+                                                             "controller.compensation=none"]).build(panda)  # fmt: skip
+    law = getattr(run.controller, "inner", run.controller)
+    assert [type(o) for o in law.objectives] == [Damping]

@@ -132,3 +132,54 @@ def test_the_null_control_does_not_reach_phi(panda):
     assert np.linalg.eigvalsh(Nk).min() > -1e-12
     assert abs(A @ Nk @ y) < 1e-12 * scale
     np.testing.assert_allclose(fs.J @ Nk @ y, 0.0, atol=1e-12 * np.linalg.norm(y))
+
+
+def test_with_the_default_jacobian_damping_the_projectors_hold_to_its_size_not_exactly(panda):
+    """lambda = 1e-8 damps J_# and J^+ always: J N, A N, M N - N^T M N, J N_k and A N_k are of order 1e-8 .. 1e-6
+    (relative) at random Panda poses (measured: at most 3e-7, 3e-7, 4e-7, 3e-7 and 1.1e-6 over 200 poses), not 0
+    as with lambda = 0 (docs/task_space.md, "The null-control"); P, exact, is untouched by it: P A^T = 0."""
+    fid = frame_id(panda, "panda_hand")
+    worst = np.zeros(5)
+    for seed in range(20):
+        q, u, y = _state(panda, seed)
+        fs = frame_state(panda, fid, q, u)
+        M = panda.mass_matrix(q)
+        e_x = np.array([0.03, -0.01, 0.02])
+        A = law.task_controls_coefficient(e_x, np.eye(3), fs.J)
+        N = law.task_nullprojector(fs.J, law.dynamically_consistent_inverse(fs.J, np.linalg.inv(M)))
+        Nk = law.kinematic_nullprojector(fs.J)
+        a = np.abs(A).max()
+        worst = np.maximum(worst, [np.abs(fs.J @ N).max(), np.abs(A @ N).max() / a,
+                                   np.abs(M @ N - N.T @ M @ N).max() / np.abs(M).max(), np.abs(fs.J @ Nk).max(),
+                                   np.abs(A @ Nk).max() / a])  # fmt: skip
+        P = joint_law.nullprojector(A)
+        assert np.abs(P @ A).max() < 1e-14 * a  # P removes the part along A^T
+    assert np.all(worst < 1e-5) and np.all(worst > 1e-10), worst
+
+
+def test_y_never_reaches_phi_ddot_the_particular_part_fades_with_the_realisation(panda):
+    """With the exact P of (16), A P = 0: the objectives change tau but not A tau, whatever the realisation
+    (here a state 2 um off the path, where A A_s^+ < 0.999); what (10) misses is the particular part's,
+    A tau' - B' = (A A_s^+ - 1) B'."""
+    from gid_pin.control.task.objectives import Damping, JointLimits, Manipulability, Posture
+
+    fid = frame_id(panda, "panda_hand")
+    q, u, _ = _state(panda, 5)
+    x = frame_state(panda, fid, q, u).x
+    lo, hi = panda.position_bounds()
+    bare = gp.TaskSpaceGIDController(panda, "panda_hand", gp.Hold(x - np.array([2e-6, 0.0, 0.0])),
+                                     objectives=[Damping(2.0)], implementation="python")  # fmt: skip
+    full = gp.TaskSpaceGIDController(panda, "panda_hand", gp.Hold(x - np.array([2e-6, 0.0, 0.0])),
+                                     objectives=[Posture(panda.coordinates(q) + 0.3, 10.0), JointLimits(lo, hi),
+                                                 Manipulability(30.0), Damping(2.0)], implementation="python")
+    s0, s1 = bare(0.0, q, u), full(0.0, q, u)
+    assert s1.realisation < 0.999, s1.realisation
+    assert np.linalg.norm(s1.tau - s0.tau) > 1e-3 * np.linalg.norm(s0.tau)  # the objectives act
+    assert abs(s1.A @ s1.tau - s0.A @ s0.tau) < 1e-9 * np.linalg.norm(s1.A) * np.linalg.norm(s1.tau)
+    M = panda.mass_matrix(q)
+    fs = frame_state(panda, fid, q, u)
+    drift = np.linalg.solve(M, panda.coriolis(q, u) + panda.gravity(q))
+    w = law.task_feedforward(drift, law.dynamically_consistent_inverse(fs.J, np.linalg.inv(M)), fs.drift, np.zeros(3))
+    tau_p = s1.tau - w  # tau' = A_s^+ B' + P y
+    assert abs(s1.B) > 0
+    assert float(s1.A @ tau_p) - s1.B == pytest.approx((s1.realisation - 1.0) * s1.B, rel=1e-6)

@@ -6,9 +6,10 @@ the construction as printed), F = M tau (4), with the objects of :mod:`gid_pin.c
     A = 2 e_x^T W J (12),  B, B' (13),  A_s^+ = A^T / (|A|^2 + s + rho) (22),  P = I - A^+ A (16),
     y = -J_# D_x e_x_dot + N_k sum(a_potentials) + N a_damping,   N_k = I - J^+ J,  N = I - J_# J.
 
-Where (10) is realised (A A_s^+ = 1), phi follows the servo-constraint whatever the objectives ask: A P = 0
-and A N = 0.  Inside |A|^2 ~ rho (the floor that keeps the law bounded at e_x = 0) the realisation
-fades and y leaks into phi by (1 - A A_s^+); see docs/task_space.md.
+y never reaches phi_ddot, whatever the objectives ask: P is the exact projector of (16), A P = 0.  What fades
+where |A|^2 does not dominate s + rho_0 (s = |e_x_dot|_p^p, the floor rho_0 keeping the law bounded at e_x = 0) is
+the particular part: A tau' - B' = (A A_s^+ - 1) B'.  N and N_k hold to the Jacobian damping lambda (J N = 0 for
+lambda = 0); see docs/task_space.md.
 """
 
 from __future__ import annotations
@@ -47,7 +48,8 @@ class TaskParameters:
             the push while the observer still holds it) ``none`` demands |A_s^+ B'| ~ |e_x_dot|^2 / |e_x| with
             |e_x| = 4e-5 m, 2.5e3 N m, and the watchdog stops the run; the dynamic scaling bounds it, and every other
             case tracks as with ``none`` (nominal 4.9e-6 m, masses x1.2 3.6e-5).  Its cost: A A_s^+ stays below
-            0.999 while the task moves, so y reaches phi there (docs/task_space.md).
+            0.999 while the task moves, so the particular part realises (10) only in part there
+            (docs/task_space.md).
         rho_0: the DSGI's floor [m^2, the units of |A|^2 with W = I and J in m/rad], which keeps it bounded at e_x = 0.
             Chosen by the matrix with ``p_power``: 1e-10 (the default before) stops the realisation of (10) at
             |e_x| ~ sqrt(rho_0) / (2 |J|), a few um, and left the Panda's tail at 4.9e-6 m, 3.5 x OSC's; 1e-14
