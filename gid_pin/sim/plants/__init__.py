@@ -15,6 +15,7 @@ payload at a named link, and joint friction (viscous and Coulomb) on top of the 
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 
 from ...dynamics.model import RobotModel
@@ -25,6 +26,7 @@ from .spec import (
     ENGINES,
     MUJOCO_TOLERANCE,
     PAYLOAD_INERTIA,
+    PLANTS,
     Payload,
     PlantError,
     PlantSpec,
@@ -35,13 +37,17 @@ from .spec import (
 )
 
 
+def plant_class(engine: str):
+    """The plant class of ``engine`` (:data:`PLANTS`)."""
+    module, _, name = PLANTS[engine].partition(":")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
+
+
 def make_plant(robot: RobotModel, urdf: str | Path, locked_joints: dict[str, float] | None, spec: PlantSpec):
     """The plant of ``spec.engine`` for the controller's model ``robot`` (loaded from ``urdf``)."""
-    if spec.engine == "mujoco":
-        return MuJoCoPlant(robot, urdf, locked_joints, spec)
-    return PinocchioPlant(robot, spec)
+    return plant_class(spec.engine).from_spec(robot, urdf, locked_joints, spec)
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "MuJoCoPlant", "PAYLOAD_INERTIA", "Payload",
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "MuJoCoPlant", "PAYLOAD_INERTIA", "PLANTS", "Payload",
            "PinocchioPlant", "PlantError", "PlantSpec", "Push", "last_link", "link_names", "make_plant", "mujoco_urdf",
-           "perturbed_model"]  # fmt: skip
+           "perturbed_model", "plant_class"]  # fmt: skip

@@ -131,6 +131,12 @@ class MuJoCoPlant:
 
     engine = "mujoco"
 
+    @classmethod
+    def from_spec(cls, robot: RobotModel, urdf: str | Path, locked_joints: dict[str, float] | None,
+                  spec: PlantSpec) -> MuJoCoPlant:  # fmt: skip
+        """The plant of ``spec`` for the controller's model ``robot``, compiled from ``urdf`` with its locked joints."""
+        return cls(robot, urdf, locked_joints, spec)
+
     def __init__(self, robot: RobotModel, urdf: str | Path, locked_joints: dict[str, float] | None = None,
                  spec: PlantSpec = PlantSpec(engine="mujoco"), check_states: int = 4):  # fmt: skip
         mujoco = _import_mujoco()

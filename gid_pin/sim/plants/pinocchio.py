@@ -21,6 +21,11 @@ class PinocchioPlant:
 
     engine = "pinocchio"
 
+    @classmethod
+    def from_spec(cls, robot: RobotModel, urdf, locked_joints, spec: PlantSpec) -> PinocchioPlant:
+        """The plant of ``spec`` for the controller's model (the URDF and locked joints are already in it)."""
+        return cls(robot, spec)
+
     def __init__(self, robot: RobotModel, spec: PlantSpec = PlantSpec()):
         self.spec = spec
         self.robot = perturbed_model(robot, spec)  #: the plant's model (with its payload, once picked up)

@@ -12,7 +12,13 @@ import pinocchio as pin
 from ...dynamics.model import RobotModel
 from ...errors import GIDError, ParameterError
 
-ENGINES = ("pinocchio", "mujoco")
+#: plant.engine -> the class that is that plant, as "module:Class" of this package (imported when a plant is made):
+#: a new plant is one new file here and one line in this table; each class has ``from_spec(robot, urdf, locked, spec)``
+PLANTS = {
+    "pinocchio": "pinocchio:PinocchioPlant",
+    "mujoco": "mujoco:MuJoCoPlant",
+}
+ENGINES = tuple(PLANTS)
 
 
 #: the relative agreement with Pinocchio that the MuJoCo plant must show at load
@@ -190,5 +196,5 @@ def last_link(robot: RobotModel) -> str:
     return bodies[0].name
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "PAYLOAD_INERTIA", "Payload", "PlantError",
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "PAYLOAD_INERTIA", "PLANTS", "Payload", "PlantError",
            "PlantSpec", "Push", "joint_frictions", "last_link", "link_names", "perturbed_model"]  # fmt: skip
