@@ -18,6 +18,7 @@ nav:
   - Real loops and robustness: robustness.md
   - Any arm: arms.md
   - Task space: task_space.md
+  - On a Franka: franka.md
   - Speed: speed.md
   - Symbol table: symbols.md
   - API reference: api.md

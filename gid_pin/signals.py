@@ -20,6 +20,10 @@ import threading
 HELD = (signal.SIGINT, signal.SIGTERM)
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread by gid-sim's handler so that every cleanup runs (exit 143)."""
+
+
 @contextlib.contextmanager
 def signals_blocked():
     """SIGINT and SIGTERM held back while the block runs, then delivered to the handlers they would have reached.
@@ -48,4 +52,4 @@ def signals_blocked():
             signal.raise_signal(sig)
 
 
-__all__ = ["HELD", "signals_blocked"]
+__all__ = ["HELD", "Terminated", "signals_blocked"]

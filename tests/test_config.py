@@ -9,7 +9,8 @@ import pytest
 import yaml
 from conftest import RP_CONFIG
 
-from gid_pin.config.config import SCHEMA, load_config
+import gid_pin as gp
+from gid_pin.config.config import SCHEMA, from_mapping, load_config
 from gid_pin.errors import ConfigError
 
 BASE = yaml.safe_load(RP_CONFIG.read_text())
@@ -192,3 +193,30 @@ def test_bad_design_section(tmp_path, rp_robot, edit, key, expected):
 def test_design_section_is_read(tmp_path, rp_robot):
     cfg = load_config(config_file(tmp_path, set_(["design", "velocity_bound"], ["pi^2/6", 1.0])))
     assert cfg.design_options(rp_robot)["velocity_bound"] == pytest.approx([np.pi**2 / 6, 1.0])
+
+
+def test_a_sinusoid_about_the_start_takes_initial_q_and_needs_it(tmp_path):
+    """reference.offset: start is the run's start (initial.q); without initial.q it is a one-line error."""
+    from conftest import RP_URDF
+
+    robot = gp.load_urdf(RP_URDF)
+    base = {"controller": {"Q": 6.0}, "reference": {"type": "sinusoid", "offset": "start", "amplitude": 0.1,
+                                                    "frequency": 0.2}}  # fmt: skip
+    run = from_mapping({**base, "initial": {"q": [0.3, 1.2]}}).build(robot)
+    np.testing.assert_allclose(run.controller.reference(0.0).q, [0.3, 1.2])
+    with pytest.raises(gp.ConfigError, match=r"reference.offset: expected initial.q to be given .* for 'start'"):
+        from_mapping(base).build(robot)
+
+
+def test_a_robot_plant_refuses_initial_u_and_simulation_only_keys_before_connecting():
+    from conftest import RP_URDF
+
+    robot = gp.load_urdf(RP_URDF)
+    base = {"controller": {"Q": 6.0}, "simulation": {"mode": "sampled"},
+            "plant": {"engine": "franka", "host": "127.0.0.1"}}  # fmt: skip
+    with pytest.raises(gp.ConfigError, match=r"plant.mass_scale: expected a key of a simulated plant"):
+        from_mapping({**base, "plant": {**base["plant"], "mass_scale": 1.1}})
+    with pytest.raises(gp.ConfigError, match=r"plant.host: expected plant.engine: franka"):
+        from_mapping({**base, "plant": {"host": "127.0.0.1"}})
+    with pytest.raises(gp.ConfigError, match=r"initial.u: expected no initial.u with plant.engine franka"):
+        from_mapping({**base, "initial": {"u": [0, 0]}}).build(robot)

@@ -27,6 +27,7 @@ from pathlib import Path
 from ..errors import GIDError
 from ..limits import echo
 from ..shipped import config_path
+from ..signals import Terminated
 from . import design, robots, robustness, run, sweep, view
 from .rundir import WriteError
 
@@ -49,10 +50,6 @@ COMMANDS = {
     "view": view,
     "robustness": robustness,
 }
-
-
-class Terminated(BaseException):
-    """SIGTERM, raised in the main thread so that every cleanup runs (exit 143)."""
 
 
 def _help(argv: list[str]) -> int:

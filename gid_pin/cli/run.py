@@ -116,7 +116,20 @@ def report(summ: dict, res, spec, compile_s: float) -> list[str]:
         rate, engine = spec.options.control_rate, spec.plant_spec.engine
         lines.append(f"sampled loop      {lp['ticks']} ticks at {rate:g} Hz, {engine} plant; "
                      f"step() {lp['step_time_mean_s'] * 1e6:.1f} us mean, chatter {lp['chatter']:.3g}")  # fmt: skip
-    return lines
+    return lines + robot_lines(summ)
+
+
+def robot_lines(summ: dict) -> list[str]:
+    """What a run on a robot did there (summary.json's ``plant``): nothing for a simulated plant."""
+    pl = summ.get("plant")
+    if not pl:
+        return []
+    c = pl["compute_time_s"]
+    return [f"robot             {pl['host']}: {pl['ticks']} ticks, tick compute p50 {c['p50'] * 1e6:.0f} us, p99 "
+            f"{c['p99'] * 1e6:.0f} us, max {c['max'] * 1e6:.0f} us; {pl['lost_ticks']} lost; torque rate limited on "
+            f"{pl['rate_limited_ticks']} ticks ({pl['rate_limited_ticks_after_1s']} after 1 s); success rate "
+            f"{pl['control_command_success_rate']:.3f}",
+            f"robot stop        {pl['stop']}"]  # fmt: skip
 
 
 def _task_path(res):
@@ -184,13 +197,18 @@ def run(args: argparse.Namespace) -> int:
         lines.clear()
     if args.view:
         playback(only_view(args), robot, res.t, res.q, res.q_r, lines, task=_task_path(res))
+    if res.interrupted:  # a robot's run stopped by a signal: written whole, the arm at rest
+        code, name = (143, "SIGTERM") if res.interrupted == "SIGTERM" else (130, "Ctrl-C")
+        print(f"gid-sim: interrupted ({name}); the run up to t = {res.final_time:.6g} s was written whole to {out}, "
+              "the arm brought to rest", file=sys.stderr)  # fmt: skip
+        args.exit_code = code
+        return code
     if res.status != "ok":
-        print(
-            f"gid-sim: the simulation diverged: {res.message}; files hold the run up to t = {res.final_time:.6g} s",
-            file=sys.stderr,
-        )
+        what = "the run stopped" if res.status == "stopped" else "the simulation diverged"
+        print(f"gid-sim: {what}: {res.message}; files hold the run up to t = {res.final_time:.6g} s",
+              file=sys.stderr)  # fmt: skip
         return 1
     return 0
 
 
-__all__ = ["parser", "report", "run", "warm_up"]
+__all__ = ["parser", "report", "robot_lines", "run", "warm_up"]

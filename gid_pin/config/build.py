@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..dynamics.model import RobotModel
 from ..sim.run import Run
 from . import compensation, controller, initial, loop, plant, reference, robot, simulation, task
@@ -15,8 +17,13 @@ def build(cfg: ConfigData, model: RobotModel, plant_model: RobotModel | None = N
     if is_task(cfg):
         return task.build(cfg, model, plant_model)
     params = controller.parameters(cfg, model.nv)
-    ref = reference.reference(cfg, model)
-    q0, u0 = initial.joint_start(cfg, model, ref(0.0).q)
+    now = plant.robot_start(cfg, model)  # a robot's pose and velocity, read from it: the run starts there
+    init = cfg.section("initial")
+    start = now[0] if now is not None else (
+        np.array(cfg.vector(init["q"], "initial.q", model.nv, model, unit="[rad or m]")) if "q" in init else None)
+    ref = reference.reference(cfg, model, start)
+    q0, u0 = (model.configuration(now[0]), now[1]) if now is not None else initial.joint_start(cfg, model,
+                                                                                               ref(0.0).q)
     law = controller.joint_controller(cfg, model, ref, params, q0)
     opt = simulation.options(cfg)
     law = compensation.wrap(law, compensation.spec(cfg, opt), params.a1, params.a2)

@@ -6,13 +6,20 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from ..dynamics.model import RobotModel
 from ..sim.options import SimulationOptions
-from ..sim.plants import ENGINES, Payload, PlantSpec, Push, link_names, perturbed_model
+from ..sim.plants import ENGINES, HARDWARE, REALTIME, Payload, PlantSpec, Push, link_names, perturbed_model
 from .base import ConfigData
 
 KEYS = ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
-        "com_shift", "push")  # fmt: skip
+        "com_shift", "push", "host", "realtime")  # fmt: skip
+#: the keys of a simulated plant only: a robot has the masses, the friction and the pushes it has
+SIMULATION_ONLY = ("mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
+                   "com_shift", "push")  # fmt: skip
+#: the keys of a robot only
+ROBOT_ONLY = ("host", "realtime")
 #: the keys of a payload mapping (plant.payload)
 PAYLOAD_KEYS = ("link", "mass", "offset", "at")
 #: the keys of a push mapping (plant.push)
@@ -36,9 +43,35 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
     p = cfg.section("plant")
     kw: dict[str, Any] = {}
     if "engine" in p:
-        if p["engine"] not in ENGINES:
+        if not isinstance(p["engine"], str) or p["engine"] not in ENGINES:
             raise cfg.error("plant.engine", f"one of {', '.join(ENGINES)}", p["engine"])
         kw["engine"] = p["engine"]
+    robot_plant = kw.get("engine") in HARDWARE
+    for k in p:
+        if robot_plant and k in SIMULATION_ONLY:
+            raise cfg.error(f"plant.{k}", f"a key of a simulated plant, not of plant.engine {kw['engine']} (the robot "
+                            "has the masses, friction and pushes it has)")  # fmt: skip
+        if not robot_plant and k in ROBOT_ONLY:
+            raise cfg.error(f"plant.{k}", f"plant.engine: {', '.join(HARDWARE)} (a robot's key)")
+    if robot_plant:
+        for k in ("plant_dt",):
+            if k in cfg.section("simulation"):
+                raise cfg.error(f"simulation.{k}", f"no {k} with plant.engine {kw['engine']} (the robot's clock "
+                                "decides)")  # fmt: skip
+        for k in ("noise_q", "noise_u", "delay"):
+            if k in cfg.section("loop"):
+                raise cfg.error(f"loop.{k}", f"no simulated {k} with plant.engine {kw['engine']} (the robot's loop "
+                                "has its own)")  # fmt: skip
+        host = p.get("host")
+        if not isinstance(host, str) or not host.strip() or not host.isprintable() or len(host) > 253:
+            raise cfg.error("plant.host", f"the robot's address (plant.engine {kw['engine']}), e.g. 172.16.0.2, or "
+                            "127.0.0.1 for franky-sim", host)  # fmt: skip
+        kw["host"] = host.strip()
+        if "realtime" in p:
+            if p["realtime"] not in REALTIME:
+                raise cfg.error("plant.realtime", f"one of {', '.join(REALTIME)} (libfranka's RealtimeConfig)",
+                                p["realtime"])  # fmt: skip
+            kw["realtime"] = p["realtime"]
     plant_dt = cfg.section("simulation").get("plant_dt")
     if plant_dt is not None:
         kw["plant_dt"] = cfg.number(plant_dt, "simulation.plant_dt", positive=True, unit="[s]")
@@ -90,6 +123,36 @@ def plant_parts(cfg: ConfigData, robot: RobotModel, plant: RobotModel | None) ->
     return spec, (perturbed_model(base, spec) if perturbed else plant)
 
 
+#: how far [rad or m] the robot may be from initial.q when a run on it starts
+START_TOLERANCE = 0.05
+
+
+def robot_start(cfg: ConfigData, robot: RobotModel) -> tuple[np.ndarray, np.ndarray] | None:
+    """Where a robot plant is now (its joint coordinates and velocities, read from it): the run starts there.  None
+    for a simulated plant.  An initial.q more than :data:`START_TOLERANCE` from it is a one-line error (move the
+    arm there first, or drop initial.q)."""
+    spec = plant_spec(cfg, robot)
+    if spec.engine not in HARDWARE:
+        return None
+    from ..sim.plants.franka import read_state
+
+    if "u" in cfg.section("initial"):
+        raise cfg.error("initial.u", f"no initial.u with plant.engine {spec.engine} (the run starts with the arm's own "
+                        "velocity)")  # fmt: skip
+    x, u = read_state(spec.host, spec.realtime)
+    if x.shape != (robot.nv,):
+        raise cfg.error("plant.host", f"a robot with the model's {robot.nv} joints; {spec.host} has {x.size}")
+    init = cfg.section("initial")
+    if "q" in init:
+        want = np.array(cfg.vector(init["q"], "initial.q", robot.nv, robot, unit="[rad or m]"))
+        j = int(np.argmax(np.abs(want - x)))
+        if abs(want[j] - x[j]) > START_TOLERANCE:
+            raise cfg.error("initial.q", f"the arm's pose within {START_TOLERANCE:g} rad (the run starts where the arm "
+                            f"is: {robot.joint_names[j]} is at {x[j]:.4g}, initial.q says {want[j]:.4g}; move the arm "
+                            "there first, or drop initial.q)")  # fmt: skip
+    return x, u
+
+
 def check_mode(cfg: ConfigData, opt: SimulationOptions, spec: PlantSpec) -> None:
     """What only the sampled loop has (another engine, the loop section, friction, a push, a pick-up) refused in the
     continuous mode."""
@@ -110,4 +173,5 @@ def check_mode(cfg: ConfigData, opt: SimulationOptions, spec: PlantSpec) -> None
                         "loop)")  # fmt: skip
 
 
-__all__ = ["KEYS", "PAYLOAD_KEYS", "PUSH_KEYS", "check_mode", "plant_parts", "plant_spec"]
+__all__ = ["KEYS", "START_TOLERANCE", "robot_start", "PAYLOAD_KEYS", "PUSH_KEYS", "ROBOT_ONLY", "SIMULATION_ONLY",
+           "check_mode", "plant_parts", "plant_spec"]  # fmt: skip

@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
+import numpy as np
+
 from ..dynamics.model import RobotModel
 from ..errors import ExpressionError
 from ..reference.expression import Expression
@@ -23,8 +25,19 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
 KEYS = ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v}))
 
 
-def reference(cfg: ConfigData, robot: RobotModel) -> Reference:
-    """The reference of the config, or :func:`gid_pin.config.defaults.default_reference` when it has none."""
+def _start(cfg: ConfigData, start: np.ndarray | None, key: str) -> np.ndarray:
+    """The run's start for ``key: start``: initial.q, or the robot's pose."""
+    if start is None:
+        raise cfg.error(key, "initial.q to be given (or a robot's plant, plant.engine: franka) for 'start', the "
+                        "joint coordinates the run starts from", "start")  # fmt: skip
+    return np.asarray(start, dtype=float)
+
+
+def reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = None) -> Reference:
+    """The reference of the config, or :func:`gid_pin.config.defaults.default_reference` when it has none.
+
+    ``start``: the joint coordinates the run starts from (initial.q, or the robot's where it is one), which a
+    sinusoid's ``offset: start`` and a quintic's ``start: start`` name."""
     if "reference" not in cfg.data or cfg.data["reference"] is None:
         return default_reference(robot)
     r = cfg.section("reference")
@@ -45,6 +58,8 @@ def reference(cfg: ConfigData, robot: RobotModel) -> Reference:
 
         def vec(name, default, **kw):
             v = r.get(name, default)
+            if v == "start" and name == "offset":
+                return list(_start(cfg, start, "reference.offset"))
             if isinstance(v, (int, float, str)) and not isinstance(v, bool):
                 return [cfg.number(v, f"reference.{name}", **kw)] * n
             return cfg.vector(v, f"reference.{name}", n, robot, **kw)

@@ -293,21 +293,27 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
     except ParameterError as exc:
         raise cfg.error("task.frame", exc.expected or "", t["frame"]) from None
     lo, hi = robot.position_bounds()
-    if "q" in init:
+    now = plant_config.robot_start(cfg, robot)  # a robot's pose and velocity, read from it: the run starts there
+    if now is not None:
+        x0 = now[0]
+    elif "q" in init:
         x0 = np.array(cfg.vector(init["q"], "initial.q", robot.nv, robot, unit="[rad or m]"))
     else:  # the middle of the joint ranges (0 where a joint has no range), then IK to the path's start
         x0 = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (np.nan_to_num(lo) + np.nan_to_num(hi)), 0.0)
     origin = frame_position(robot, fid, robot.configuration(x0)) if t.get("origin", "world") == "start" else None
     ref = reference(cfg, origin)
-    if "q" in init:
+    if now is not None or "q" in init:
         q0 = robot.configuration(x0)
     else:
         try:
             q0 = inverse_kinematics(robot, fid, ref(0.0).x, x0)
         except GIDError as exc:
             raise cfg.error("task.reference", f"a path whose start the frame reaches ({exc})") from None
-    u0 = np.array(cfg.vector(init["u"], "initial.u", robot.nv, robot, unit="[rad/s or m/s]")) if "u" in init \
-        else np.zeros(robot.nv)
+    if now is not None:
+        u0 = now[1]
+    else:
+        u0 = np.array(cfg.vector(init["u"], "initial.u", robot.nv, robot, unit="[rad/s or m/s]")) if "u" in init \
+            else np.zeros(robot.nv)
     if t.get("kind", "position") == "pose":  # the orientation held beside the path
         from ..dynamics.frames import frame_pose_state
         from ..reference.task import OrientationHold

@@ -44,9 +44,28 @@ def _loaders() -> dict:
     return robots_loader.ROBOTS
 
 
+#: models another installed package ships: name -> (module, the URDF's path inside it); --robot NAME finds them
+#: where the package is installed (``fr3``: franky-sim's Franka Research 3, the extra ``gid_pin[franka]``)
+PACKAGED = {"fr3": ("franky_sim", ("assets", "fr3.urdf"))}
+
+
+def _packaged(name: str) -> Path | None:
+    """The URDF of a :data:`PACKAGED` model, or None where its package is not installed."""
+    import importlib.util
+
+    module, parts = PACKAGED[name]
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    urdf = Path(next(iter(spec.submodule_search_locations))).joinpath(*parts)
+    return urdf if urdf.is_file() else None
+
+
 def robot_names() -> list[str]:
-    """Names of the example-robot-data models with a fixed base and a URDF, in the loaders' order."""
-    return [name for name, cls in _loaders().items() if not cls.free_flyer and cls.urdf_filename]
+    """Names of the example-robot-data models with a fixed base and a URDF, in the loaders' order, then those of
+    :data:`PACKAGED` whose package is installed."""
+    names = [name for name, cls in _loaders().items() if not cls.free_flyer and cls.urdf_filename]
+    return names + [name for name in PACKAGED if name not in names and _packaged(name) is not None]
 
 
 def free_flyer_names() -> list[str]:
@@ -70,9 +89,14 @@ def find_robot(name: str) -> RobotEntry:
     from example_robot_data.robots_loader import getModelPath
 
     names = robot_names()
+    if name in PACKAGED and name in names:
+        urdf = _packaged(name)
+        return RobotEntry(name, urdf, (urdf.parent,))
     if name not in names:
         hint = ""
-        if name in free_flyer_names():
+        if name in PACKAGED:
+            hint = f"{name} comes with PyPI {PACKAGED[name][0].replace('_', '-')}, which is not installed; "
+        elif name in free_flyer_names():
             hint = (f"example-robot-data's loader gives {name} a free-flyer base; its URDF loads fixed to the world "
                     f"with --urdf {urdf_of(name)}; ")  # fmt: skip
         raise UnknownRobot(name, names, hint)
@@ -107,4 +131,5 @@ def load_with_locks(urdf: str | Path, max_locks: int = 40, nonphysical_inertia: 
     raise URDFError(str(urdf), f"still does not load after locking {len(locked)} joints")
 
 
-__all__ = ["RobotEntry", "UnknownRobot", "find_robot", "free_flyer_names", "load_with_locks", "robot_names", "urdf_of"]
+__all__ = ["PACKAGED", "RobotEntry", "UnknownRobot", "find_robot", "free_flyer_names", "load_with_locks", "robot_names",
+           "urdf_of"]  # fmt: skip

@@ -9,6 +9,11 @@ the rows hold (the reference and e_q, or the frame's x and x_r) comes from its s
 the controller refuses (``GIDError``, e.g. its watchdog) or the plant's state runs away.  Where the
 controller and the plant are both compiled (:func:`gid_pin.sim.compiled.sampled_supported`), the same
 loop runs in C++.
+
+A plant that is a robot (``plant.hardware``: the Franka connection of :mod:`gid_pin.sim.plants.franka`) lends
+the loop its start (the arm is where it is), its clock (libfranka's, 1 ms a tick however long a tick takes in
+wall time), and is closed whatever ends the run: the duration, the controller's refusal, one of the robot's
+limits, Ctrl-C or SIGTERM, after which the run so far is returned with status ``stopped``.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..errors import GIDError
+from ..signals import Terminated, signals_blocked
 from . import compiled
 from .imperfections import Imperfections, LoopOptions
 from .options import SimulationOptions
@@ -63,44 +69,71 @@ def simulate_sampled(
         with threadpool_limits(limits=1, user_api="blas"):
             return compiled.simulate_sampled(controller, plant, q0, u0, options, loop, progress)
     log = Log(robot, frame_of(controller))
+    hardware = getattr(plant, "hardware", False)  # a robot: the start and the clock are its own
     start = time.perf_counter()
     times = np.empty(n_ticks)
     F_prev = None
-    status, message, k = "ok", "", 0
+    status, message, k, interrupted = "ok", "", 0, None
     report_every = max(1, n_ticks // 200)
     with threadpool_limits(limits=1, user_api="blas"):
         plant.reset(q0, u0)
-        controller.reset(0.0, q0, u0)
-        has_ur = hasattr(controller, "reference_velocity")  # a task controller has no u_r state
-        q, u = q0, u0
-        for k in range(n_ticks):
-            t = k * dt
-            h = min(dt, options.duration - t) if k == n_ticks - 1 else dt
-            q_m, u_m = channel.measure(q, u)
-            try:
-                t0 = time.perf_counter()
-                F_cmd = controller.step(t, q_m, u_m, dt)
-                times[k] = time.perf_counter() - t0
-            except REFUSALS as exc:
-                status, message = "diverged", f"the controller refused at t = {t:.6g} s: {exc}"
-                break
-            F = channel.apply(F_cmd)
-            if k % log_every == 0:
-                log.add(t, q, u, controller.last, F)
-            F_prev = F
-            plant.advance(F, h)
+        if hardware:  # the arm is where it is: the run starts from the state it read
+            q0, u0 = plant.q, plant.u
+        why = "the run ended"
+        try:
+            controller.reset(0.0, q0, u0)
+            has_ur = hasattr(controller, "reference_velocity")  # a task controller has no u_r state
+            q, u = q0, u0
+            for k in range(n_ticks):
+                t = plant.clock if hardware else k * dt
+                if hardware and t >= options.duration - 1e-9:
+                    break
+                h = min(dt, options.duration - t) if k == n_ticks - 1 else dt
+                q_m, u_m = channel.measure(q, u)
+                try:
+                    t0 = time.perf_counter()
+                    F_cmd = controller.step(t, q_m, u_m, dt)
+                    times[k] = time.perf_counter() - t0
+                except REFUSALS as exc:
+                    status, message = "diverged", f"the controller refused at t = {t:.6g} s: {exc}"
+                    break
+                F = channel.apply(F_cmd)
+                if k % log_every == 0:
+                    log.add(t, q, u, controller.last, F)
+                F_prev = F
+                try:
+                    plant.advance(F, h)
+                except GIDError as exc:
+                    if not hardware:
+                        raise
+                    status, message = "stopped", f"the robot stopped at t = {t:.6g} s: {exc}"
+                    k += 1
+                    q, u = plant.q, plant.u
+                    break
+                q, u = plant.q, plant.u
+                problem = state_problem((q, u, controller.reference_velocity if has_ur else None),
+                                        options.divergence_threshold)  # fmt: skip
+                if problem:
+                    status, message = "diverged", f"{problem} at t = {(plant.clock if hardware else t + h):.6g} s"
+                    k += 1
+                    break
+                if progress and (k + 1) % report_every == 0:
+                    progress((k + 1) / n_ticks)
+            else:
+                k = n_ticks
+        except (KeyboardInterrupt, Terminated) as exc:
+            if not hardware:
+                raise
+            interrupted = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+            status, message = "stopped", f"interrupted ({interrupted}) at t = {plant.clock:.6g} s"
             q, u = plant.q, plant.u
-            problem = state_problem((q, u, controller.reference_velocity if has_ur else None),
-                                    options.divergence_threshold)  # fmt: skip
-            if problem:
-                status, message = "diverged", f"{problem} at t = {t + h:.6g} s"
-                k += 1
-                break
-            if progress and (k + 1) % report_every == 0:
-                progress((k + 1) / n_ticks)
-        else:
-            k = n_ticks
-        t_end = min(k * dt, options.duration)
+        finally:
+            t_stop = plant.clock if hardware else None  # the run's end, before the arm is brought to rest
+            if hardware:  # whatever ended the run: the arm brought to rest, the connection released
+                why = message or why
+                with signals_blocked():
+                    plant.close(why)
+        t_end = t_stop if hardware else min(k * dt, options.duration)
         # the last row is the final state, or the state at the failure (so a run that fails before its first
         # logged interval reports the error and forces where it failed, not those of t = 0)
         if log.last_time != t_end:
@@ -112,7 +145,11 @@ def simulate_sampled(
     if progress:
         progress(1.0)
     stats = LoopStats.measured(k, times, channel.chatter_sum, channel.peak)
-    return log.result(status, message, k, time.perf_counter() - start, stats)
+    res = log.result(status, message, k, time.perf_counter() - start, stats)
+    res.interrupted = interrupted
+    if hasattr(plant, "report"):
+        res.plant = plant.report()
+    return res
 
 
 __all__ = ["frame_of", "simulate_sampled"]

@@ -61,7 +61,7 @@ class SimulationResult:
     """A logged closed-loop run; arrays have one row per log time.  The joint-space part (u_r .. e_u_norm) is None
     in a task run, the task-space part (frame .. orientation_error) None in a joint-space run."""
 
-    status: str  #: "ok" or "diverged"
+    status: str  #: "ok", "diverged", or "stopped" (a robot's run ended by a limit or a signal)
     message: str
     joint_names: list[str]
     t: np.ndarray
@@ -85,6 +85,10 @@ class SimulationResult:
     manipulability: np.ndarray | None = None  #: sqrt(det J J^T) of the frame's linear Jacobian
     objectives: dict[str, np.ndarray] = field(default_factory=dict)  #: each objective's measure per row
     orientation_error: np.ndarray | None = None  #: a pose task's |e_o| = |log3(R R_r^T)| [rad]
+    #: what a robot plant reports of the run (its compute times, rate limiter, lost ticks), or None
+    plant: dict | None = None
+    #: the signal that stopped a run on a robot (``SIGINT``, ``SIGTERM``), or None
+    interrupted: str | None = None
 
     @property
     def task(self) -> bool:
@@ -190,6 +194,8 @@ def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str
             "step_time_p99_s": float(st.step_time_p99_s),
             "peak_command": {j: float(st.peak_command[i]) for i, j in enumerate(res.joint_names)},
         }
+    if res.plant is not None:
+        out["plant"] = res.plant
     if effort is not None:
         out["effort_limit"] = {j: (float(e) if np.isfinite(e) else None) for j, e in zip(res.joint_names, effort,
                                                                                          strict=True)}  # fmt: skip

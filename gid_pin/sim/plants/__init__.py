@@ -24,9 +24,11 @@ from .pinocchio import PinocchioPlant
 from .spec import (
     COM_SHIFT_DIRECTION,
     ENGINES,
+    HARDWARE,
     MUJOCO_TOLERANCE,
     PAYLOAD_INERTIA,
     PLANTS,
+    REALTIME,
     Payload,
     PlantError,
     PlantSpec,
@@ -48,6 +50,6 @@ def make_plant(robot: RobotModel, urdf: str | Path, locked_joints: dict[str, flo
     return plant_class(spec.engine).from_spec(robot, urdf, locked_joints, spec)
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "MuJoCoPlant", "PAYLOAD_INERTIA", "PLANTS", "Payload",
-           "PinocchioPlant", "PlantError", "PlantSpec", "Push", "last_link", "link_names", "make_plant", "mujoco_urdf",
-           "perturbed_model", "plant_class"]  # fmt: skip
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MUJOCO_TOLERANCE", "MuJoCoPlant", "PAYLOAD_INERTIA", "PLANTS",
+           "Payload", "PinocchioPlant", "PlantError", "PlantSpec", "Push", "REALTIME", "last_link", "link_names",
+           "make_plant", "mujoco_urdf", "perturbed_model", "plant_class"]  # fmt: skip

@@ -17,7 +17,12 @@ from ...errors import GIDError, ParameterError
 PLANTS = {
     "pinocchio": "pinocchio:PinocchioPlant",
     "mujoco": "mujoco:MuJoCoPlant",
+    "franka": "franka:FrankaPlant",
 }
+#: the engines that are a robot, not a simulation: their start and their clock are the robot's
+HARDWARE = ("franka",)
+#: plant.realtime of a robot: libfranka's RealtimeConfig (kIgnore for franky-sim, kEnforce on a real arm's RT kernel)
+REALTIME = ("ignore", "enforce")
 ENGINES = tuple(PLANTS)
 
 
@@ -84,7 +89,7 @@ class PlantSpec:
     """What the plant is: its engine, its integration step, and its deviations from the URDF.
 
     Attributes:
-        engine: ``pinocchio`` or ``mujoco``.
+        engine: ``pinocchio``, ``mujoco`` or ``franka`` (a robot: :mod:`gid_pin.sim.plants.franka`).
         plant_dt: the plant's integration step [s].
         mass_scale: every link's mass and rotational inertia times this (the plant's model error).
         payload: a point mass at a link, or None.
@@ -94,6 +99,8 @@ class PlantSpec:
         coulomb_velocity: the velocity [rad/s or m/s] of the tanh smoothing of the Pinocchio plant.
         joint_limits: MuJoCo only: keep the URDF's joint limits as MuJoCo limit constraints
             (off by default: the controller's model has none).
+        host: a robot's address (``franka``: the arm's, or franky-sim's on loopback).
+        realtime: ``franka``: libfranka's real-time requirement, ``ignore`` or ``enforce``.
         com_shift: every moving body's centre of mass (with all that is welded to it, a payload
             included) moved by this distance [m] along :data:`COM_SHIFT_DIRECTION` of its joint frame,
             its rotational inertia about it kept.
@@ -110,6 +117,8 @@ class PlantSpec:
     joint_limits: bool = False
     com_shift: float = 0.0
     push: Push | None = None
+    host: str | None = None
+    realtime: str = "ignore"
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
@@ -128,6 +137,10 @@ class PlantSpec:
             raise ParameterError(f"com_shift: expected a distance >= 0 [m], got {self.com_shift!r}")
         if self.joint_limits and self.engine != "mujoco":
             raise ParameterError("plant.joint_limits: only the mujoco engine enforces joint limits")
+        if self.realtime not in REALTIME:
+            raise ParameterError(f"plant.realtime: expected one of {', '.join(REALTIME)}, got {self.realtime!r}")
+        if self.host is not None and not (isinstance(self.host, str) and self.host and self.host.isprintable()):
+            raise ParameterError(f"plant.host: expected a host name or address, got {self.host!r}")
 
 
 def joint_frictions(robot: RobotModel, spec: PlantSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -196,5 +209,6 @@ def last_link(robot: RobotModel) -> str:
     return bodies[0].name
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "MUJOCO_TOLERANCE", "PAYLOAD_INERTIA", "PLANTS", "Payload", "PlantError",
-           "PlantSpec", "Push", "joint_frictions", "last_link", "link_names", "perturbed_model"]  # fmt: skip
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MUJOCO_TOLERANCE", "PAYLOAD_INERTIA", "PLANTS", "Payload",
+           "PlantError", "PlantSpec", "Push", "REALTIME", "joint_frictions", "last_link", "link_names",
+           "perturbed_model"]  # fmt: skip

@@ -1,0 +1,31 @@
+# Franka Research 3 (fingers locked): the hand on a 0.1 m circle in space, the task-space GID with a posture and
+# the joint limits in the null-control; the same config on the robot (libfranka) and on the simulated plants.
+#   gid-sim --robot fr3 --config fr3_task
+#   gid-sim --robot fr3 --config fr3_task --set plant.engine=franka --set plant.host=127.0.0.1
+robot:
+  locked_joints: {fr3_finger_joint1: 0.0, fr3_finger_joint2: 0.0}   # [m]
+  rated_payload: 3.0    # [kg]
+task:
+  frame: fr3_hand
+  origin: start         # the path relative to the hand at the start [m]
+  reference: {type: circle, center: [0.0, 0.1, 0.0], radius: 0.1, frequency: 0.2, normal: [1, 0, 0]}
+  W: 1
+  objectives:
+    posture: {weight: 10}                        # [1/s^2] toward the start
+    joint_limits: {weight: 0.1, activation: 0.3}
+initial:
+  q: [0.0, 0.0, 0.0, -1.57, 0.0, 1.57, 0.785]   # [rad] franky-sim's home pose (on a robot: checked, within 0.05)
+controller:
+  type: gid
+  a1: 30.0     # [1/s]
+  a2: 200.0    # [1/s^2]
+  guard: feedforward
+  compensation: [observer, coulomb]
+  observer_gain: 150
+  observer_filter: 300
+simulation:
+  duration: 30.0
+  control_rate: 1000   # [Hz]
+  log_interval: 0.01   # [s]
+plant:
+  engine: pinocchio    # or mujoco, or franka (with plant.host)
