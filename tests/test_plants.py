@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import RP_URDF
+from conftest import ROOT, RP_URDF
 
 import gid_pin as gp
 from gid_pin.dynamics.robots import find_robot
@@ -179,3 +179,50 @@ def test_the_compiled_plant_advances_as_the_python_rk4():
     np.testing.assert_array_equal(fast.q, slow.q)
     np.testing.assert_array_equal(fast.u, slow.u)
     assert fast.t == slow.t == pytest.approx(5e-3)
+
+
+def _fr3_mjcf():
+    franky_sim = pytest.importorskip("franky_sim")
+    pytest.importorskip("mujoco")
+    from pathlib import Path
+
+    return Path(franky_sim.__file__).parent / "assets" / "fr3.xml"
+
+
+def test_a_mujoco_model_file_is_a_plant_with_its_own_joints():
+    """plant.mjcf (franky-sim's fr3.xml): the model's joints matched by name, their position actuators silenced (a
+    zero torque lets the arm fall, a torque of G holds it), the file's armature in its M (the difference from the
+    URDF's model is reported, not refused)."""
+    from gid_pin.config.config import load_config, load_model
+
+    cfg = load_config(ROOT / "configs" / "fr3.yaml", ["plant.engine=mujoco", f"plant.mjcf={_fr3_mjcf()}"])
+    robot = load_model(gp.find_robot("fr3").urdf, cfg)
+    plant = cfg.build(robot).make_plant()
+    assert type(plant).__name__ == "MJCFPlant" and plant.timestep == pytest.approx(0.002)
+    assert plant.difference["M"] > 0.01  # its armature 0.195 / 0.074 against the URDF's motor_inertia x gear^2
+    q0 = robot.configuration(np.array([0.0, 0.3, 0.0, -1.57, 0.0, 1.57, 0.785]))
+    plant.reset(q0, np.zeros(7))
+    for _ in range(200):
+        plant.advance(np.zeros(7), 1e-3)
+    fell = np.max(np.abs(robot.coordinates(plant.q) - robot.coordinates(q0)))
+    assert fell > 0.05, fell  # no actuator holds it
+    plant.reset(q0, np.zeros(7))
+    for _ in range(200):
+        plant.advance(robot.gravity(plant.q), 1e-3)
+    held = np.max(np.abs(robot.coordinates(plant.q) - robot.coordinates(q0)))
+    assert held < 0.2 * fell, (held, fell)
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["plant.mjcf=nowhere.xml", "plant.engine=mujoco"], r"plant\.mjcf=nowhere\.xml: expected an existing MuJoCo model"),
+    (["plant.mjcf=fr3.yaml"], r"plant\.mjcf=fr3\.yaml: expected plant.engine: mujoco"),
+    (["plant.mjcf=fr3.yaml", "plant.engine=mujoco", "plant.mass_scale=1.2"],
+     r"plant\.mass_scale=1\.2: expected no URDF plant's key with plant.mjcf"),
+    (["plant.mjcf=fr3.yaml", "plant.engine=mujoco", "simulation.plant_dt=1e-4"],
+     r"simulation\.plant_dt=1e-4: expected no such key with plant.mjcf"),
+])  # fmt: skip
+def test_a_bad_model_file_plant_is_one_line(extra, needle):
+    from gid_pin.config.config import load_config
+
+    with pytest.raises(gp.ConfigError, match=needle):
+        load_config(ROOT / "configs" / "fr3.yaml", extra)

@@ -28,7 +28,7 @@ from ..errors import GIDError
 from ..limits import echo
 from ..shipped import config_path
 from ..signals import Terminated
-from . import design, robots, robustness, run, sweep, view
+from . import design, identify, robots, robustness, run, sweep, view
 from .rundir import WriteError
 
 EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
@@ -36,6 +36,7 @@ EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
   design       the design procedure of section 11 -> design.json
   sweep        empirical domain of attraction -> sweep.json, sweep.png
   robustness   controllers x cases of the sampled loop -> robustness.json/.md/.png
+  identify     each joint's armature and friction from excitation runs -> identified.yaml
   robots       the example-robot-data models usable with --robot NAME
   view         play a finished run directory (live, or --html FILE)
   help         this text, or a command's
@@ -49,6 +50,7 @@ COMMANDS = {
     "robots": robots,
     "view": view,
     "robustness": robustness,
+    "identify": identify,
 }
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 from .. import __version__
 from ..config.config import load_config, load_model
 from ..errors import GIDError
+from ..sim.loop import warm_up as loop_warm_up
 from ..sim.output import write_run
 from ..viz.plots import plot_files
 from .common import RUN_FILES, Parser, Progress, add_package_dirs, default_out, mesh_args, owner, robot_args, urdf_path
@@ -54,18 +55,10 @@ def parser(epilog: str = "") -> argparse.ArgumentParser:
 
 
 def warm_up(spec) -> float:
-    """Compile the law's kernel once (numba, cached on disk after the first time) and return the seconds it took,
-    so the run's wall time is the run's."""
-    from ..control.controller import GIDController
-
-    c = getattr(spec.controller, "inner", spec.controller)  # a compensation wraps the controller
-    if not isinstance(c, GIDController):
-        return 0.0
+    """Evaluate the law once (numba's kernels and a reference compile at a first call, cached on disk after the
+    first time) and return the seconds it took, so the run's wall time is the run's."""
     start = time.perf_counter()
-    try:
-        c(0.0, spec.q0, spec.u0, c.initial_reference_velocity(0.0))
-    except GIDError:
-        pass  # the run itself reports it
+    loop_warm_up(spec.controller, spec.q0, spec.u0)
     return time.perf_counter() - start
 
 

@@ -14,6 +14,9 @@ from .base import ConfigData, is_task
 def build(cfg: ConfigData, model: RobotModel, plant_model: RobotModel | None = None) -> Run:
     """Resolve sizes and joint names against ``model`` (the controller's) and build the run; ``plant_model``: the
     plant's own model (robot.plant_urdf), if not the controller's."""
+    ident = robot.identified_model(cfg, model)  # robot.identified: the controller's model, not the plant's
+    if ident is not model:
+        plant_model, model = (plant_model if plant_model is not None else model), ident
     if is_task(cfg):
         return task.build(cfg, model, plant_model)
     params = controller.parameters(cfg, model.nv)

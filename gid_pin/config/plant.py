@@ -4,6 +4,7 @@ controller's model (masses, a payload, friction, a push)."""
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -14,10 +15,10 @@ from ..sim.plants import ENGINES, HARDWARE, REALTIME, Payload, PlantSpec, Push, 
 from .base import ConfigData
 
 KEYS = ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
-        "com_shift", "push", "host", "realtime")  # fmt: skip
+        "com_shift", "push", "armature", "mjcf", "host", "realtime")  # fmt: skip
 #: the keys of a simulated plant only: a robot has the masses, the friction and the pushes it has
 SIMULATION_ONLY = ("mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
-                   "com_shift", "push")  # fmt: skip
+                   "com_shift", "push", "armature", "mjcf")  # fmt: skip
 #: the keys of a robot only
 ROBOT_ONLY = ("host", "realtime")
 #: the keys of a payload mapping (plant.payload)
@@ -53,6 +54,25 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
                             "has the masses, friction and pushes it has)")  # fmt: skip
         if not robot_plant and k in ROBOT_ONLY:
             raise cfg.error(f"plant.{k}", f"plant.engine: {', '.join(HARDWARE)} (a robot's key)")
+    if "mjcf" in p:
+        if kw.get("engine") != "mujoco":
+            raise cfg.error("plant.mjcf", "plant.engine: mujoco (a MuJoCo model file is a MuJoCo plant)",
+                            kw.get("engine", "pinocchio"))  # fmt: skip
+        v = p["mjcf"]
+        if not isinstance(v, str) or not v:
+            raise cfg.error("plant.mjcf", "a path to a MuJoCo model file (relative to the config)", v)
+        path = Path(v) if Path(v).is_absolute() else cfg.base_dir / v
+        if not path.is_file():
+            raise cfg.error("plant.mjcf", "an existing MuJoCo model file (relative to the config)", v)
+        for k in p:
+            if k in SIMULATION_ONLY and k != "mjcf":
+                raise cfg.error(f"plant.{k}", "no URDF plant's key with plant.mjcf (the file says what its plant "
+                                "is)")  # fmt: skip
+        for k, section in (("plant_dt", "simulation"), ("plant_urdf", "robot")):
+            if k in cfg.section(section):
+                raise cfg.error(f"{section}.{k}", "no such key with plant.mjcf (the file has its own timestep and "
+                                "model)")  # fmt: skip
+        kw["mjcf"] = str(path)
     if robot_plant:
         for k in ("plant_dt",):
             if k in cfg.section("simulation"):
@@ -83,6 +103,7 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
     kw["viscous"] = cfg.per_joint(p.get("viscous_friction"), "plant.viscous_friction", robot,
                                     "[N m s/rad or N s/m]")  # fmt: skip
     kw["coulomb"] = cfg.per_joint(p.get("coulomb_friction"), "plant.coulomb_friction", robot, "[N m or N]")
+    kw["armature"] = cfg.per_joint(p.get("armature"), "plant.armature", robot, "[kg m^2 or kg]")
     if "joint_limits" in p:
         if not isinstance(p["joint_limits"], bool):
             raise cfg.error("plant.joint_limits", "true or false", p["joint_limits"])
@@ -119,7 +140,7 @@ def plant_parts(cfg: ConfigData, robot: RobotModel, plant: RobotModel | None) ->
     for key, part in (("plant.payload.link", spec.payload), ("plant.push.link", spec.push)):
         if part is not None and part.link not in link_names(base):
             raise cfg.error(key, f"a link of {base.source} ({', '.join(link_names(base))})", part.link)
-    perturbed = spec.mass_scale != 1.0 or spec.payload is not None or spec.com_shift
+    perturbed = spec.mass_scale != 1.0 or spec.payload is not None or spec.com_shift or spec.armature is not None
     return spec, (perturbed_model(base, spec) if perturbed else plant)
 
 

@@ -21,6 +21,7 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "sinusoid": ("offset", "amplitude", "frequency", "phase"),
     "quintic": ("start", "goal", "duration", "t0"),
     "expression": ("expressions",),
+    "excitation": ("harmonics", "base_frequency", "seed", "ramp", "margin", "speed_fraction"),
 }
 KEYS = ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v}))
 
@@ -31,6 +32,33 @@ def _start(cfg: ConfigData, start: np.ndarray | None, key: str) -> np.ndarray:
         raise cfg.error(key, "initial.q to be given (or a robot's plant, plant.engine: franka) for 'start', the "
                         "joint coordinates the run starts from", "start")  # fmt: skip
     return np.asarray(start, dtype=float)
+
+
+def _excitation(cfg: ConfigData, robot: RobotModel, r: dict, start: np.ndarray | None) -> Reference:
+    """An identification's excitation (:func:`gid_pin.reference.excitation.excitation`) about the start (the middle of
+    the joint ranges without initial.q), over the run's duration."""
+    from ..errors import ParameterError
+    from ..reference.excitation import excitation
+    from .simulation import options
+
+    lo, hi = robot.position_bounds()
+    if start is None:
+        start = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (np.nan_to_num(lo) + np.nan_to_num(hi)), 0.0)
+    kw = {}
+    for name, unit in (("base_frequency", "[Hz]"), ("ramp", "[s]"), ("margin", "[rad or m]"), ("speed_fraction", "")):
+        if name in r:
+            kw[name] = cfg.number(r[name], f"reference.{name}", positive=True, unit=unit)
+    for name in ("harmonics", "seed"):
+        if name in r:
+            v = r[name]
+            if isinstance(v, bool) or not isinstance(v, int) or v < (1 if name == "harmonics" else 0):
+                raise cfg.error(f"reference.{name}", "a whole number " + (">= 1" if name == "harmonics" else ">= 0"), v)
+            kw[name] = v
+    duration = options(cfg).duration
+    try:
+        return excitation(np.asarray(start, dtype=float), lo, hi, robot.velocity_limits(), duration, **kw)
+    except ParameterError as exc:
+        raise cfg.error("reference", f"an excitation that fits the run ({exc})") from None
 
 
 def reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = None) -> Reference:
@@ -54,6 +82,8 @@ def reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = Non
                 "reference.type", f"paper_rp only for a 2-joint RP arm; the model has {n} joints", kind
             )
         return PaperRPReference(cfg.number(r.get("l", 1.0), "reference.l", positive=True, unit="[m]"))
+    if kind == "excitation":
+        return _excitation(cfg, robot, r, start)
     if kind == "sinusoid":
 
         def vec(name, default, **kw):

@@ -12,7 +12,8 @@ from ..dynamics.urdf_check import NONPHYSICAL_INERTIA
 from ..errors import JointNotFound, ParameterError
 from .base import ConfigData
 
-KEYS = ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs", "rated_payload")
+KEYS = ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs", "rated_payload", "armature",
+        "identified")  # fmt: skip
 
 
 def locked_joints(cfg: ConfigData) -> dict[str, float]:
@@ -52,6 +53,62 @@ def rated_payload(cfg: ConfigData) -> float | None:
     return None if v is None else cfg.number(v, "robot.rated_payload", positive=True, unit="[kg]")
 
 
+def armature(cfg: ConfigData, joint_names: list[str] | None = None):
+    """robot.armature [kg m^2 or kg]: ``urdf`` (the default: motor_inertia x gear_ratio^2 where the URDF declares
+    them), ``none``, a number, or one per joint (a list, or a mapping joint -> value); checked for its joints' sizes
+    once ``joint_names`` is known."""
+    v = cfg.section("robot").get("armature", "urdf")
+    key = "robot.armature"
+    if isinstance(v, str) and v in ("urdf", "none"):
+        return v
+    if isinstance(v, (int, float, str)) and not isinstance(v, bool):
+        return cfg.number(v, key, nonneg=True, unit="[kg m^2 or kg]")
+    if isinstance(v, Mapping):
+        if joint_names is None:
+            return {str(k): cfg.number(x, f"{key}.{k}", nonneg=True, unit="[kg m^2 or kg]") for k, x in v.items()}
+        unknown = [k for k in v if k not in joint_names]
+        if unknown:
+            raise cfg.error(f"{key}.{unknown[0]}", f"a joint of the model ({', '.join(joint_names)})")
+        missing = [k for k in joint_names if k not in v]
+        if missing:
+            raise cfg.error(key, f"a value for every joint; missing {', '.join(missing)}")
+        return {k: cfg.number(v[k], f"{key}.{k}", nonneg=True, unit="[kg m^2 or kg]") for k in joint_names}
+    if isinstance(v, list):
+        if joint_names is not None and len(v) != len(joint_names):
+            raise cfg.error(key, f"a list of {len(joint_names)} numbers ({', '.join(joint_names)}) [kg m^2 or kg]", v)
+        return [cfg.number(x, f"{key}[{i}]", nonneg=True, unit="[kg m^2 or kg]") for i, x in enumerate(v)]
+    raise cfg.error(key, "urdf (motor_inertia x gear_ratio^2 where the URDF declares them), none, a number >= 0 or "
+                    "one per joint [kg m^2 or kg]", v)  # fmt: skip
+
+
+def identified(cfg: ConfigData) -> Path | None:
+    """robot.identified: an identified.yaml of ``gid-sim identify`` (relative to the config), or None."""
+    v = cfg.section("robot").get("identified")
+    if v is None:
+        return None
+    if not isinstance(v, str) or not v:
+        raise cfg.error("robot.identified", "a path to an identified.yaml of gid-sim identify", v)
+    path = Path(v) if Path(v).is_absolute() else cfg.base_dir / v
+    if not path.is_file():
+        raise cfg.error("robot.identified", "an existing identified.yaml (relative to the config; gid-sim identify "
+                        "writes one)", v)  # fmt: skip
+    return path
+
+
+def identified_model(cfg: ConfigData, model: RobotModel) -> RobotModel:
+    """The controller's model with robot.identified's armature and friction (``model`` itself without it)."""
+    from ..dynamics.identified import read_identified, with_identified
+    from ..errors import GIDError
+
+    path = identified(cfg)
+    if path is None:
+        return model
+    try:
+        return with_identified(model, read_identified(path, model.joint_names), str(path))
+    except GIDError as exc:
+        raise cfg.error("robot.identified", str(exc).removeprefix(f"{path}: ")) from None
+
+
 def plant_urdf(cfg: ConfigData) -> Path | None:
     """robot.plant_urdf: the plant's own URDF (relative to the config), or None (the controller's)."""
     p = cfg.section("robot").get("plant_urdf")
@@ -68,6 +125,8 @@ def check(cfg: ConfigData) -> None:
     nonphysical_inertia(cfg)
     package_dirs(cfg)
     rated_payload(cfg)
+    armature(cfg)
+    identified(cfg)
     plant = cfg.section("robot").get("plant_urdf")
     if plant is not None and not isinstance(plant, str):
         raise cfg.error("robot.plant_urdf", "a path to a URDF file", plant)
@@ -78,8 +137,13 @@ def load_model(urdf: str | Path, cfg: ConfigData) -> RobotModel:
     from ..dynamics.model import load_urdf
 
     try:
+        arm = armature(cfg)
+        if isinstance(arm, (list, dict)):  # its size against the URDF's joints, once they are known
+            names = load_urdf(urdf, locked_joints(cfg), gravity(cfg), package_dirs=package_dirs(cfg),
+                              nonphysical_inertia=nonphysical_inertia(cfg), armature="none").joint_names  # fmt: skip
+            arm = armature(cfg, names)
         return load_urdf(urdf, locked_joints(cfg), gravity(cfg), package_dirs=package_dirs(cfg),
-                         nonphysical_inertia=nonphysical_inertia(cfg))  # fmt: skip
+                         nonphysical_inertia=nonphysical_inertia(cfg), armature=arm)  # fmt: skip
     except JointNotFound as exc:
         raise cfg.error("robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name,
                         did_you_mean(exc.name, exc.valid)) from None  # fmt: skip
@@ -89,5 +153,5 @@ def load_model(urdf: str | Path, cfg: ConfigData) -> RobotModel:
         raise cfg.error(f"robot.{exc.key}", exc.expected or "", exc.got) from None
 
 
-__all__ = ["KEYS", "check", "gravity", "load_model", "locked_joints", "nonphysical_inertia", "package_dirs",
-           "plant_urdf", "rated_payload"]  # fmt: skip
+__all__ = ["KEYS", "armature", "check", "identified", "identified_model", "gravity", "load_model", "locked_joints",
+           "nonphysical_inertia", "package_dirs", "plant_urdf", "rated_payload"]  # fmt: skip

@@ -282,6 +282,7 @@ def load_urdf(
     gravity: Sequence[float] | None = None,
     package_dirs: Sequence[str | os.PathLike] | None = None,
     nonphysical_inertia: str = "error",
+    armature="urdf",
 ) -> RobotModel:
     """Load a fixed-base arm from a URDF file.
 
@@ -296,6 +297,10 @@ def load_urdf(
             :func:`gid_pin.dynamics.packages.package_dirs_for`).
         nonphysical_inertia: ``error`` (default) or ``warn`` for a moving link whose inertia no
             rigid body has (see :func:`gid_pin.dynamics.urdf_check.check_urdf`).
+        armature: the drives' rotor inertia on M's diagonal, into ``model.armature`` [kg m^2 or kg]
+            (:func:`gid_pin.dynamics.armature.armature_of`): ``urdf`` (default: motor_inertia x gear_ratio^2
+            where the URDF's ``<dynamics>`` declares both, outside the standard; 0 elsewhere), ``none``, one
+            number, one per joint, or a mapping joint -> value.
 
     Raises:
         URDFError: the file is missing, does not parse, fails a check of
@@ -341,6 +346,9 @@ def load_urdf(
             raise URDFError(str(path), "every joint is locked: nothing is left to control")
     g = arguments.vector("gravity", DEFAULT_GRAVITY if gravity is None else gravity, 3, "[m/s^2]")
     model.gravity.linear = g
+    from .armature import armature_of
+
+    model.armature = armature_of(armature, list(model.names)[1:], path)
     from .packages import package_dirs_for
     from .urdf_check import mesh_packages
 

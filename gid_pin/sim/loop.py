@@ -38,6 +38,16 @@ def frame_of(controller) -> str | None:
     return getattr(getattr(controller, "inner", controller), "frame", None)
 
 
+def warm_up(controller, q0: np.ndarray, u0: np.ndarray) -> None:
+    """Evaluate the law once at (0, q0, u0) without advancing anything: the first call's one-time costs (numba's
+    compilation of a kernel or a reference, caches) are paid here, not in a robot's first 1 ms tick."""
+    try:
+        ur = controller.initial_reference_velocity(0.0) if hasattr(controller, "initial_reference_velocity") else None
+        controller(0.0, q0, u0, ur)
+    except Exception:  # noqa: BLE001 - the run itself reports what the law refuses
+        pass
+
+
 def simulate_sampled(
     controller,
     plant,
@@ -76,6 +86,8 @@ def simulate_sampled(
     status, message, k, interrupted = "ok", "", 0, None
     report_every = max(1, n_ticks // 200)
     with threadpool_limits(limits=1, user_api="blas"):
+        if hardware:  # compile what compiles at a first call (numba's kernels, a reference) before the robot waits
+            warm_up(controller, q0, u0)
         plant.reset(q0, u0)
         if hardware:  # the arm is where it is: the run starts from the state it read
             q0, u0 = plant.q, plant.u
@@ -152,4 +164,4 @@ def simulate_sampled(
     return res
 
 
-__all__ = ["frame_of", "simulate_sampled"]
+__all__ = ["frame_of", "simulate_sampled", "warm_up"]

@@ -25,6 +25,7 @@ from .spec import (
     COM_SHIFT_DIRECTION,
     ENGINES,
     HARDWARE,
+    MODEL_FILES,
     MUJOCO_TOLERANCE,
     PAYLOAD_INERTIA,
     PLANTS,
@@ -39,17 +40,18 @@ from .spec import (
 )
 
 
-def plant_class(engine: str):
-    """The plant class of ``engine`` (:data:`PLANTS`)."""
-    module, _, name = PLANTS[engine].partition(":")
+def plant_class(spec: PlantSpec):
+    """The plant class of ``spec``: its engine's (:data:`PLANTS`), or a model file's (:data:`MODEL_FILES`)."""
+    entry = MODEL_FILES["mjcf"] if spec.mjcf is not None else PLANTS[spec.engine]
+    module, _, name = entry.partition(":")
     return getattr(importlib.import_module(f"{__name__}.{module}"), name)
 
 
 def make_plant(robot: RobotModel, urdf: str | Path, locked_joints: dict[str, float] | None, spec: PlantSpec):
-    """The plant of ``spec.engine`` for the controller's model ``robot`` (loaded from ``urdf``)."""
-    return plant_class(spec.engine).from_spec(robot, urdf, locked_joints, spec)
+    """The plant of ``spec`` for the controller's model ``robot`` (loaded from ``urdf``)."""
+    return plant_class(spec).from_spec(robot, urdf, locked_joints, spec)
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MUJOCO_TOLERANCE", "MuJoCoPlant", "PAYLOAD_INERTIA", "PLANTS",
-           "Payload", "PinocchioPlant", "PlantError", "PlantSpec", "Push", "REALTIME", "last_link", "link_names",
-           "make_plant", "mujoco_urdf", "perturbed_model", "plant_class"]  # fmt: skip
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_TOLERANCE", "MuJoCoPlant",
+           "PAYLOAD_INERTIA", "PLANTS", "Payload", "PinocchioPlant", "PlantError", "PlantSpec", "Push", "REALTIME",
+           "last_link", "link_names", "make_plant", "mujoco_urdf", "perturbed_model", "plant_class"]  # fmt: skip

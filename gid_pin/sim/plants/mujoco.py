@@ -198,6 +198,7 @@ class MuJoCoPlant:
             b, c = joint_frictions(self.robot, PlantSpec(viscous=spec.viscous, coulomb=spec.coulomb))
             m.dof_damping[dof] = b
             m.dof_frictionloss[dof] = c
+            m.dof_armature[dof] = np.asarray(self.robot.model.armature, dtype=float)  # the URDF importer has none
             if spec.com_shift:
                 # a body's frame is its joint's (URDF: the child link's frame): the shift of Pinocchio's inertias
                 for n in names:

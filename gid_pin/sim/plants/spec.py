@@ -19,6 +19,8 @@ PLANTS = {
     "mujoco": "mujoco:MuJoCoPlant",
     "franka": "franka:FrankaPlant",
 }
+#: a plant from a model file of the engine mujoco (plant.mjcf), as PLANTS' entries
+MODEL_FILES = {"mjcf": "mjcf:MJCFPlant"}
 #: the engines that are a robot, not a simulation: their start and their clock are the robot's
 HARDWARE = ("franka",)
 #: plant.realtime of a robot: libfranka's RealtimeConfig (kIgnore for franky-sim, kEnforce on a real arm's RT kernel)
@@ -99,12 +101,16 @@ class PlantSpec:
         coulomb_velocity: the velocity [rad/s or m/s] of the tanh smoothing of the Pinocchio plant.
         joint_limits: MuJoCo only: keep the URDF's joint limits as MuJoCo limit constraints
             (off by default: the controller's model has none).
+        mjcf: a MuJoCo model file to run as the plant (engine ``mujoco``; :mod:`gid_pin.sim.plants.mjcf`), instead
+            of the URDF.
         host: a robot's address (``franka``: the arm's, or franky-sim's on loopback).
         realtime: ``franka``: libfranka's real-time requirement, ``ignore`` or ``enforce``.
         com_shift: every moving body's centre of mass (with all that is welded to it, a payload
             included) moved by this distance [m] along :data:`COM_SHIFT_DIRECTION` of its joint frame,
             its rotational inertia about it kept.
         push: an external force on a link over a time window, or None.
+        armature: rotor inertia per joint [kg m^2 or kg] added to the model's (``model.armature``) in the plant:
+            what the controller's model lacks of the drives.
     """
 
     engine: str = "pinocchio"
@@ -117,6 +123,8 @@ class PlantSpec:
     joint_limits: bool = False
     com_shift: float = 0.0
     push: Push | None = None
+    armature: tuple[float, ...] | None = None
+    mjcf: str | None = None
     host: str | None = None
     realtime: str = "ignore"
 
@@ -131,12 +139,16 @@ class PlantSpec:
             v = getattr(self, name)
             if v is not None and not all(math.isfinite(x) and x >= 0 for x in v):
                 raise ParameterError(f"{name} friction: expected numbers >= 0, got {v!r}")
+        if self.armature is not None and not all(math.isfinite(x) and x >= 0 for x in self.armature):
+            raise ParameterError(f"armature: expected numbers >= 0 [kg m^2 or kg], got {self.armature!r}")
         if not (math.isfinite(self.coulomb_velocity) and self.coulomb_velocity > 0):
             raise ParameterError(f"coulomb_velocity: expected a number > 0, got {self.coulomb_velocity!r}")
         if not (math.isfinite(self.com_shift) and self.com_shift >= 0):
             raise ParameterError(f"com_shift: expected a distance >= 0 [m], got {self.com_shift!r}")
         if self.joint_limits and self.engine != "mujoco":
             raise ParameterError("plant.joint_limits: only the mujoco engine enforces joint limits")
+        if self.mjcf is not None and self.engine != "mujoco":
+            raise ParameterError("plant.mjcf: a MuJoCo model file, for plant.engine mujoco")
         if self.realtime not in REALTIME:
             raise ParameterError(f"plant.realtime: expected one of {', '.join(REALTIME)}, got {self.realtime!r}")
         if self.host is not None and not (isinstance(self.host, str) and self.host and self.host.isprintable()):
@@ -177,11 +189,17 @@ def perturbed_model(robot: RobotModel, spec: PlantSpec, with_payload: bool = Tru
         model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + pin.Inertia(
             p.mass, lever, PAYLOAD_INERTIA * np.eye(3)
         )
+    if spec.armature is not None:
+        if len(spec.armature) != robot.nv:
+            raise ParameterError(f"armature: expected {robot.nv} values ({', '.join(robot.joint_names)})")
+        model.armature = np.asarray(model.armature, dtype=float) + np.asarray(spec.armature, dtype=float)
     if spec.com_shift:  # after the payload: a body's centre of mass with all that is welded to it, as MuJoCo fuses it
         for i in range(1, model.njoints):
             Y = model.inertias[i]
             model.inertias[i] = pin.Inertia(Y.mass, Y.lever + spec.com_shift * COM_SHIFT_DIRECTION, Y.inertia)
     suffix = []
+    if spec.armature is not None and any(spec.armature):
+        suffix.append(f"armature +{max(spec.armature):.3g} kg m^2 at most")
     if spec.mass_scale != 1.0:
         suffix.append(f"masses x{spec.mass_scale:g}")
     if spec.com_shift:
@@ -209,6 +227,6 @@ def last_link(robot: RobotModel) -> str:
     return bodies[0].name
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MUJOCO_TOLERANCE", "PAYLOAD_INERTIA", "PLANTS", "Payload",
-           "PlantError", "PlantSpec", "Push", "REALTIME", "joint_frictions", "last_link", "link_names",
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_TOLERANCE", "PAYLOAD_INERTIA", "PLANTS",
+           "Payload", "PlantError", "PlantSpec", "Push", "REALTIME", "joint_frictions", "last_link", "link_names",
            "perturbed_model"]  # fmt: skip

@@ -1,0 +1,119 @@
+"""``gid-sim identify``: what the URDF does not say of each joint (armature, viscous and Coulomb friction), from two
+excitation runs of the config's controller on the config's plant -> identified.yaml, identify.json, identify.png.
+
+    gid-sim identify --urdf PATH --config C [--set ...] --out DIR
+
+A config naming the file (``robot.identified: DIR/identified.yaml``) gives its controller that model.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+from ..config.config import load_config, load_model
+from ..config.task import is_task
+from ..errors import GIDError
+from ..sim.output import write_json
+from ..studies import identify as idf
+from .common import Parser, Progress, common_args, default_out, owner, urdf_path, write_files
+from .rundir import RunDir
+
+#: what identify writes
+IDENTIFY_FILES = ("identified.yaml", "identify.json", "identify.png")
+
+
+def parser() -> argparse.ArgumentParser:
+    p = Parser(prog="gid-sim identify", description="Identify each joint's armature, viscous and Coulomb friction "
+               "from excitation runs of the config's controller on its plant.")  # fmt: skip
+    common_args(p)
+    p.add_argument("--duration", type=float, default=30.0, help="each excitation's length [s] (default 30)")
+    p.add_argument("--seed", type=int, default=0, help="the identification excitation's seed (default 0)")
+    p.add_argument("--validation-seed", type=int, default=1, help="the held-out excitation's seed (default 1)")
+    p.add_argument("--harmonics", type=int, default=5, help="harmonics of the Fourier series (default 5)")
+    p.add_argument("--base-frequency", type=float, default=0.1, help="its base frequency [Hz] (default 0.1)")
+    p.add_argument("--speed-fraction", type=float, default=0.4,
+                   help="its largest joint speed, a fraction of the URDF's velocity limits (default 0.4)")
+    p.add_argument("--acceleration", choices=idf.ACCELERATIONS, default="difference",
+                   help="u_dot of a tick: the held torque's difference (default), or savgol for noisy data")
+    p.add_argument("--no-inertial", action="store_true", help="take the URDF's bodies as they are (fit each joint "
+                   "alone), instead of fitting their inertial parameters near the URDF's")  # fmt: skip
+    p.add_argument("--force", action="store_true", help="replace a directory that holds another run")
+    return p
+
+
+def _check(args) -> None:
+    for name, v, low in (("--duration", args.duration, 2.5), ("--base-frequency", args.base_frequency, 0.0),
+                         ("--speed-fraction", args.speed_fraction, 0.0)):  # fmt: skip
+        if not (math.isfinite(v) and v > low):
+            raise GIDError(f"{name}: expected a finite number > {low:g}, got {v}")
+    if args.speed_fraction > 1:
+        raise GIDError(f"--speed-fraction: expected at most 1 (of the velocity limits), got {args.speed_fraction}")
+    if args.harmonics < 1 or args.seed < 0 or args.validation_seed < 0:
+        raise GIDError("--harmonics: expected >= 1; --seed, --validation-seed: expected >= 0")
+    if args.seed == args.validation_seed:
+        raise GIDError("--validation-seed: expected another seed than --seed (a held-out excitation)")
+
+
+def _excitation_run(args, seed: int, progress):
+    """The config's run with its reference the excitation of ``seed``, logged at every tick."""
+    cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"simulation.duration={args.duration}"])
+    if is_task(cfg):
+        raise GIDError(f"{cfg.file}: gid-sim identify runs a joint-space excitation; this is a task config (a task: "
+                       "section): use a joint-space config of the same arm")  # fmt: skip
+    rate = cfg.options().control_rate
+    cfg.data.setdefault("simulation", {})["log_interval"] = 1.0 / rate
+    cfg.data["reference"] = {"type": "excitation", "seed": seed, "harmonics": args.harmonics,
+                             "base_frequency": args.base_frequency, "speed_fraction": args.speed_fraction}
+    cfg.cache.clear()
+    cfg.validate_structure()
+    robot = load_model(args.urdf, cfg)
+    res = cfg.build(robot).simulate(progress)
+    if res.status != "ok":
+        raise idf.IdentificationError(f"the excitation of seed {seed} did not finish ({res.status} at t = "
+                                      f"{res.final_time:.6g} s: {res.message}); the arm must follow it: a slower one "
+                                      "(--speed-fraction), or a controller that tracks it")  # fmt: skip
+    return cfg, robot, res
+
+
+def run(args: argparse.Namespace) -> int:
+    _check(args)
+    args.urdf = urdf_path(args)
+    start = time.perf_counter()
+    cfg, robot, res = _excitation_run(args, args.seed, Progress())
+    out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_identify")
+    with RunDir(out, owner(args), args.force, own=IDENTIFY_FILES) as rundir:
+        ident = idf.fit(res, robot, args.acceleration, inertial=not args.no_inertial)
+        _, _, held = _excitation_run(args, args.validation_seed, Progress())
+        idf.validate(ident, held, robot)
+        wall = time.perf_counter() - start
+        meta = {**owner(args), "overrides": list(args.set), "duration_s": args.duration, "seed": args.seed,
+                "validation_seed": args.validation_seed, "plant": cfg.plant_spec(robot).engine,
+                "mjcf": cfg.plant_spec(robot).mjcf, "wall_time_s": wall}  # fmt: skip
+
+        def write() -> None:
+            idf.write_yaml(ident, rundir.file("identified.yaml"), meta)
+            write_json(rundir.file("identify.json"), {**meta, **ident.to_yaml_dict(), "fit": idf.summary_dict(ident),
+                                                      "files": list(IDENTIFY_FILES)})  # fmt: skip
+            idf.plot(ident, robot.joint_names, rundir.file("identify.png"))
+
+        write_files(rundir, out, write)
+    print(f"{'joint':14s} {'armature':>10s} {'viscous':>10s} {'coulomb':>10s}   fit residual / RMS torque")
+    for name, f in ident.joints.items():
+        print(f"{name:14s} {f.armature:10.4g} {f.viscous:10.4g} {f.coulomb:10.4g}   {f.rms_residual:.3g} / "
+              f"{f.rms_torque:.3g} N m ({f.ticks} ticks)")  # fmt: skip
+    v = ident.validation
+    line = (f"held-out excitation (seed {args.validation_seed}): torque error {100 * v['relative_rms_error']:.2f} % "
+            "of RMS")
+    if "relative_rms_error_urdf_bodies" in v:
+        line += f" ({100 * v['relative_rms_error_urdf_bodies']:.2f} % with the URDF's bodies, as robot.identified)"
+    print(line)
+    print(f"units: armature kg m^2, viscous N m s/rad, coulomb N m; {wall:.1f} s wall")
+    print(f"wrote   {out / 'identified.yaml'}, {out / 'identify.json'}, {out / 'identify.png'}")
+    print(f"use it: robot: {{identified: {out / 'identified.yaml'}}} in a config")
+    return 0
+
+
+__all__ = ["IDENTIFY_FILES", "parser", "run"]

@@ -1,0 +1,58 @@
+"""An identified model: the URDF's rigid body with each joint's armature, viscous and Coulomb friction from
+``gid-sim identify``'s identified.yaml (``robot.identified``)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import GIDError
+from .model import RobotModel
+
+
+def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[str, float]]:
+    """identified.yaml's ``joints``: every joint of ``joint_names`` with finite armature, viscous and coulomb >= 0;
+    :class:`URDFError` names the file and the joint otherwise."""
+    import yaml
+
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise GIDError(f"{path}: expected an identified.yaml of gid-sim identify ({type(exc).__name__})"
+                                  ) from None  # fmt: skip
+    joints = data.get("joints") if isinstance(data, dict) else None
+    if not isinstance(joints, dict):
+        raise GIDError(f"{path}: expected a mapping 'joints: {{NAME: {{armature, viscous, coulomb}}}}'")
+    out = {}
+    for name in joint_names:
+        v = joints.get(name)
+        if not isinstance(v, dict):
+            raise GIDError(f"{path}: expected joint {name!r} (the model's joints: {', '.join(joint_names)})")
+        values = {}
+        for k in ("armature", "viscous", "coulomb"):
+            x = v.get(k)
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+                raise GIDError(f"{path}: joints.{name}.{k}: expected a finite number, got {x!r}")
+            values[k] = max(0.0, float(x))  # a fit slightly below 0 is none
+        out[name] = values
+    return out
+
+
+def with_identified(robot: RobotModel, values: dict[str, dict[str, float]], source: str) -> RobotModel:
+    """A copy of ``robot`` whose armature, damping and friction are the identified ones (every controller built on it
+    uses them: CRBA, ABA, RNEA, and the compensation's model friction)."""
+    model = robot.model.copy()
+    names = robot.joint_names
+    model.armature = np.array([values[j]["armature"] for j in names])
+    model.damping = np.array([values[j]["viscous"] for j in names])
+    model.friction = np.array([values[j]["coulomb"] for j in names])
+    out = RobotModel(model, robot.source, robot.package_dirs)
+    out.model.gravity = robot.model.gravity
+    out.identified = source
+    return out
+
+
+__all__ = ["read_identified", "with_identified"]

@@ -1,0 +1,312 @@
+"""What the URDF does not say, identified from the arm's own runs: each joint's armature, viscous and Coulomb
+friction (``gid-sim identify``).
+
+The run: the config's controller tracks an excitation (:mod:`gid_pin.reference.excitation`, a band-limited
+Fourier series per joint inside the limits, Swevers et al. 1997) on the config's plant (Pinocchio, MuJoCo, a
+``plant.mjcf``, the Franka connection), logged at every tick: q, u and the torque F the loop applied.
+
+The fit: the torque is linear in the unknowns,
+
+    F = Y(q, u, u_dot) (theta_urdf + delta) + I u_dot + b u + c sign(u)      (per joint, I, b, c diagonal)
+
+with Y Pinocchio's ``computeJointTorqueRegressor`` (ten inertial parameters a body), theta_urdf the URDF's, and
+each joint's armature I [kg m^2], viscous b [N m s/rad] and Coulomb c [N m]: one least-squares problem over the
+ticks where a joint moves (|u_j| above ``min_speed``: the dry friction's stiction, inside, is no function of u),
+the change delta of the bodies' parameters kept small by a ridge prior (the data decides what it can, the URDF
+what it cannot: a first joint's rotor inertia and its link's moment about the same axis are one column).  With
+``inertial=False`` the URDF's bodies are taken as they are and each joint is fitted alone.
+
+The acceleration is avoided as a measurement: over a tick the torque is held, so u_dot over
+[t_k, t_k+1] is (u_k+1 - u_k) / dt, and the state is taken at the tick's middle (``acceleration="difference"``,
+exact to O(dt^2) for the held torque); for measured data with noise, ``savgol`` differentiates a zero-phase
+Savitzky-Golay fit instead (non-causal: the whole run is known).
+
+Validation: a second excitation (another seed), the torque it applied against the identified model's
+prediction; the error's RMS over the torque's RMS, per joint and overall.
+
+What a controller takes from it (``robot.identified``): the armature and the friction; the bodies stay the URDF's
+(the change delta is written down, not applied: it is not kept physically consistent, and the base parameters of
+Gautier and Khalil are not separated).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..dynamics.model import RobotModel
+from ..errors import GIDError
+from ..sim.result import SimulationResult
+
+#: the ticks a joint's fit uses: those where it moves faster than this [rad/s or m/s]
+MIN_SPEED = 0.02
+#: how the acceleration is taken from the logged velocities
+ACCELERATIONS = ("difference", "savgol")
+
+
+class IdentificationError(GIDError):
+    """The data cannot identify a joint (it never moves, too few ticks, NaN, a run that did not finish), in one
+    line."""
+
+
+@dataclass
+class JointFit:
+    """One joint's identified parameters and how well they fit."""
+
+    armature: float  #: I [kg m^2 or kg]
+    viscous: float  #: b [N m s/rad or N s/m]
+    coulomb: float  #: c [N m or N]
+    rms_residual: float  #: RMS of F - prediction over the fitted ticks [N m or N]
+    rms_torque: float  #: RMS of F over them [N m or N]
+    ticks: int  #: ticks used (the joint moving)
+
+
+@dataclass
+class Identification:
+    """The fit of every joint, and its validation on a held-out run (if one was given)."""
+
+    joints: dict[str, JointFit]
+    acceleration: str
+    validation: dict[str, Any] = field(default_factory=dict)
+    #: the change of each body's ten inertial parameters from the URDF's (n x 10: m, m c, I), or None
+    inertial: np.ndarray | None = None
+
+    def to_yaml_dict(self) -> dict[str, Any]:
+        """identified.yaml's content: ``joints: {NAME: {armature, viscous, coulomb}}``, residuals, validation."""
+        return {
+            "joints": {j: {"armature": f.armature, "viscous": f.viscous, "coulomb": f.coulomb}
+                       for j, f in self.joints.items()},
+            "residuals": {j: {"rms_residual": f.rms_residual, "rms_torque": f.rms_torque, "ticks": f.ticks}
+                          for j, f in self.joints.items()},
+            "acceleration": self.acceleration,
+            "inertial_change": None if self.inertial is None else {
+                j: [float(v) for v in row] for j, row in zip(self.joints, self.inertial, strict=True)},
+            "validation": self.validation,
+            "units": {"armature": "kg m^2 (kg on a prismatic joint)", "viscous": "N m s/rad (N s/m)",
+                      "coulomb": "N m (N)"},
+        }  # fmt: skip
+
+
+def rigid_body_model(robot: RobotModel) -> pin.Model:
+    """The URDF's rigid-body model: ``robot``'s, with no armature, damping or friction."""
+    model = robot.model.copy()
+    model.armature = np.zeros(robot.nv)
+    model.damping = np.zeros(robot.nv)
+    model.friction = np.zeros(robot.nv)
+    return model
+
+
+def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "difference",
+            window: int = 21) -> tuple[np.ndarray, ...]:  # fmt: skip
+    """(q, u, u_dot, F) per sample of a run logged at every tick: the tick's middle state, its mean acceleration
+    and its held torque (``difference``), or a Savitzky-Golay fit's value and derivative at each tick (``savgol``,
+    ``window`` ticks)."""
+    if acceleration not in ACCELERATIONS:
+        raise IdentificationError(f"acceleration: expected one of {', '.join(ACCELERATIONS)}, got {acceleration!r}")
+    t, x, u, F = res.t, res.q, res.u, res.F
+    if len(t) < 50:
+        raise IdentificationError(f"the run has {len(t)} logged rows: too few to identify (log every tick)")
+    for name, a in (("t", t), ("q", x), ("u", u), ("F", F)):
+        if not np.all(np.isfinite(a)):
+            raise IdentificationError(f"the run's {name} is not finite (the run diverged, or the data has NaN)")
+    dt = np.diff(t)
+    if not (np.all(dt > 0) and np.ptp(dt) <= 1e-6 * np.mean(dt) + 1e-12):
+        raise IdentificationError("the run's rows are not evenly spaced: log every tick (simulation.log_interval = "
+                                  "the control period)")  # fmt: skip
+    h = float(np.mean(dt))
+    if acceleration == "difference":
+        xm, um = 0.5 * (x[:-1] + x[1:]), 0.5 * (u[:-1] + u[1:])
+        return xm, um, np.diff(u, axis=0) / h, F[:-1]
+    from scipy.signal import savgol_filter
+
+    w = max(5, window | 1)
+    return (x, savgol_filter(u, w, 3, axis=0), savgol_filter(u, w, 3, deriv=1, delta=h, axis=0), F)
+
+
+def rigid_body_torque(robot: RobotModel, x: np.ndarray, u: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """RNEA of the URDF's rigid-body model (:func:`rigid_body_model`) at every sample (x joint coordinates)."""
+    model = rigid_body_model(robot)
+    data = model.createData()
+    out = np.empty_like(u)
+    for k in range(len(u)):
+        out[k] = pin.rnea(model, data, robot.configuration(x[k]), u[k], a[k])
+    return out
+
+
+#: the prior's weight on the inertial parameters' change from the URDF's (relative, in the regressor's scaled
+#: columns): small, so that the data decides what it can and the URDF what it cannot (the first joints' rotor
+#: inertia and their link's moment about the axis are one column: without it their split is arbitrary)
+PRIOR = 1e-4
+#: the samples an inertial fit uses at most (every k-th tick; the regressor is 10 parameters a body)
+MAX_SAMPLES = 6000
+
+
+def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "difference", min_speed: float = MIN_SPEED,
+        inertial: bool = True, prior: float = PRIOR) -> Identification:  # fmt: skip
+    """The armature, viscous and Coulomb friction of every joint from one run (see the module's text).
+
+    ``inertial``: fit each body's ten inertial parameters too (Pinocchio's ``computeJointTorqueRegressor``), kept
+    near the URDF's by a ridge ``prior``, in one least-squares problem over every joint; otherwise the URDF's
+    rigid body is taken as it is and each joint is fitted alone.
+    """
+    x, u, a, F = samples(res, robot, acceleration)
+    n = robot.nv
+    for j, name in enumerate(robot.joint_names):
+        moving = int((np.abs(u[:, j]) > min_speed).sum())
+        if moving < 30:
+            raise IdentificationError(f"joint {name!r} moved faster than {min_speed:g} on {moving} ticks only: it "
+                                      "cannot be identified (it never moves)")  # fmt: skip
+    if not inertial:
+        r = F - rigid_body_torque(robot, x, u, a)
+        theta = np.zeros((3, n))
+        for j in range(n):
+            m = np.abs(u[:, j]) > min_speed
+            X = np.column_stack([a[m, j], u[m, j], np.sign(u[m, j])])
+            sc = np.maximum(np.linalg.norm(X, axis=0), 1e-300)
+            theta[:, j] = np.linalg.lstsq(X / sc, r[m, j], rcond=None)[0] / sc
+        ident = Identification({}, acceleration)
+    else:
+        theta, delta = _inertial_fit(robot, x, u, a, F, min_speed, prior)
+        ident = Identification({}, acceleration)
+        ident.inertial = delta  # the change of each body's ten parameters from the URDF's
+    pred = predicted_torque_of(robot, theta, x, u, a, getattr(ident, "inertial", None))
+    for j, name in enumerate(robot.joint_names):
+        m = np.abs(u[:, j]) > min_speed
+        ident.joints[name] = JointFit(float(theta[0, j]), float(theta[1, j]), float(theta[2, j]),
+                                      float(np.sqrt(np.mean((F[m, j] - pred[m, j]) ** 2))),
+                                      float(np.sqrt(np.mean(F[m, j] ** 2))), int(m.sum()))  # fmt: skip
+    return ident
+
+
+def _inertial_fit(robot, x, u, a, F, min_speed, prior):
+    """(armature, viscous, Coulomb) per joint (3 x n) and the bodies' parameter change (n x 10), one ridge
+    least-squares problem: tau = Y(q, u, a) (theta_urdf + delta) + I a + b u + c sign(u), |delta| kept small."""
+    model = rigid_body_model(robot)
+    data = model.createData()
+    n = robot.nv
+    theta0 = np.concatenate([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
+    every = max(1, len(u) // MAX_SAMPLES)
+    rows, ys = [], []
+    for k in range(0, len(u), every):
+        Y = pin.computeJointTorqueRegressor(model, data, robot.configuration(x[k]), u[k], a[k])
+        m = np.abs(u[k]) > min_speed
+        joint = np.zeros((n, 3 * n))
+        idx = np.arange(n)
+        joint[idx, idx], joint[idx, n + idx], joint[idx, 2 * n + idx] = a[k], u[k], np.sign(u[k])
+        rows.append(np.hstack([Y, joint])[m])
+        ys.append(F[k][m] - (Y @ theta0)[m])
+    A, y = np.vstack(rows), np.concatenate(ys)
+    sc = np.maximum(np.linalg.norm(A, axis=0), 1e-300)
+    ridge = np.zeros((10 * n, A.shape[1]))
+    ridge[:, : 10 * n] = prior * math.sqrt(len(y)) * np.eye(10 * n)
+    sol = np.linalg.lstsq(np.vstack([A / sc, ridge]), np.concatenate([y, np.zeros(10 * n)]), rcond=None)[0] / sc
+    return sol[10 * n :].reshape(3, n), sol[: 10 * n].reshape(n, 10)
+
+
+def predicted_torque_of(robot, theta, x, u, a, inertial=None) -> np.ndarray:
+    """F of a model: the URDF's rigid body (its bodies' parameters changed by ``inertial``, n x 10), plus each joint's
+    I u_dot + b u + c sign(u) (``theta``: 3 x n)."""
+    model = rigid_body_model(robot)
+    if inertial is not None:
+        for i in range(1, model.njoints):
+            model.inertias[i] = pin.Inertia.FromDynamicParameters(model.inertias[i].toDynamicParameters()
+                                                                  + inertial[i - 1])  # fmt: skip
+    data = model.createData()
+    out = np.empty_like(u)
+    for k in range(len(u)):
+        out[k] = pin.rnea(model, data, robot.configuration(x[k]), u[k], a[k])
+    return out + theta[0] * a + theta[1] * u + theta[2] * np.sign(u)
+
+
+def predicted_torque(ident: Identification, robot: RobotModel, x: np.ndarray, u: np.ndarray,
+                     a: np.ndarray) -> np.ndarray:  # fmt: skip
+    """F of the identified model at every sample."""
+    theta = np.array([[ident.joints[j].armature for j in robot.joint_names],
+                      [ident.joints[j].viscous for j in robot.joint_names],
+                      [ident.joints[j].coulomb for j in robot.joint_names]])  # fmt: skip
+    return predicted_torque_of(robot, theta, x, u, a, getattr(ident, "inertial", None))
+
+
+def validate(ident: Identification, res: SimulationResult, robot: RobotModel,
+             min_speed: float = MIN_SPEED) -> dict[str, Any]:  # fmt: skip
+    """The identified model's torque prediction on a held-out run: the error's RMS over the torque's RMS per joint
+    (the ticks where the joint moves) and for all of them together; kept in ``ident.validation``.  With an inertial
+    fit, also the error of what ``robot.identified`` gives a controller (the URDF's bodies, the identified joints):
+    ``relative_rms_error_urdf_bodies``."""
+    x, u, a, F = samples(res, robot, ident.acceleration)
+    pred = predicted_torque(ident, robot, x, u, a)
+
+    def relative(P):
+        per, err2, tot2 = {}, 0.0, 0.0
+        for j, name in enumerate(robot.joint_names):
+            m = np.abs(u[:, j]) > min_speed
+            e, f = F[m, j] - P[m, j], F[m, j]
+            per[name] = float(np.sqrt(np.mean(e**2)) / max(np.sqrt(np.mean(f**2)), 1e-300))
+            err2, tot2 = err2 + float(e @ e), tot2 + float(f @ f)
+        return math.sqrt(err2 / max(tot2, 1e-300)), per
+
+    total, per = relative(pred)
+    ident.validation = {"relative_rms_error": total, "per_joint": per}
+    if ident.inertial is not None:
+        theta = np.array([[getattr(ident.joints[j], k) for j in robot.joint_names]
+                          for k in ("armature", "viscous", "coulomb")])  # fmt: skip
+        ident.validation["relative_rms_error_urdf_bodies"] = relative(predicted_torque_of(robot, theta, x, u, a))[0]
+    ident._held_out = (res.t[: len(F)], F, pred)  # for the plot
+    return ident.validation
+
+
+def write_yaml(ident: Identification, path: str | Path, meta: dict[str, Any]) -> None:
+    """identified.yaml (whole or absent): the fit, the validation, and ``meta`` (where it came from)."""
+    import yaml
+
+    from ..sim.output import atomic_write
+
+    data = {**ident.to_yaml_dict(), "source": meta}
+    atomic_write(Path(path), "# gid-sim identify: what the URDF does not say of each joint (robot.identified: this "
+                 "file)\n" + yaml.safe_dump(data, sort_keys=False))  # fmt: skip
+
+
+def plot(ident: Identification, joint_names: list[str], path: str | Path) -> None:
+    """identify.png: the held-out run's applied torque against the identified model's prediction, per joint."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t, F, pred = ident._held_out
+    n = len(joint_names)
+    cols = 1 if n <= 3 else 2
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(12.0 if cols == 2 else 7.5, 2.1 * rows + 0.8), sharex=True,
+                             squeeze=False)  # fmt: skip
+    rel = ident.validation.get("per_joint", {})
+    for k, ax in enumerate(axes.ravel()):
+        if k >= n:
+            ax.set_visible(False)
+            continue
+        ax.plot(t, F[:, k], color="C0", lw=0.8, label="applied F")
+        ax.plot(t, pred[:, k], "--", color="C3", lw=0.8, label="identified model")
+        ax.set_ylabel(f"{joint_names[k]} [N m]", fontsize=8)
+        ax.set_title(f"RMS error {100 * rel.get(joint_names[k], float('nan')):.2f} % of RMS F", fontsize=8)
+        ax.legend(loc="best", fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(f"Held-out excitation: measured against predicted torque "
+                 f"({100 * ident.validation.get('relative_rms_error', float('nan')):.2f} % of RMS overall)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def summary_dict(ident: Identification) -> dict[str, Any]:
+    return {j: asdict(f) for j, f in ident.joints.items()}
+
+
+__all__ = ["ACCELERATIONS", "Identification", "IdentificationError", "JointFit", "MAX_SAMPLES", "MIN_SPEED", "PRIOR",
+           "fit", "plot", "predicted_torque_of", "predicted_torque", "rigid_body_model", "rigid_body_torque", "samples",
+           "summary_dict", "validate", "write_yaml"]  # fmt: skip
