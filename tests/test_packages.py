@@ -36,10 +36,23 @@ def test_a_ros_package_above_the_urdf_is_its_package_directory(tmp_path):
     assert dirs[0] == pkg.resolve() and tmp_path.resolve() not in dirs  # the package, not its parent
 
 
-def test_a_directory_named_after_a_mesh_package_is_that_package(tmp_path):
+def test_a_directory_named_after_a_mesh_package_is_a_package_only_with_its_package_xml(tmp_path):
+    """A URDF naming an ancestor in a package:// URI (package://<ancestor's name>/secret.obj) does not make it a
+    mesh root: without a package.xml it is no package, whatever the URIs say (issue "Hostile input, round 3")."""
     pkg, urdf = _package(tmp_path, "arm_meshes", xml=False)
-    assert pkg.resolve() not in package_dirs_for(urdf)  # no package.xml and no mesh names it: not a package
+    assert pkg.resolve() not in package_dirs_for(urdf)
+    assert pkg.resolve() not in package_dirs_for(urdf, packages={"arm_meshes"})  # the URI alone is not enough
+    (pkg / "package.xml").write_text("<package format='3'><name>arm_meshes</name></package>")
     assert package_dirs_for(urdf, packages={"arm_meshes"})[0] == pkg.resolve()
+
+
+def test_an_outer_package_is_a_root_only_where_the_urdf_names_it(tmp_path):
+    outer = tmp_path / "ws"
+    outer.mkdir()
+    (outer / "package.xml").write_text("<package/>")
+    pkg, urdf = _package(outer, "inner", xml=True)
+    assert package_dirs_for(urdf)[0] == pkg.resolve() and outer.resolve() not in package_dirs_for(urdf)
+    assert outer.resolve() in package_dirs_for(urdf, packages={"ws"})
 
 
 def test_package_directories_are_never_bare_ancestors_nor_too_wide(tmp_path):

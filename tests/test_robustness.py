@@ -15,8 +15,8 @@ RP_SAMPLED = RP_CONFIG.parent / "rp_sampled.yaml"
 
 def test_the_cases_are_the_issue_s_matrix():
     assert CASE_NAMES == ("nominal_1kHz", "nominal_500Hz", "nominal_2kHz", "noise", "mass_x1.2", "mass_x0.8",
-                          "payload_1kg", "payload_rated", "friction", "com_shift", "push", "pickup", "saturation",
-                          "delay_1", "realistic")  # fmt: skip
+                          "payload_1kg", "payload_rated", "friction", "armature", "dry_friction", "com_shift", "push",
+                          "pickup", "saturation", "delay_1", "realistic")  # fmt: skip
     by_name = {c.name: c for c in cases("tool", 3.0, [87.0, 12.0])}
     assert "plant.payload={link: tool, mass: 1.0}" in by_name["payload_1kg"].overrides
     assert "plant.payload={link: tool, mass: 3}" in by_name["payload_rated"].overrides
@@ -25,11 +25,17 @@ def test_the_cases_are_the_issue_s_matrix():
     # friction of realistic size: viscous 0.5 % and Coulomb 1 % of each joint's effort limit
     assert "plant.coulomb_friction=[0.87, 0.12]" in by_name["friction"].overrides
     assert "plant.viscous_friction=[0.435, 0.06]" in by_name["friction"].overrides
-    assert set(by_name["friction"].overrides[1:]) < set(by_name["realistic"].overrides)
+    # what the URDF does not say, at the FR3's size: armature 2.5e-3 kg m^2 per N m, dry friction 1.3 %, damping 0.25 %
+    assert "plant.armature=[0.2175, 0.03]" in by_name["armature"].overrides
+    assert "plant.coulomb_friction=[1.131, 0.156]" in by_name["dry_friction"].overrides
+    assert "plant.viscous_friction=[0.2175, 0.03]" in by_name["dry_friction"].overrides
+    assert "plant.coulomb_velocity=0.001" in by_name["dry_friction"].overrides
+    realistic = set(by_name["realistic"].overrides)
+    assert set(by_name["armature"].overrides[1:]) < realistic and set(by_name["dry_friction"].overrides[1:]) < realistic
     assert "plant.push={link: tool, force: [20, 0, 0], start: 5, duration: 0.2}" in by_name["push"].overrides
     # without a rated payload or effort limits, the cases that need them are left out
     names = {c.name for c in cases("tool")}
-    assert not {"payload_rated", "friction", "realistic"} & names and "pickup" in names
+    assert not {"payload_rated", "friction", "armature", "dry_friction", "realistic"} & names and "pickup" in names
 
 
 def test_failure_causes_read_from_messages():

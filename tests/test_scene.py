@@ -70,7 +70,8 @@ def test_every_example_robot_data_arm_finds_its_meshes_inside_its_package():
 @pytest.mark.parametrize("style", ["package.xml", "named_directory"])
 @pytest.mark.parametrize("how", ["package", "relative"])
 def test_a_ros_style_package_loads_its_meshes(tmp_path, style, how):
-    """A URDF in pkg/urdf/ with its meshes in pkg/meshes/: package://pkg/meshes/part.stl or ../meshes/part.stl."""
+    """A URDF in pkg/urdf/ with its meshes in pkg/meshes/: package://pkg/meshes/part.stl or ../meshes/part.stl; pkg is
+    a package with its package.xml, or where the user names it (a directory's name alone is not enough)."""
     pkg = tmp_path / "ws" / "my_arm"
     (pkg / "urdf").mkdir(parents=True)
     (pkg / "meshes").mkdir()
@@ -84,8 +85,9 @@ def test_a_ros_style_package_loads_its_meshes(tmp_path, style, how):
     urdf = pkg / "urdf" / "arm.urdf"
     urdf.write_text(text)
     robot = gp.load_urdf(urdf)
-    if style == "named_directory" and how == "relative":  # no package.xml and no package:// name: no package at all
-        with pytest.raises(gp.URDFError, match="resolves outside .*--package-dir"):
+    if style == "named_directory":  # no package.xml: no package at all, whatever a package:// URI names
+        with pytest.raises(gp.URDFError, match="resolves outside .*--package-dir" if how == "relative" else
+                           "cannot be found"):  # fmt: skip
             check_meshes(robot)
         robot = gp.load_urdf(urdf, package_dirs=[pkg])  # the user names it
     geom = visual_model(robot)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-from gid_pin.cli.main import main
+from gid_pin.cli import main
 from gid_pin.viz.plots import TASK_PLOT_FILES
 
 PANDA_TASK = ROOT / "configs" / "panda_task.yaml"

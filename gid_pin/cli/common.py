@@ -28,7 +28,8 @@ class Parser(argparse.ArgumentParser):
 class Progress:
     """A one-line progress bar on stderr, only when stderr is a terminal."""
 
-    def __init__(self, stream=sys.stderr, width: int = 30):
+    def __init__(self, stream=None, width: int = 30):
+        stream = sys.stderr if stream is None else stream  # the stream of now (a default would be the import's)
         self.stream, self.width = stream, width
         self.enabled = hasattr(stream, "isatty") and stream.isatty()
         self.last = -1

@@ -5,9 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from ..config.config import load_config, load_model
 from ..config.task import is_task
 from ..errors import GIDError
+from ..limits import MAX_DURATION
 from ..sim.output import atomic_write, write_json
 from .common import (
     Parser,
@@ -57,8 +60,9 @@ def run(args: argparse.Namespace) -> int:
         run_cell,  # fmt: skip
     )
 
-    if not (args.duration > 0 and args.duration < float("inf")):
-        raise GIDError(f"--duration: expected a time > 0 [s], got {args.duration}")
+    if not (args.duration > 0 and args.duration <= MAX_DURATION):
+        raise GIDError(f"--duration: expected a time > 0 [s] and at most {MAX_DURATION:g} (limits.MAX_DURATION), got "
+                       f"{args.duration}")  # fmt: skip
     pool = make_executor(args, Progress())
     case_names = names(args.cases, CASE_NAMES, "--cases")
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
@@ -68,6 +72,14 @@ def run(args: argparse.Namespace) -> int:
     args.urdf = urdf_path(args)
     robot = load_model(args.urdf, cfg)
     engine = args.engine or cfg.plant_spec(robot).engine
+    # the cases this arm cannot size: said up front, not dropped from the matrix
+    if "payload_rated" in case_names and cfg.rated_payload is None:
+        raise GIDError(f"--cases payload_rated: expected robot.rated_payload [kg] in {cfg.file} (the arm's rated "
+                       "payload)")  # fmt: skip
+    effort_cases = [c for c in case_names if c in ("friction", "armature", "dry_friction", "realistic")]
+    if effort_cases and not np.all(np.isfinite(robot.effort_limits())):
+        raise GIDError(f"--cases {effort_cases[0]}: expected effort limits in the URDF for every joint (they size "
+                       "the case)")  # fmt: skip
     # everything a run needs is checked here once, before any run starts
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"plant.engine={engine}"])
     spec = cfg.build(robot)

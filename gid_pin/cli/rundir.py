@@ -28,6 +28,7 @@ from collections.abc import Collection
 from pathlib import Path
 
 from ..errors import GIDError
+from ..limits import echo
 from ..signals import signals_blocked
 
 _RENAME_EXCHANGE = 2
@@ -101,8 +102,9 @@ class RunDir:
         differ = [k for k, v in self.owner.items() if isinstance(old.get(k), str) and old[k] != v]
         if differ:
             k = differ[0]
-            raise GIDError(f"{t} holds a run of another {k} ({Path(old[k]).name}); pass --force to replace it, "
-                           "or --out DIR")  # fmt: skip
+            name = Path(old[k]).name  # from a file: quoted as it is only where it cannot speak to the terminal
+            shown = name if name.isprintable() and len(name) <= 200 else echo(name, path=True)
+            raise GIDError(f"{t} holds a run of another {k} ({shown}); pass --force to replace it, or --out DIR")
 
     def _old_summary(self) -> dict | None:
         """The target's summary.json, when it is one of ours (a mapping); else None."""
@@ -110,8 +112,10 @@ class RunDir:
         if not summary.is_file():
             return None
         try:
-            old = json.loads(summary.read_text())
-        except (OSError, ValueError):
+            if summary.stat().st_size > 10_000_000:
+                return None
+            old = json.loads(summary.read_bytes().decode("utf-8"))
+        except (OSError, ValueError, RecursionError):  # UnicodeDecodeError and JSONDecodeError are ValueErrors
             return None  # not a summary of ours: it is replaced like any run
         return old if isinstance(old, dict) else None
 

@@ -30,7 +30,7 @@ from ..control.guards import servo_bandwidth
 from ..control.task.controller import TaskParameters, TaskSpaceGIDController
 from ..control.task.objectives import OBJECTIVES, JointLimits, Posture
 from ..control.task.peers import CartesianImpedanceController, OperationalSpaceController
-from ..dynamics.frames import frame_id, frame_position
+from ..dynamics.frames import check_moves_in_3d, frame_id, frame_position
 from ..dynamics.model import RobotModel
 from ..errors import GIDError, ParameterError
 from ..reference.task import Circle, Hold, Offset, TaskExpression, TaskReference, Waypoints
@@ -213,7 +213,7 @@ def reference(cfg, origin: np.ndarray | None = None) -> TaskReference:
     """task.reference; with ``origin`` (the frame's start, for ``origin: start``) its points moved by it."""
     r = cfg.section("task")["reference"]
     kind = r.get("type")
-    if kind not in TASK_REFERENCE_KEYS:
+    if not isinstance(kind, str) or kind not in TASK_REFERENCE_KEYS:
         raise cfg.error("task.reference.type", f"one of {', '.join(TASK_REFERENCE_KEYS)}", kind)
     allowed = TASK_REFERENCE_KEYS[kind]
     for k in r:
@@ -309,6 +309,10 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
             q0 = inverse_kinematics(robot, fid, ref(0.0).x, x0)
         except GIDError as exc:
             raise cfg.error("task.reference", f"a path whose start the frame reaches ({exc})") from None
+    try:
+        check_moves_in_3d(robot, fid, q0)
+    except ParameterError as exc:
+        raise cfg.error("task.frame", exc.expected or str(exc), t["frame"]) from None
     if now is not None:
         u0 = now[1]
     else:

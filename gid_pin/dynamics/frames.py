@@ -42,13 +42,37 @@ class PoseState(NamedTuple):
     drift: np.ndarray  #: J_dot u (6): the origin's classical acceleration and the angular acceleration at u_dot = 0
 
 
+def moving_links(robot: RobotModel) -> list[str]:
+    """The URDF's links that a joint of the model moves (the frames a task may track), in model order."""
+    return [f.name for f in robot.model.frames if f.type == pin.FrameType.BODY and f.parentJoint > 0]
+
+
 def frame_id(robot: RobotModel, name: str, where: str = "task.frame") -> int:
-    """The Pinocchio index of the frame called ``name`` (a link or a joint of the URDF)."""
+    """The Pinocchio index of the link called ``name``: a link of the URDF that the joints move (not ``universe``,
+    not the base or a link welded to it, not a joint's name)."""
     model = robot.model
-    if not isinstance(name, str) or not model.existFrame(name):
-        names = sorted({f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)})
-        raise ParameterError.invalid(where, f"a link of {robot.source} ({', '.join(names)})", name)
-    return model.getFrameId(name)
+    links = moving_links(robot)
+    if not isinstance(name, str) or name not in links:
+        why = ""
+        if isinstance(name, str) and model.existFrame(name):
+            f = model.frames[model.getFrameId(name)]
+            why = ("; that is a joint's name, not a link's" if f.type == pin.FrameType.JOINT else
+                   "; no joint moves that one" if f.type == pin.FrameType.BODY or name == "universe" else
+                   f"; that is a {f.type.name.lower()} frame, not a link")  # fmt: skip
+        raise ParameterError.invalid(where, f"a link of {robot.source} ({', '.join(links)}: the links the joints "
+                                     f"move{why})", name)  # fmt: skip
+    return model.getFrameId(name, pin.FrameType.BODY)
+
+
+def check_moves_in_3d(robot: RobotModel, fid: int, q: np.ndarray, where: str = "task.frame") -> None:
+    """The joints move the frame's origin in every direction at q (its linear Jacobian has rank 3), or a
+    :class:`ParameterError` says the rank."""
+    J = frame_state(robot, fid, q, np.zeros(robot.nv)).J
+    rank = int(np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, float(np.abs(J).max()))))
+    if rank < 3:
+        raise ParameterError.invalid(where, "a link whose origin the joints move in 3-D at the start (the linear "
+                                     f"Jacobian of rank 3; here rank {rank}: a task of 3 coordinates needs 3 joints "
+                                     "that move it)", robot.model.frames[fid].name)  # fmt: skip
 
 
 def frame_position(robot: RobotModel, fid: int, q: np.ndarray) -> np.ndarray:
@@ -83,4 +107,5 @@ def frame_pose_state(robot: RobotModel, fid: int, q: np.ndarray, u: np.ndarray) 
                      np.concatenate([acc.linear, acc.angular]))  # fmt: skip
 
 
-__all__ = ["FrameState", "PoseState", "frame_id", "frame_pose_state", "frame_position", "frame_state"]
+__all__ = ["check_moves_in_3d", "moving_links", "FrameState", "PoseState", "frame_id", "frame_pose_state",
+           "frame_position", "frame_state"]  # fmt: skip

@@ -33,20 +33,23 @@ def erd_package_dir() -> Path | None:
 
 
 def ros_packages_above(urdf: Path, names: Collection[str] = ()) -> list[Path]:
-    """The ROS packages a URDF lies in: the nearest ancestor holding a ``package.xml``, and for each package name
-    its ``package://`` meshes use, the nearest ancestor of that name; never a directory that is :func:`too_wide`."""
+    """The ROS packages a URDF lies in: each ancestor holding a ``package.xml`` (the ROS convention), nearest first,
+    where it is the nearest package.xml above the URDF or its name is a package its ``package://`` meshes use; never
+    a directory that is :func:`too_wide`.  A directory without a package.xml is never a package here, whatever its
+    name: a URDF cannot make ``~/proj`` its mesh root by naming it in a URI (the user names other roots:
+    ``--package-dir``, ``robot.package_dirs``)."""
     found: list[Path] = []
     wanted = set(names)
     have_xml = False
     for d in Path(urdf).resolve().parents:
         if too_wide(d):
             break
-        if not have_xml and (d / "package.xml").is_file():
-            found.append(d)
-            have_xml = True
-        if d.name in wanted:
+        if not (d / "package.xml").is_file():
+            continue
+        if not have_xml or d.name in wanted:
             found.append(d)
             wanted.discard(d.name)
+            have_xml = True
     return found
 
 
@@ -56,9 +59,10 @@ def package_dirs_for(urdf: str | Path, named: Collection[str | os.PathLike] = ()
     places (with the URDF's own directory) from which a mesh is read.
 
     They are the directories the user names (``named``: robot.package_dirs, --package-dir), example-robot-data's
-    package directory, and the ROS convention (:func:`ros_packages_above`; ``packages`` are the names the URDF's
-    ``package://`` meshes use).  Never a bare ancestor of the URDF, and never ``/`` or a home directory as a whole
-    (:func:`too_wide`): a named one is refused with :class:`~gid_pin.errors.ParameterError`.
+    package directory, and the ROS convention (:func:`ros_packages_above`: an ancestor with a ``package.xml``;
+    ``packages`` are the names the URDF's ``package://`` meshes use).  Never a bare ancestor of the URDF, and never
+    ``/`` or a home directory as a whole (:func:`too_wide`): a named one is refused with
+    :class:`~gid_pin.errors.ParameterError`.
     """
     from ..errors import ParameterError
 

@@ -16,9 +16,12 @@ from typing import Any
 
 import numpy as np
 
+from ..limits import echo
 from ..signals import signals_blocked
 from .result import SimulationResult, summary
 
+#: the largest summary.json a run directory may hold to be read back [bytes]
+MAX_SUMMARY_BYTES = 10_000_000
 #: per-joint columns of a joint-space run's trajectory.csv, in order
 JOINT_COLUMNS = ("q", "u", "u_r", "q_r", "qd_r", "F")
 
@@ -108,15 +111,25 @@ def read_run(run_dir: str | os.PathLike) -> tuple[dict[str, Any], list[str], np.
     for name in ("summary.json", "trajectory.csv"):
         if not (run_dir / name).is_file():
             raise GIDError(f"{run_dir}: expected a run directory written by gid-sim (no {name})")
+    path = run_dir / "summary.json"
+    if path.stat().st_size > MAX_SUMMARY_BYTES:
+        raise GIDError(f"{path}: expected a summary.json of at most {MAX_SUMMARY_BYTES} bytes")
     try:
-        summ = json.loads((run_dir / "summary.json").read_text())
+        summ = json.loads(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError:
+        raise GIDError(f"{path}: expected UTF-8 text") from None
     except json.JSONDecodeError as exc:
-        raise GIDError(f"{run_dir / 'summary.json'}: not valid JSON ({exc.msg})") from None
+        raise GIDError(f"{path}: not valid JSON ({exc.msg})") from None
+    except RecursionError:
+        raise GIDError(f"{path}: expected JSON nested less deeply") from None
     if not isinstance(summ, dict):
-        raise GIDError(f"{run_dir / 'summary.json'}: expected a JSON object with the keys urdf and config")
+        raise GIDError(f"{path}: expected a JSON object with the keys urdf and config")
     for key in ("urdf", "config"):
-        if not isinstance(summ.get(key), str):
-            raise GIDError(f"{run_dir / 'summary.json'}: expected the key {key!r} (the run's {key} path)")
+        v = summ.get(key)
+        if not isinstance(v, str):
+            raise GIDError(f"{path}: expected the key {key!r} (the run's {key} path)")
+        if not v.isprintable() or len(v) > 4096:  # a path that would speak to the terminal is described, not echoed
+            raise GIDError(f"{path}: expected a printable path for {key!r}, got {echo(v, path=True)}")
     try:
         header, data = read_trajectory(run_dir / "trajectory.csv")
     except (ValueError, IndexError):

@@ -10,10 +10,12 @@ carries its URDF and config bytes, and a cell that raises is an unbounded outcom
 The cases (:func:`cases`), all at 1 kHz but the rate cases: nominal at 1 kHz, 500 Hz and 2 kHz;
 sensor noise sigma_q = 1e-4 rad, sigma_u = 1e-3 rad/s; plant masses x1.2 and x0.8; a 1 kg payload
 at the last link, and the arm's rated payload there (``robot.rated_payload``); joint friction
-(viscous 0.5 % and Coulomb 1 % of each joint's effort limit, per rad/s and in N m); every body's
-centre of mass moved by 1 cm; a 20 N push on the last link for 0.2 s at t = 5 s; the rated payload
-(or 1 kg) picked up at t = 10 s; torque saturation at the URDF's effort limits; one tick of delay;
-and a realistic case of noise, masses x1.2, that friction and one tick of delay together.
+(viscous 0.5 % and Coulomb 1 % of each joint's effort limit, per rad/s and in N m); the drives' rotor
+inertia (armature, 2.5e-3 kg m^2 per N m of effort limit) and a dry friction of the FR3's size (1.3 % of
+the effort limit, damping 0.25 %), which the URDF does not say; every body's centre of mass moved by 1 cm;
+a 20 N push on the last link for 0.2 s at t = 5 s; the rated payload (or 1 kg) picked up at t = 10 s;
+torque saturation at the URDF's effort limits; one tick of delay; and a realistic case of noise, masses
+x1.2, the armature, the dry friction and one tick of delay together.
 """
 
 from __future__ import annotations
@@ -46,6 +48,13 @@ RECOVERED = 1e-2
 VISCOUS_FRACTION, COULOMB_FRACTION = 0.005, 0.01
 #: the centre-of-mass case's shift [m]
 COM_SHIFT = 0.01
+#: the armature case: rotor inertia per joint [kg m^2] per N m of the joint's effort limit (the FR3 of franky-sim has
+#: 0.195 kg m^2 at 87 N m, 0.074 at 12: 2.2e-3 and 6.2e-3)
+ARMATURE_PER_EFFORT = 2.5e-3
+#: the dry friction case, per joint: Coulomb [N m] and viscous [N m s/rad] as fractions of the effort limit (the FR3's
+#: frictionloss 1.14 N m at 87 N m, 1.3 %; its damping 0.21, 0.25 %), and the Pinocchio plant's tanh velocity [rad/s]
+#: (MuJoCo's frictionloss is a dry friction with stiction)
+DRY_COULOMB_FRACTION, DRY_VISCOUS_FRACTION, DRY_VELOCITY = 0.013, 0.0025, 1e-3
 
 
 @dataclass(frozen=True)
@@ -83,11 +92,21 @@ def cases(payload_link: str, rated_payload: float | None = None,
         out.append(Case("payload_rated", f"the rated {rated_payload:g} kg payload at {payload_link}",
                         (r + "1000", f"plant.payload={{link: {payload_link}, mass: {rated_payload:g}}}")))  # fmt: skip
     friction: tuple[str, ...] = ()
+    armature: tuple[str, ...] = ()
+    dry: tuple[str, ...] = ()
     if effort is not None and all(math.isfinite(e) for e in effort):
-        friction = (f"plant.viscous_friction={_flow(VISCOUS_FRACTION * np.asarray(effort))}",
-                    f"plant.coulomb_friction={_flow(COULOMB_FRACTION * np.asarray(effort))}")  # fmt: skip
+        e = np.asarray(effort, dtype=float)
+        friction = (f"plant.viscous_friction={_flow(VISCOUS_FRACTION * e)}",
+                    f"plant.coulomb_friction={_flow(COULOMB_FRACTION * e)}")  # fmt: skip
         out.append(Case("friction", "joint friction: viscous 0.5 %, Coulomb 1 % of the effort limits",
                         (r + "1000", *friction)))  # fmt: skip
+        armature = (f"plant.armature={_flow(ARMATURE_PER_EFFORT * e)}",)
+        out.append(Case("armature", f"rotor inertia {ARMATURE_PER_EFFORT:g} kg m^2 per N m of effort limit",
+                        (r + "1000", *armature)))  # fmt: skip
+        dry = (f"plant.viscous_friction={_flow(DRY_VISCOUS_FRACTION * e)}",
+               f"plant.coulomb_friction={_flow(DRY_COULOMB_FRACTION * e)}", f"plant.coulomb_velocity={DRY_VELOCITY:g}")
+        out.append(Case("dry_friction", "dry friction 1.3 % and damping 0.25 % of the effort limits (the FR3's)",
+                        (r + "1000", *dry)))  # fmt: skip
     out.append(Case("com_shift", "every centre of mass moved 1 cm", (r + "1000", f"plant.com_shift={COM_SHIFT:g}")))
     push = f"{{link: {payload_link}, force: {_flow(PUSH_FORCE)}, start: {PUSH_START:g}, duration: {PUSH_DURATION:g}}}"
     out.append(Case("push", f"{PUSH_FORCE[0]:g} N push on {payload_link}, {PUSH_DURATION:g} s at {PUSH_START:g} s",
@@ -100,16 +119,16 @@ def cases(payload_link: str, rated_payload: float | None = None,
         Case("delay_1", "one tick of delay", (r + "1000", "loop.delay=1")),
     ]
     if friction:
-        out.append(Case("realistic", "noise, masses x1.2, friction and one tick of delay",
+        out.append(Case("realistic", "noise, masses x1.2, armature, dry friction and one tick of delay",
                         (r + "1000", "loop.noise_q=1e-4", "loop.noise_u=1e-3", "loop.seed=1", "plant.mass_scale=1.2",
-                         *friction, "loop.delay=1")))  # fmt: skip
+                         *armature, *dry, "loop.delay=1")))  # fmt: skip
     return out
 
 
 CASE_NAMES = tuple(c.name for c in cases("link", 1.0, [1.0]))
 #: the model-error cases (the issue "Model error"'s targets)
-MODEL_ERROR_CASES = ("mass_x1.2", "mass_x0.8", "payload_1kg", "payload_rated", "friction", "com_shift", "pickup",
-                     "realistic")
+MODEL_ERROR_CASES = ("mass_x1.2", "mass_x0.8", "payload_1kg", "payload_rated", "friction", "armature", "dry_friction",
+                     "com_shift", "pickup", "realistic")
 #: the matrix's default controllers: ``TYPE`` runs the config's compensation, ``TYPE+NAME`` that one
 DEFAULT_CONTROLLERS = ("gid", "gid+none", "computed_torque", "computed_torque+none", "pd_gravity")
 

@@ -23,8 +23,19 @@ struct TaskCore {
   TaskCore(const std::string& text, long frame, const VectorXd& params, const MatrixXd& W, const VectorXd& nominal,
            double posture_weight, const VectorXd& lower, const VectorXd& upper, const VectorXd& limits,
            double damping_weight)
-      : law(load_model(text), static_cast<pinocchio::FrameIndex>(frame), task_params(params, W),
-            task_objectives(nominal, posture_weight, lower, upper, limits, damping_weight)) {}
+      : law(load_model(text), static_cast<pinocchio::FrameIndex>(frame < 0 ? 0 : frame), task_params(params, W),
+            task_objectives(nominal, posture_weight, lower, upper, limits, damping_weight)) {
+    // every size the law reads, against the model's, whatever the caller: no read past a buffer
+    const long nv = law.nv();
+    if (frame < 0 || frame >= law.nframes())
+      throw std::invalid_argument("gid_pin._native.TaskCore: the frame is not one of the model's");
+    if (nominal.size() != 0 && (nominal.size() != nv || !nominal.allFinite()))
+      throw std::invalid_argument("gid_pin._native.TaskCore: the nominal posture needs nv finite values");
+    if (lower.size() != nv || upper.size() != nv || lower.hasNaN() || upper.hasNaN())
+      throw std::invalid_argument("gid_pin._native.TaskCore: the joint bounds need nv values each, no NaN");
+    if (limits.size() != 0 && limits.size() != 3)
+      throw std::invalid_argument("gid_pin._native.TaskCore: the joint-limit objective needs 3 values");
+  }
 
   static gid::TaskParams task_params(const VectorXd& v, const MatrixXd& W) {
     if (v.size() != 8 || W.rows() != 3 || W.cols() != 3)

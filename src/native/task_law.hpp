@@ -65,6 +65,7 @@ class TaskLaw {
 
   int nv() const { return model_.nv; }
   int nq() const { return model_.nq; }
+  long nframes() const { return static_cast<long>(model_.nframes); }
 
  private:
   pinocchio::Model model_;

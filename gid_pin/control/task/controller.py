@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ... import arguments
-from ...dynamics.frames import frame_id, frame_pose_state, frame_state
+from ...dynamics.frames import check_moves_in_3d, frame_id, frame_pose_state, frame_state
 from ...dynamics.model import RobotModel
 from ...errors import GIDError, ParameterError
 from ...reference.task import OrientationHold, TaskReference
@@ -125,6 +125,15 @@ class TaskController:
 
     def __init__(self, robot: RobotModel, frame: str, reference: TaskReference,
                  watchdog: Watchdog | None = DEFAULT_WATCHDOG):  # fmt: skip
+        if not isinstance(robot, RobotModel):
+            raise ParameterError.invalid("robot", "a RobotModel (gid_pin.load_urdf)", type(robot).__name__)
+        if not isinstance(frame, str):
+            raise ParameterError.invalid("frame", "a link name of the URDF", type(frame).__name__)
+        if not isinstance(reference, TaskReference):
+            raise ParameterError.invalid("reference", "a task path (gid_pin.Circle, Hold, Waypoints, ...; a joint "
+                                         "reference is for GIDController)", type(reference).__name__)  # fmt: skip
+        if watchdog is not None and not isinstance(watchdog, Watchdog):
+            raise ParameterError.invalid("watchdog", "a Watchdog or None", type(watchdog).__name__)
         self.robot, self.reference, self.frame = robot, reference, frame
         self.fid = frame_id(robot, frame)
         self.watchdog = watchdog
@@ -136,6 +145,7 @@ class TaskController:
         arguments.number("t0", t0, unit="[s]")
         self.robot.check_vector(q0, self.robot.nq, "q0", finite=True)
         self.robot.check_vector(u0, self.robot.nv, "u0", finite=True)
+        check_moves_in_3d(self.robot, self.fid, np.asarray(q0, dtype=float), "frame")
         self._started = True
         self.last = None
 
@@ -173,8 +183,20 @@ class TaskSpaceGIDController(TaskController):
                  objectives=(), watchdog: Watchdog | None = DEFAULT_WATCHDOG,
                  implementation: str = "fast"):  # fmt: skip
         super().__init__(robot, frame, reference, watchdog)
+        if params is not None and not isinstance(params, TaskParameters):
+            raise ParameterError.invalid("params", "TaskParameters or None", type(params).__name__)
         self.params = TaskParameters() if params is None else params
-        objectives = list(objectives)
+        try:
+            objectives = list(objectives)
+        except TypeError:
+            raise ParameterError.invalid("objectives", "a list of objectives (Posture, JointLimits, ...)",
+                                         type(objectives).__name__) from None  # fmt: skip
+        for o in objectives:
+            if not (hasattr(o, "acceleration") and hasattr(o, "value") and isinstance(getattr(o, "name", None), str)):
+                raise ParameterError.invalid("objectives", "objectives with name, value and acceleration (Posture, "
+                                             "JointLimits, Manipulability, GravityTorque, Damping)", type(o).__name__)
+            if hasattr(o, "check"):
+                o.check(robot)  # sizes against the model's joints
         if not any(isinstance(o, Damping) for o in objectives):
             k = max((getattr(o, "weight", 0.0) for o in objectives if hasattr(o, "gradient")), default=1.0)
             objectives.append(Damping(max(2.0, 2.0 * math.sqrt(k))))

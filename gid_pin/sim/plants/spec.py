@@ -11,6 +11,7 @@ import pinocchio as pin
 
 from ...dynamics.model import RobotModel
 from ...errors import GIDError, ParameterError
+from ...limits import MIN_DT
 
 #: plant.engine -> the class that is that plant, as "module:Class" of this package (imported when a plant is made):
 #: a new plant is one new file here and one line in this table; each class has ``from_spec(robot, urdf, locked, spec)``
@@ -131,8 +132,8 @@ class PlantSpec:
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
             raise ParameterError(f"plant.engine: expected one of {', '.join(ENGINES)}, got {self.engine!r}")
-        if not (math.isfinite(self.plant_dt) and self.plant_dt > 0):
-            raise ParameterError(f"plant_dt: expected a step > 0 [s], got {self.plant_dt!r}")
+        if not (isinstance(self.plant_dt, (int, float)) and math.isfinite(self.plant_dt) and self.plant_dt >= MIN_DT):
+            raise ParameterError(f"plant_dt: expected a step >= {MIN_DT:g} [s] (limits.MIN_DT), got {self.plant_dt!r}")
         if not (math.isfinite(self.mass_scale) and self.mass_scale > 0):
             raise ParameterError(f"mass_scale: expected a number > 0, got {self.mass_scale!r}")
         for name in ("viscous", "coulomb"):

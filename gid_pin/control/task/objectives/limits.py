@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .... import arguments
+from ....errors import ParameterError
 from .base import ObjectiveContext
 
 
@@ -26,7 +27,18 @@ class JointLimits:
         self.weight = arguments.number("joint_limits.weight", weight, positive=True)
         self.activation = arguments.number("joint_limits.activation", activation, positive=True, unit="[rad or m]")
         self.floor = arguments.number("joint_limits.floor", floor, positive=True, unit="[rad or m]")
+        if self.lower.shape != self.upper.shape or self.lower.ndim != 1:
+            raise ParameterError.invalid("joint_limits", "lower and upper of one size each",
+                                         f"shapes {self.lower.shape} and {self.upper.shape}")  # fmt: skip
+        if np.isnan(self.lower).any() or np.isnan(self.upper).any() or np.any(self.lower > self.upper):
+            raise ParameterError.invalid("joint_limits", "lower <= upper, no NaN (inf: no limit)", "other values")
         self._limited = np.isfinite(self.lower) & np.isfinite(self.upper)
+
+    def check(self, robot) -> None:
+        """One pair of bounds per joint of ``robot``."""
+        if self.lower.shape != (robot.nv,):
+            raise ParameterError.invalid("joint_limits.lower", f"{robot.nv} bounds ({', '.join(robot.joint_names)})",
+                                         f"{self.lower.size} values")  # fmt: skip
 
     def margins(self, x: np.ndarray) -> np.ndarray:
         """The margin of every limited joint to its nearer limit [rad or m] (inf where a joint has none)."""

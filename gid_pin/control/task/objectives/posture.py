@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .... import arguments
+from ....errors import ParameterError
 from .base import ObjectiveContext
 
 
@@ -17,8 +18,15 @@ class Posture:
     name = "posture"
 
     def __init__(self, nominal, weight: float = 10.0):
-        self.nominal = np.asarray(nominal, dtype=float)
+        self.nominal = arguments.vector("posture.nominal", nominal, None, "[rad or m]")
         self.weight = arguments.number("posture.weight", weight, positive=True, unit="[1/s^2]")
+
+    def check(self, robot) -> None:
+        """The nominal posture has one finite coordinate per joint of ``robot``."""
+        if self.nominal.shape != (robot.nv,):
+            names = ", ".join(robot.joint_names)
+            raise ParameterError.invalid("posture.nominal", f"{robot.nv} joint coordinates ({names})",
+                                         f"{self.nominal.size} values")  # fmt: skip
 
     def potential(self, x: np.ndarray) -> float:
         d = x - self.nominal
