@@ -14,6 +14,12 @@ __version__ = "0.1.0"
 #: each public name -> the module that defines it
 _EXPORTS = {
     "Config": ".config.config",
+    "controller": ".config.config",
+    "SplineReference": ".reference.spline",
+    "read_csv_reference": ".reference.spline",
+    "Offset": ".reference.task",
+    "ReferenceSample": ".reference.trajectories",
+    "OrientationHold": ".reference.task",
     "from_mapping": ".config.config",
     "load_config": ".config.config",
     "default_initial": ".config.defaults",
@@ -128,6 +134,12 @@ if TYPE_CHECKING:  # for type checkers and documentation tools, which do not run
     from .sim.run import Run
 
 __all__ = [
+    "controller",
+    "Offset",
+    "OrientationHold",
+    "ReferenceSample",
+    "SplineReference",
+    "read_csv_reference",
     "Circle",
     "Compensated",
     "ComputedTorqueController",

@@ -16,8 +16,9 @@ from gid_pin.sim.output import read_trajectory, trajectory_header
 
 
 def short_config(tmp_path, duration=0.205, **sim):
+    """The paper's example cut short; its verdict's tolerance wide (a 0.2 s run is still far from its reference)."""
     data = yaml.safe_load(RP_CONFIG.read_text())
-    data["simulation"].update(duration=duration, **sim)
+    data["simulation"].update(duration=duration, **{"tolerance": 10.0, **sim})
     p = tmp_path / "short.yaml"
     p.write_text(yaml.safe_dump(data))
     return p
@@ -290,3 +291,18 @@ def test_sampled_run_on_mujoco_writes_the_loop_summary(tmp_path, capsys):
     assert summ["status"] == "ok" and summ["loop"]["ticks"] == 100 and summ["loop"]["step_time_mean_s"] > 0
     assert set(summ["loop"]["peak_command"]) == {"theta", "d"}
     assert "sampled loop      100 ticks at 500 Hz, mujoco plant" in capsys.readouterr().out
+
+
+def test_an_off_track_run_says_so_and_check_makes_it_exit_4(tmp_path, capsys):
+    """2 s of the paper's example (2.4 rad off at the start): status off-track, a WARNING line naming the worst
+    joint, exit 0; with --check, exit 4 and one line on stderr; files written either way."""
+    argv = ["--robot", "rp", "--config", "rp", "--set", "simulation.duration=2", "--no-plots", "--out",
+            str(tmp_path / "run")]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "status            off-track" in out and "WARNING           off-track: " in out and "worst: theta" in out
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["verdict"]["within"] is False
+    assert main([*argv, "--check", "--quiet", "--set", "simulation.tolerance=0.001"]) == 4
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("gid-sim: off-track: ")
+    assert main([*argv, "--check", "--quiet", "--set", "simulation.tolerance=5"]) == 0

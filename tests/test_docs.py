@@ -6,6 +6,7 @@ import re
 import subprocess
 import sys
 
+import pytest
 from conftest import ROOT
 
 from gid_pin.config.config import REFERENCE_KEYS, SCHEMA
@@ -92,3 +93,17 @@ def test_the_documented_output_paths_are_the_programs():
         text = (ROOT / page).read_text()
         assert f"`{path}`" in text or f"{path}/trajectory.csv" in text, (path, page)
     assert [str(p) for p, _ in cases] == ["runs/default-ur10_robot", "runs/ur5-ur5_robot_robustness", "runs/rp"]
+
+
+@pytest.mark.parametrize("page", ["index.md", "task_space.md"])
+def test_the_documented_first_examples_print_what_the_page_says(page, tmp_path):
+    """Each ``<!-- doc-example: prints "A" then "B" -->`` block runs as it is and prints those lines (the CLI's
+    numbers for the same arm, said beside the block)."""
+    text = (ROOT / "docs" / page).read_text()
+    blocks = re.findall(r'<!-- doc-example: prints (.*?) -->\n```python\n(.*?)```', text, re.S)
+    assert blocks, f"docs/{page} has no doc-example"
+    for expected, code in blocks:
+        lines = re.findall(r'"([^"]*)"', expected)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+        assert out.returncode == 0, out.stderr[-2000:]
+        assert out.stdout.split("\n")[: len(lines)] == lines, out.stdout

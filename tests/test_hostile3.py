@@ -144,8 +144,8 @@ def test_a_run_into_a_directory_with_a_deep_summary_replaces_it(tmp_path, capsys
     from gid_pin.cli import main
 
     run = _tampered(tmp_path, b"[" * 100_000 + b"]" * 100_000)
-    rc = main(["--robot", "rp", "--config", "rp", "--set", "simulation.duration=0.05", "--out", str(run), "--quiet",
-               "--no-plots"])  # fmt: skip
+    rc = main(["--robot", "rp", "--config", "rp", "--set", "simulation.duration=0.05", "--set",
+               "simulation.tolerance=10", "--out", str(run), "--quiet", "--no-plots"])  # fmt: skip
     assert rc == 0, capsys.readouterr().err
     assert json.loads((run / "summary.json").read_text())["status"] == "ok"
 

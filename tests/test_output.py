@@ -48,10 +48,25 @@ def test_summary_values():
 
 def test_write_run_round_trip(tmp_path):
     res = fake_result()
-    write_run(res, tmp_path)
+    write_run(res, tmp_path, tolerance=10.0)  # the fake run is on track within 10
     header, data = read_trajectory(tmp_path / "trajectory.csv")
     assert header == trajectory_header(["a", "b"])
     np.testing.assert_array_equal(data[:, header.index("F[b]")], res.F[:, 1])
     np.testing.assert_array_equal(data[:, header.index("q[a]")], res.q[:, 0])
     assert json.loads((tmp_path / "summary.json").read_text())["status"] == "ok"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.json", "trajectory.csv"]  # no temporary left
+
+
+def test_the_verdict_judges_the_tail_against_the_tolerance():
+    """A finished run is on track where its tail's largest |e_q| is within the tolerance; past it the summary's
+    status is off-track, naming the worst joint; a run that did not finish is never within."""
+    from gid_pin.sim.result import judge
+
+    res = fake_result()  # |e_q| = 5, 1, 0.5 at t = 0, 0.5, 1: the tail (the last half) holds 1 and 0.5
+    v = judge(res, 1.5)
+    assert v.within and v.tail_max == pytest.approx(1.0) and v.window == pytest.approx(0.5) and v.worst == "b"
+    assert summary(res, tolerance=1.5)["status"] == "ok"
+    s = summary(res, tolerance=0.6)
+    assert s["status"] == "off-track" and s["verdict"]["within"] is False and "worst: b" in s["message"]
+    res.status = "diverged"
+    assert not judge(res, 10.0).within and summary(res, tolerance=10.0)["status"] == "diverged"

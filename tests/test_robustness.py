@@ -57,7 +57,8 @@ def test_robustness_writes_json_table_and_plot(tmp_path, capsys):
         ("computed_torque", "saturation")]  # fmt: skip
     for o in data["outcomes"]:
         assert o["bounded"] and o["final_time"] == pytest.approx(0.3) and o["e_q_at"]["1"] is None
-        assert o["chatter"] > 0 and o["step_time_p99_s"] >= o["step_time_mean_s"] * 0.5
+        # the step times are measured (the mean is no bound on the p99: one stall of the machine lifts the mean alone)
+        assert o["chatter"] > 0 and o["step_time_p99_s"] > 0 and o["step_time_mean_s"] > 0
     sat = data["outcomes"][1]
     assert max(sat["peak_force"]) <= 1000 + 1e-9  # saturated at the RP's effort limit
     table = (out / "robustness.md").read_text()
@@ -121,3 +122,17 @@ def test_a_task_config_s_matrix_runs_the_task_controllers_and_reports_e_x(tmp_pa
     assert data["outcomes"][1]["recovery_s"] is None  # the push would come at 5 s, after the end: not measured
     table = (out / "robustness.md").read_text()
     assert "| controller | case | result | ‖e_x‖ 1 s |" in table
+
+
+def test_by_default_a_case_the_arm_cannot_size_is_left_out_and_said(tmp_path, capsys):
+    """The RP arm has no robot.rated_payload: without --cases its matrix runs every other case and says which it
+    left out (asked for by name, the case is a one-line error: tests/test_hostile3.py)."""
+    out = tmp_path / "m"
+    argv = ["robustness", "--robot", "rp", "--config", "rp_sampled", "--duration", "0.2", "--controllers", "gid",
+            "--serial", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "left out: payload_rated (it needs robot.rated_payload [kg]" in printed
+    data = json.loads((out / "robustness.json").read_text())
+    cases = [o["case"] for o in data["outcomes"]]
+    assert "payload_rated" not in cases and {"armature", "dry_friction", "realistic"} <= set(cases)

@@ -9,10 +9,11 @@
 
 --robot NAME (a model of example-robot-data) can stand for --urdf PATH everywhere.
 
-Exit codes: 0 the run ended with status ok, 1 the simulation diverged (files are still
-written, with status "diverged"), 2 bad input (one line on stderr, nothing written), 3 an
-output cannot be written (one line; the previous run is untouched), 130 Ctrl-C and 143
-SIGTERM (one line: the new run was already written whole, or nothing was half written).
+Exit codes: 0 the run ended with status ok (or off-track: its tail past simulation.tolerance, said on a
+WARNING line), 1 the simulation diverged (files are still written, with status "diverged"), 2 bad input
+(one line on stderr, nothing written), 3 an output cannot be written (one line; the previous run is
+untouched), 4 off-track with --check (files written), 130 Ctrl-C and 143 SIGTERM (one line: the new run
+was already written whole, or nothing was half written).
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
   view         play a finished run directory (live, or --html FILE)
   help         this text, or a command's
 
-exit codes: 0 ok, 1 diverged (files written), 2 bad input, 3 cannot write, 130 Ctrl-C, 143 SIGTERM"""
+exit codes: 0 ok (or off-track without --check), 1 diverged (files written), 2 bad input, 3 cannot write,
+4 off-track with --check (files written), 130 Ctrl-C, 143 SIGTERM"""
 
 #: gid-sim's commands: each a module with ``parser()`` and ``run(args)`` (the run itself is :mod:`.run`, no name)
 COMMANDS = {

@@ -40,7 +40,8 @@ def parser() -> argparse.ArgumentParser:
                    help="comma-separated controllers: a controller.type (with the config's compensation) or "
                    f"TYPE+COMPENSATION, e.g. computed_torque+none (default: {','.join(DEFAULT_CONTROLLERS)}; for a "
                    f"task config {','.join(DEFAULT_TASK_CONTROLLERS)})")  # fmt: skip
-    p.add_argument("--cases", default=",".join(CASE_NAMES), help="comma-separated case names")
+    p.add_argument("--cases", help="comma-separated case names (default: every case the arm can size: "
+                   f"{', '.join(CASE_NAMES)})")  # fmt: skip
     executor_args(p)
     return p
 
@@ -64,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
         raise GIDError(f"--duration: expected a time > 0 [s] and at most {MAX_DURATION:g} (limits.MAX_DURATION), got "
                        f"{args.duration}")  # fmt: skip
     pool = make_executor(args, Progress())
-    case_names = names(args.cases, CASE_NAMES, "--cases")
+    asked = args.cases is not None
+    case_names = names(args.cases, CASE_NAMES, "--cases") if asked else list(CASE_NAMES)
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
     task = is_task(cfg)
     chosen = args.controllers if args.controllers is not None else ",".join(default_controllers(task))
@@ -72,14 +74,17 @@ def run(args: argparse.Namespace) -> int:
     args.urdf = urdf_path(args)
     robot = load_model(args.urdf, cfg)
     engine = args.engine or cfg.plant_spec(robot).engine
-    # the cases this arm cannot size: said up front, not dropped from the matrix
-    if "payload_rated" in case_names and cfg.rated_payload is None:
-        raise GIDError(f"--cases payload_rated: expected robot.rated_payload [kg] in {cfg.file} (the arm's rated "
-                       "payload)")  # fmt: skip
-    effort_cases = [c for c in case_names if c in ("friction", "armature", "dry_friction", "realistic")]
-    if effort_cases and not np.all(np.isfinite(robot.effort_limits())):
-        raise GIDError(f"--cases {effort_cases[0]}: expected effort limits in the URDF for every joint (they size "
-                       "the case)")  # fmt: skip
+    # the cases this arm cannot size: refused where asked for, left out (and said) by default
+    unsized = {}
+    if cfg.rated_payload is None:
+        unsized["payload_rated"] = f"robot.rated_payload [kg] in {cfg.file} (the arm's rated payload)"
+    if not np.all(np.isfinite(robot.effort_limits())):
+        for c in ("friction", "armature", "dry_friction", "realistic"):
+            unsized[c] = "effort limits in the URDF for every joint (they size the case)"
+    left_out = [c for c in case_names if c in unsized]
+    if left_out and asked:
+        raise GIDError(f"--cases {left_out[0]}: expected {unsized[left_out[0]]}")
+    case_names = [c for c in case_names if c not in unsized]
     # everything a run needs is checked here once, before any run starts
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"plant.engine={engine}"])
     spec = cfg.build(robot)
@@ -102,6 +107,8 @@ def run(args: argparse.Namespace) -> int:
 
         write_files(rundir, out, write)
     print(table, end="")
+    for c in left_out:
+        print(f"left out: {c} (it needs {unsized[c]})")
     for o in outcomes:
         if not o.bounded:
             print(f"failed: {o.controller} {o.case} at t = {o.failure_time:.6g} s: {o.message}")

@@ -21,6 +21,9 @@ from .common import RUN_FILES, Parser, Progress, add_package_dirs, default_out, 
 from .playback import check_meshes, check_playback_args, only_view, playback, playback_args, without_view
 from .rundir import RunDir, write_error
 
+#: the exit code of an off-track run under --check
+OFF_TRACK = 4
+
 
 def parser(epilog: str = "") -> argparse.ArgumentParser:
     """The run command's parser: gid-sim's own (``epilog``: the commands beside it)."""
@@ -47,6 +50,8 @@ def parser(epilog: str = "") -> argparse.ArgumentParser:
                    "URDF or config")  # fmt: skip
     mesh_args(p)
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.add_argument("--check", action="store_true", help="exit 4 when the run is off-track (its tail past "
+                   "simulation.tolerance)")  # fmt: skip
     p.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     playback_args(p)
     p.add_argument("--view", action="store_true", help="serve meshcat on 127.0.0.1 and play the run in real time")
@@ -69,6 +74,8 @@ def _g(v, fmt: str) -> str:
 def report(summ: dict, res, spec, compile_s: float) -> list[str]:
     """What the terminal shows of a finished run: its status, its error, its forces and its loop."""
     lines = [f"status            {summ['status']}" + (f" ({res.message})" if res.message else "")]
+    if summ["status"] == "off-track":
+        lines.append(f"WARNING           off-track: {summ['message']}")
     st = res.loop_stats
     if res.task:
         inner = getattr(spec.controller, "inner", spec.controller)
@@ -164,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
                  **({"compensation": estimates} if estimates else {})}  # fmt: skip
         lines: list[str] = []
         try:
-            summ = write_run(res, rundir.path, extra, robot.effort_limits())
+            summ = write_run(res, rundir.path, extra, robot.effort_limits(), spec.options.tolerance)
             if not args.no_plots:
                 from ..config.defaults import joint_kinds
                 from ..viz.plots import write_plots
@@ -177,8 +184,10 @@ def run(args: argparse.Namespace) -> int:
             playback(without_view(args), robot, res.t, res.q, res.q_r, lines, rundir.file(Path(args.html).name),
                      _task_path(res))  # fmt: skip
         rundir.commit()
-    args.exit_code = 0 if res.status == "ok" else 1  # known before anything is printed (see main: a broken pipe)
-    if not args.quiet or res.status != "ok":
+    off_track = summ["status"] == "off-track"
+    # known before anything is printed (see app.main: a broken pipe)
+    args.exit_code = (OFF_TRACK if off_track and args.check else 0) if res.status == "ok" else 1
+    if not args.quiet or res.status != "ok" or off_track:
         for line in report(summ, res, spec, compile_s):
             print(line)
         print(f"wrote             {out / 'trajectory.csv'}, {out / 'summary.json'}")
@@ -196,6 +205,9 @@ def run(args: argparse.Namespace) -> int:
               "the arm brought to rest", file=sys.stderr)  # fmt: skip
         args.exit_code = code
         return code
+    if off_track and args.check:
+        print(f"gid-sim: off-track: {summ['message']}", file=sys.stderr)
+        return OFF_TRACK
     if res.status != "ok":
         what = "the run stopped" if res.status == "stopped" else "the simulation diverged"
         print(f"gid-sim: {what}: {res.message}; files hold the run up to t = {res.final_time:.6g} s",
@@ -204,4 +216,4 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["parser", "report", "robot_lines", "run", "warm_up"]
+__all__ = ["OFF_TRACK", "parser", "report", "robot_lines", "run", "warm_up"]

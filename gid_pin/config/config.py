@@ -25,7 +25,8 @@ from ..sim.options import SimulationOptions
 from ..sim.plants import PlantSpec
 from ..sim.run import Run
 from . import build as build_run
-from . import compensation, controller, design, loop, plant, reference, robot, simulation
+from . import compensation, design, loop, plant, reference, robot, simulation
+from . import controller as controller_section
 from .base import ConfigData
 from .reference import REFERENCE_KEYS
 from .robot import load_model
@@ -66,7 +67,7 @@ class Config(ConfigData):
 
     @property
     def controller_type(self) -> str:
-        return controller.controller_type(self)
+        return controller_section.controller_type(self)
 
     def validate_structure(self) -> None:
         """Everything that needs no robot (:func:`gid_pin.config.schema.validate`)."""
@@ -74,7 +75,7 @@ class Config(ConfigData):
 
     def parameters(self, n: int | None) -> GIDParameters:
         """The joint-space law's parameters (:func:`gid_pin.config.controller.parameters`)."""
-        return controller.parameters(self, n)
+        return controller_section.parameters(self, n)
 
     def options(self) -> SimulationOptions:
         return simulation.options(self)
@@ -103,7 +104,7 @@ class Config(ConfigData):
 
     def watchdog(self) -> Watchdog:
         """The watchdog of step() from controller.watchdog_force_factor / watchdog_error_bound (inf disables)."""
-        return controller.watchdog(self)
+        return controller_section.watchdog(self)
 
     def build(self, robot: RobotModel, plant: RobotModel | None = None) -> Run:
         """Resolve sizes and joint names against ``robot`` and build the run (a task config's: the task run)."""
@@ -129,6 +130,23 @@ def load_config(path: str | Path, overrides: list[str] | None = None) -> Config:
     return cfg
 
 
+def controller(robot: RobotModel, config: str | Path | Mapping | Config, overrides: list[str] | None = None):
+    """The controller ``gid-sim`` builds for ``robot`` from ``config`` (a file, a shipped config's name such as
+    ``"panda"``, a mapping, or a :class:`Config`), its compensation included: the one call a library user needs for
+    their own 1 kHz loop (``reset(t0, q0, u0)``, then ``step(t, q, u, dt)`` once per tick).
+
+    ``load_config(config).build(robot)`` gives the whole run (the start, the options, the plant) instead."""
+    if isinstance(config, Config):
+        cfg = config
+    elif isinstance(config, Mapping):
+        cfg = from_mapping(dict(config))
+    else:
+        from ..shipped import config_path
+
+        cfg = load_config(config_path(str(config)), overrides)
+    return cfg.build(robot).controller
+
+
 def from_mapping(data: dict[str, Any], name: str = "config") -> Config:
     """A config from an in-memory mapping (library use), validated like a file."""
     cfg = Config(data, "<config>", name)
@@ -137,4 +155,5 @@ def from_mapping(data: dict[str, Any], name: str = "config") -> Config:
 
 
 
-__all__ = ["Config", "REFERENCE_KEYS", "SCHEMA", "apply_overrides", "from_mapping", "load_config", "load_model"]
+__all__ = ["Config", "REFERENCE_KEYS", "SCHEMA", "apply_overrides", "controller", "from_mapping", "load_config",
+           "load_model"]

@@ -22,6 +22,7 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "quintic": ("start", "goal", "duration", "t0"),
     "expression": ("expressions",),
     "excitation": ("harmonics", "base_frequency", "seed", "ramp", "margin", "speed_fraction"),
+    "csv": ("path",),
 }
 KEYS = ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v}))
 
@@ -32,6 +33,26 @@ def _start(cfg: ConfigData, start: np.ndarray | None, key: str) -> np.ndarray:
         raise cfg.error(key, "initial.q to be given (or a robot's plant, plant.engine: franka) for 'start', the "
                         "joint coordinates the run starts from", "start")  # fmt: skip
     return np.asarray(start, dtype=float)
+
+
+def _csv(cfg: ConfigData, robot: RobotModel, r: dict) -> Reference:
+    """A planner's trajectory from a CSV file (:func:`gid_pin.reference.spline.read_csv_reference`)."""
+    from pathlib import Path
+
+    from ..errors import GIDError
+    from ..reference.spline import read_csv_reference
+
+    v = r.get("path")
+    if not isinstance(v, str) or not v:
+        raise cfg.error("reference.path", "a CSV file of joint coordinates (header t, then one column per joint)", v)
+    path = Path(v) if Path(v).is_absolute() else cfg.base_dir / v
+    if not path.is_file():
+        raise cfg.error("reference.path", "an existing CSV file (relative to the config)", v)
+    lo, hi = robot.position_bounds()
+    try:
+        return read_csv_reference(path, robot.joint_names, lo, hi, robot.velocity_limits())
+    except GIDError as exc:
+        raise cfg.error("reference.path", str(exc).removeprefix(f"{path}: ")) from None
 
 
 def _excitation(cfg: ConfigData, robot: RobotModel, r: dict, start: np.ndarray | None) -> Reference:
@@ -84,6 +105,8 @@ def reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = Non
         return PaperRPReference(cfg.number(r.get("l", 1.0), "reference.l", positive=True, unit="[m]"))
     if kind == "excitation":
         return _excitation(cfg, robot, r, start)
+    if kind == "csv":
+        return _csv(cfg, robot, r)
     if kind == "sinusoid":
 
         def vec(name, default, **kw):

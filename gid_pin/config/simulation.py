@@ -10,7 +10,7 @@ from ..sim.options import SimulationOptions
 from .base import ConfigData, is_task
 
 KEYS = ("duration", "dt", "integrator", "log_interval", "divergence_threshold", "rtol", "atol", "max_step", "mode",
-        "control_rate", "plant_dt")  # fmt: skip
+        "control_rate", "plant_dt", "tolerance")  # fmt: skip
 
 
 def options(cfg: ConfigData) -> SimulationOptions:
@@ -20,7 +20,7 @@ def options(cfg: ConfigData) -> SimulationOptions:
     key = "simulation."
     kw: dict[str, Any] = {}
     for name in ("duration", "dt", "log_interval", "divergence_threshold", "rtol", "atol", "max_step",
-                 "control_rate"):  # fmt: skip
+                 "control_rate", "tolerance"):  # fmt: skip
         if name in s:
             kw[name] = cfg.number(s[name], key + name)
     for name in ("integrator", "mode"):

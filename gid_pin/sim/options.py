@@ -18,7 +18,8 @@ MODES = ("continuous", "sampled")
 class SimulationOptions:
     """duration [s], dt [s] (RK4 step), integrator, log_interval [s], divergence_threshold
     (largest |u|, |u_r| component accepted [rad/s or m/s]), rtol/atol/max_step [s] of the adaptive integrator;
-    mode (``continuous`` or ``sampled``) and control_rate [Hz] of the sampled loop."""
+    mode (``continuous`` or ``sampled``) and control_rate [Hz] of the sampled loop; tolerance [rad or m], what the
+    run's verdict accepts of its tail's largest error."""
 
     duration: float = 40.0
     dt: float = 1e-3
@@ -30,6 +31,8 @@ class SimulationOptions:
     max_step: float = 1e-2
     mode: str = "continuous"
     control_rate: float = 1000.0
+    #: the tolerance of the verdict on the tail's largest error [rad or m] (None: gid_pin.sim.result.DEFAULT_TOLERANCE)
+    tolerance: float | None = None
 
     def __post_init__(self) -> None:
         """Every field checked, and the run's size bounded (:mod:`gid_pin.limits`): ParameterError names the field."""
@@ -38,6 +41,8 @@ class SimulationOptions:
         set_(self, "duration", num("duration", self.duration, positive=True, at_most=MAX_DURATION, unit="[s]"))
         for name in ("dt", "log_interval", "max_step"):
             set_(self, name, num(name, getattr(self, name), at_least=MIN_DT, unit="[s]"))
+        if self.tolerance is not None:
+            set_(self, "tolerance", num("tolerance", self.tolerance, positive=True, unit="[rad or m]"))
         for name in ("divergence_threshold", "rtol", "atol", "control_rate"):
             set_(self, name, num(name, getattr(self, name), positive=True))
         arguments.choice("integrator", self.integrator, INTEGRATORS)

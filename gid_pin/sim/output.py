@@ -76,7 +76,7 @@ def atomic_write(path: Path, text: str) -> None:
 
 
 def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str, Any] | None = None,
-              effort: np.ndarray | None = None) -> dict[str, Any]:  # fmt: skip
+              effort: np.ndarray | None = None, tolerance: float | None = None) -> dict[str, Any]:  # fmt: skip
     """Write trajectory.csv and summary.json into out_dir; returns the summary (``effort``: see :func:`summary`).
 
     Each file is written to a temporary name and renamed, so a file is either whole or absent.
@@ -89,7 +89,7 @@ def write_run(res: SimulationResult, out_dir: str | os.PathLike, extra: dict[str
     for row in trajectory_rows(res):
         w.writerow([repr(float(x)) for x in row])
     atomic_write(out / "trajectory.csv", buf.getvalue())
-    summ = summary(res, effort)
+    summ = summary(res, effort, tolerance)
     if extra:
         summ.update(extra)
     write_json(out / "summary.json", summ)

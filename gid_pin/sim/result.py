@@ -128,9 +128,56 @@ class SimulationResult:
         e = self.error_norm
         return float(np.max(e[self.t >= self.final_time - window - 1e-9]))
 
-    def summary(self) -> dict:
+    def summary(self, tolerance: float | None = None) -> dict:
         """The run's summary, as written to summary.json (see :func:`summary`)."""
-        return summary(self)
+        return summary(self, tolerance=tolerance)
+
+    def verdict(self, tolerance: float | None = None) -> Verdict:
+        """Is the run on track (:func:`judge`)?"""
+        return judge(self, tolerance)
+
+
+#: the tolerance of a run's verdict when the config gives none (simulation.tolerance): the tail's largest |e_q| [rad
+#: or m] of a joint-space run, |e_x| [m] of a task run
+DEFAULT_TOLERANCE = {"e_q": 1e-2, "e_x": 1e-3}
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """Is the run on track: its tail's largest error within the tolerance?"""
+
+    within: bool
+    tolerance: float  #: [rad or m]
+    tail_max: float | None  #: the largest error's norm over the tail [rad or m]
+    window: float  #: the tail [s]
+    worst: str | None  #: the joint (or the task's axis x, y, z, or orientation) whose error is the largest there
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"within": self.within, "tolerance": self.tolerance, "tail_max": self.tail_max,
+                "tail_window_s": self.window, "worst": self.worst}  # fmt: skip
+
+    def describe(self, unit: str) -> str:
+        return (f"the last {self.window:g} s reach |{unit}| = {self.tail_max:.3g}, past the tolerance "
+                f"{self.tolerance:g} (simulation.tolerance; worst: {self.worst})")
+
+
+def judge(res: SimulationResult, tolerance: float | None = None) -> Verdict:
+    """The run's verdict: its tail (:func:`tail_window`) against ``tolerance`` (default :data:`DEFAULT_TOLERANCE` of
+    its kind).  A run that did not finish (status other than ok) is never within."""
+    tol = DEFAULT_TOLERANCE[res.error_name] if tolerance is None else float(tolerance)
+    window = tail_window(res)
+    if not len(res.t):
+        return Verdict(False, tol, None, window, None)
+    tail = res.t >= res.final_time - window - 1e-9
+    if res.task:
+        e = np.abs(res.x - res.x_r)[tail]
+        names = ["x", "y", "z"]
+    else:
+        e = np.abs(res.e_q)[tail]
+        names = list(res.joint_names)
+    worst = names[int(np.argmax(np.max(e, axis=0)))] if e.size else None
+    peak = res.tail_max(window)
+    return Verdict(res.status == "ok" and peak <= tol, tol, peak, window, worst)
 
 
 def effort_exceeded(res: SimulationResult, effort: np.ndarray) -> dict[str, float]:
@@ -148,7 +195,7 @@ def tail_window(res: SimulationResult) -> float:
     return min(TAIL_WINDOW, 0.5 * res.final_time)
 
 
-def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str, Any]:
+def summary(res: SimulationResult, effort: np.ndarray | None = None, tolerance: float | None = None) -> dict[str, Any]:
     """The run's summary (the keys of summary.json).
 
     Every run: status, message, final_time, steps, wall_time_s, max_abs_force per joint, the tail's window
@@ -157,7 +204,8 @@ def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str
     rms_error = sqrt(mean over logged rows of |e_q|^2), tail_max_error_norm.  A task run: frame,
     final_task_error_norm = |e_x(T)|, tail_max_task_error_norm, min_joint_limit_margin, min_manipulability, and a
     pose task's final and tail orientation errors.  With the URDF's ``effort`` limits: effort_limit per joint, and
-    effort_exceeded, the joints whose largest |F| passed it (that |F| over the limit; {} when none did).
+    effort_exceeded, the joints whose largest |F| passed it (that |F| over the limit; {} when none did).  ``verdict``:
+    the tail against the tolerance (:func:`judge`); a run that finished outside it has the status ``off-track``.
     """
     rows = len(res.t) > 0
     window = tail_window(res)
@@ -194,6 +242,11 @@ def summary(res: SimulationResult, effort: np.ndarray | None = None) -> dict[str
             "step_time_p99_s": float(st.step_time_p99_s),
             "peak_command": {j: float(st.peak_command[i]) for i, j in enumerate(res.joint_names)},
         }
+    verdict = judge(res, tolerance)
+    out["verdict"] = verdict.to_dict()
+    if res.status == "ok" and not verdict.within:
+        out["status"] = "off-track"
+        out["message"] = verdict.describe(res.error_name)
     if res.plant is not None:
         out["plant"] = res.plant
     if effort is not None:
@@ -303,5 +356,5 @@ class Log:
         return res
 
 
-__all__ = ["JOINT_PART", "REFUSALS", "TAIL_WINDOW", "TASK_PART", "Log", "LoopStats", "SimulationResult",
-           "effort_exceeded", "state_problem", "summary", "tail_window"]
+__all__ = ["DEFAULT_TOLERANCE", "JOINT_PART", "REFUSALS", "Verdict", "judge", "TAIL_WINDOW", "TASK_PART", "Log",
+           "LoopStats", "SimulationResult", "effort_exceeded", "state_problem", "summary", "tail_window"]  # fmt: skip

@@ -221,6 +221,9 @@ class RobustnessOutcome:
     recovery_s: float | None = None
     #: what the compensation estimated by the end of the run (the adaptive payload's mass), or None
     estimates: dict | None = None
+    #: the verdict: the tail's largest error within simulation.tolerance (None: the run did not finish)
+    on_track: bool | None = None
+    worst: str | None = None  #: the joint or axis of the tail's largest error
     t: list[float] = field(default_factory=list, repr=False)  #: the |e_q| curve, subsampled
     e_q_norm: list[float] = field(default_factory=list, repr=False)
 
@@ -253,6 +256,7 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
         window = (res.t >= push.start) & (res.t <= end + 5.0)
         above = res.t[window & (e >= RECOVERED)]
         recovery = max(0.0, float(above[-1]) - end) if above.size else 0.0
+    verdict = res.verdict(run.options.tolerance)
     return RobustnessOutcome(
         index=spec.index, controller=spec.controller, case=spec.case, bounded=bounded,
         failure_time=None if bounded else res.final_time, message="" if bounded else res.message,
@@ -265,6 +269,7 @@ def run_cell(spec: RobustnessSpec) -> RobustnessOutcome:
         estimates=(run.controller.report() or None) if hasattr(run.controller, "report") else None,
         t=res.t[::every].tolist(),
         e_q_norm=e[::every].tolist(),
+        on_track=verdict.within if bounded else None, worst=verdict.worst if bounded else None,
     )  # fmt: skip
 
 
@@ -346,7 +351,10 @@ def markdown(result: RobustnessResult) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for o in result.outcomes:
-        res = "bounded" if o.bounded else f"**failed at {o.failure_time:.3f} s** ({failure_cause(o.message)})"
+        if not o.bounded:
+            res = f"**failed at {o.failure_time:.3f} s** ({failure_cause(o.message)})"
+        else:
+            res = "bounded" if o.on_track is not False else f"bounded, **off-track** ({o.worst})"
         ratios = [f / lim for f, lim in zip(o.peak_force, o.effort_limit, strict=True) if math.isfinite(lim)]
         ratio = f"{max(ratios):.2f}" if ratios and all(math.isfinite(r) for r in ratios) else "-"
         at = " | ".join(_g(o.e_q_at.get(f"{t:g}")) for t in REPORT_TIMES)
@@ -357,6 +365,8 @@ def markdown(result: RobustnessResult) -> str:
     lines.append("")
     counts = ", ".join(f"{k} {b}/{n}" for k, (b, n) in result.bounded_counts().items())
     lines.append(f"Bounded runs: {counts}.")
+    off = [f"{o.controller} {o.case}" for o in result.outcomes if o.bounded and o.on_track is False]
+    lines.append(f"Off-track (the tail past simulation.tolerance): {', '.join(off) if off else 'none'}.")
     return "\n".join(lines) + "\n"
 
 
