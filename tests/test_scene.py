@@ -118,6 +118,7 @@ def test_a_missing_mesh_is_named(tmp_path):
     with pytest.raises(gp.URDFError, match="_nowhere") as err:
         check_meshes(robot)
     assert "cannot be found" in str(err.value) and "\n" not in str(err.value)
+    assert f"the URDF's directory {tmp_path.resolve()}" in str(err.value) and "--package-dir DIR" in str(err.value)
 
 
 def test_recording_window_keeps_commands_in_order():

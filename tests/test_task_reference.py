@@ -82,3 +82,15 @@ def test_an_offset_moves_the_points_and_leaves_the_derivatives():
         np.testing.assert_allclose(moved(t).x, c(t).x + [0.4, -0.1, 0.3], rtol=1e-15)
         np.testing.assert_array_equal(moved(t).xd, c(t).xd)
         np.testing.assert_array_equal(moved(t).xdd, c(t).xdd)
+
+
+def test_the_circles_axes_are_the_documented_ones():
+    """e1 = n x z / |n x z|, e2 = n x e1: with the default normal (1, 0, 0), e1 = -y and e2 = -z."""
+    import gid_pin as gp
+
+    c = gp.Circle([0.0, 0.0, 0.0], 1.0, 0.1)
+    np.testing.assert_allclose(c.e1, [0.0, -1.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(c.e2, [0.0, 0.0, -1.0], atol=1e-15)
+    up = gp.Circle([0.0, 0.0, 0.0], 1.0, 0.1, normal=(0, 0, 1))  # |n_z| >= 0.9: x as the helper
+    np.testing.assert_allclose(up.e1, [0.0, 1.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(np.cross(up.e1, up.e2), [0.0, 0.0, 1.0], atol=1e-15)

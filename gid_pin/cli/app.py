@@ -29,7 +29,7 @@ from ..errors import GIDError
 from ..limits import echo
 from ..shipped import config_path
 from ..signals import Terminated
-from . import design, identify, robots, robustness, run, sweep, view
+from . import design, frames, identify, robots, robustness, run, sweep, view
 from .rundir import WriteError
 
 EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
@@ -39,6 +39,7 @@ EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
   robustness   controllers x cases of the sampled loop -> robustness.json/.md/.png
   identify     each joint's armature and friction from excitation runs -> identified.yaml
   robots       the example-robot-data models usable with --robot NAME
+  frames       the links of an arm a task may track (task.frame)
   view         play a finished run directory (live, or --html FILE)
   help         this text, or a command's
 
@@ -53,6 +54,7 @@ COMMANDS = {
     "view": view,
     "robustness": robustness,
     "identify": identify,
+    "frames": frames,
 }
 
 

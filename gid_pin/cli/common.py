@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..errors import GIDError
 from ..limits import echo
-from ..shipped import shipped_urdf
+from ..shipped import config_names, shipped_urdf
 from ..viz.plots import PLOT_FILES, TASK_PLOT_FILES
 from .rundir import RunDir, write_error
 
@@ -60,7 +60,7 @@ def common_args(p: argparse.ArgumentParser) -> None:
     robot_args(p)
     p.add_argument("--config", required=True,
                    help="YAML config (see docs/config.md), or a shipped one by name: "
-                   "rp, panda, ur5, default")
+                   f"{', '.join(config_names())}")
     p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<URDF file name> "
                    "when the URDF file's name differs)")  # fmt: skip
     p.add_argument(

@@ -14,6 +14,7 @@ from pathlib import Path
 from .. import __version__
 from ..config.config import load_config, load_model
 from ..errors import GIDError
+from ..shipped import config_names
 from ..sim.loop import warm_up as loop_warm_up
 from ..sim.output import write_run
 from ..viz.plots import plot_files
@@ -36,7 +37,7 @@ def parser(epilog: str = "") -> argparse.ArgumentParser:
     robot_args(p, "URDF of the arm (the controller's model, and the plant unless robot.plant_urdf is set)")
     p.add_argument("--config", required=True,
                    help="YAML config (see docs/config.md), or a shipped one by name: "
-                   "rp, panda, ur5, default")
+                   f"{', '.join(config_names())}")
     p.add_argument("--out", help="output directory (default runs/<config name>, or runs/<config>-<URDF file name> "
                    "when the URDF file's name differs, e.g. runs/default-ur10_robot)")  # fmt: skip
     p.add_argument(
@@ -92,7 +93,8 @@ def report(summ: dict, res, spec, compile_s: float) -> list[str]:
                          f"{summ['tail_window_s']:g} s (the orientation held)")  # fmt: skip
         lines += [f"min margin        {_g(summ['min_joint_limit_margin'], '.4g')} rad or m to the nearest joint limit",
                   f"min manipul.      {_g(summ['min_manipulability'], '.4g')} m^3 (sqrt(det J J^T))",
-                  f"step()            {st.step_time_mean_s * 1e6:.1f} us mean, chatter {st.chatter:.3g}"]  # fmt: skip
+                  f"step()            {st.step_time_mean_s * 1e6:.1f} us mean, "
+                  f"chatter {st.chatter:.3g} N m"]  # fmt: skip
         return lines
     lines += [
         f"final time        {summ['final_time']:.6g} s after {summ['steps']} steps "
@@ -115,7 +117,7 @@ def report(summ: dict, res, spec, compile_s: float) -> list[str]:
         lp = summ["loop"]
         rate, engine = spec.options.control_rate, spec.plant_spec.engine
         lines.append(f"sampled loop      {lp['ticks']} ticks at {rate:g} Hz, {engine} plant; "
-                     f"step() {lp['step_time_mean_s'] * 1e6:.1f} us mean, chatter {lp['chatter']:.3g}")  # fmt: skip
+                     f"step() {lp['step_time_mean_s'] * 1e6:.1f} us mean, chatter {lp['chatter']:.3g} N m")  # fmt: skip
     return lines + robot_lines(summ)
 
 

@@ -67,12 +67,17 @@ def frame_id(robot: RobotModel, name: str, where: str = "task.frame") -> int:
 def check_moves_in_3d(robot: RobotModel, fid: int, q: np.ndarray, where: str = "task.frame") -> None:
     """The joints move the frame's origin in every direction at q (its linear Jacobian has rank 3), or a
     :class:`ParameterError` says the rank."""
-    J = frame_state(robot, fid, q, np.zeros(robot.nv)).J
-    rank = int(np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, float(np.abs(J).max()))))
+    rank = linear_rank(robot, fid, q)
     if rank < 3:
         raise ParameterError.invalid(where, "a link whose origin the joints move in 3-D at the start (the linear "
                                      f"Jacobian of rank 3; here rank {rank}: a task of 3 coordinates needs 3 joints "
                                      "that move it)", robot.model.frames[fid].name)  # fmt: skip
+
+
+def linear_rank(robot: RobotModel, fid: int, q: np.ndarray) -> int:
+    """The rank of the frame's linear Jacobian at q: in how many directions the joints move its origin there."""
+    J = frame_state(robot, fid, q, np.zeros(robot.nv)).J
+    return int(np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, float(np.abs(J).max()))))
 
 
 def frame_position(robot: RobotModel, fid: int, q: np.ndarray) -> np.ndarray:
@@ -108,4 +113,4 @@ def frame_pose_state(robot: RobotModel, fid: int, q: np.ndarray, u: np.ndarray) 
 
 
 __all__ = ["check_moves_in_3d", "moving_links", "FrameState", "PoseState", "frame_id", "frame_pose_state",
-           "frame_position", "frame_state"]  # fmt: skip
+           "frame_position", "frame_state", "linear_rank"]  # fmt: skip

@@ -46,7 +46,13 @@ class TaskReference:
 
 class Circle(TaskReference):
     """x_r = c + r (cos(2 pi f t + phase) e1 + sin(2 pi f t + phase) e2), e1 and e2 orthonormal, spanning the plane
-    normal to ``normal``."""
+    normal to ``normal`` (n, normalised):
+
+        e1 = n x z / |n x z|  (z = (0, 0, 1); (1, 0, 0) instead where |n_z| >= 0.9),   e2 = n x e1,
+
+    so the path starts (t = 0, phase 0) at c + r e1 and turns about n by the right-hand rule.  With the default
+    normal (1, 0, 0): e1 = (0, -1, 0), e2 = (0, 0, -1), a circle in the y-z plane starting at c - r y and going
+    down first."""
 
     def __init__(self, center: Sequence[float], radius: float, frequency: float, normal: Sequence[float] = (1, 0, 0),
                  phase: float = 0.0):  # fmt: skip

@@ -110,8 +110,9 @@ def check_meshes(robot: RobotModel, allow_outside: bool = False) -> None:
                                 f"URDF's directory and the package directories; {OUTSIDE_HINT}")  # fmt: skip
             if path is None:
                 where = ", ".join(robot.package_dirs) or "none"
-                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {shown} cannot be found (package "
-                                f"directories tried: {where})")  # fmt: skip
+                raise URDFError(str(urdf), f"link {echo(link.name)}: mesh {shown} cannot be found (searched: the "
+                                f"URDF's directory {urdf.resolve().parent}, and the package directories {where}; "
+                                "--package-dir DIR names another)")  # fmt: skip
 
 
 def visual_model(robot: RobotModel) -> pin.GeometryModel:
