@@ -61,3 +61,12 @@ def test_load_with_locks_locks_exactly_what_blocks_loading():
     assert locked == {} and reasons == [] and robot.nv == 6
     _, locked, reasons = load_with_locks(find_robot("bravo7_gripper").urdf)
     assert "bravo_finger1_joint" in locked and set(reasons) == {"no mass"}
+
+
+def test_ur3_is_the_ur3_not_example_robot_datas_ur5():
+    """example-robot-data 4.x maps "ur3" to its UR5 loader: gid_pin names the UR3's own URDF (LOADER_FIXES)."""
+    ur3, ur5 = find_robot("ur3"), find_robot("ur5")
+    assert ur3.urdf.name == "ur3_robot.urdf" and ur3.urdf.is_file()
+    m3 = sum(i.mass for i in gp.load_urdf(ur3.urdf).model.inertias)
+    m5 = sum(i.mass for i in gp.load_urdf(ur5.urdf).model.inertias)
+    assert m3 < 0.7 * m5, (m3, m5)  # the UR3's links: 10.6 kg, the UR5's 21.0 kg (measured)

@@ -49,6 +49,16 @@ def _loaders() -> dict:
 PACKAGED = {"fr3": ("franky_sim", ("assets", "fr3.urdf"))}
 
 
+#: example-robot-data's ROBOTS maps a name to the wrong loader: name -> the URDF file its own loader class names
+#: (4.x: ``"ur3": UR5Loader``, so ``load("ur3")`` gives the UR5; ``UR3Loader`` names ur3_robot.urdf)
+LOADER_FIXES = {"ur3": "ur3_robot.urdf"}
+
+
+def _subpath(name: str, cls) -> str:
+    """The URDF's path under example-robot-data's model path, with :data:`LOADER_FIXES` applied."""
+    return join(cls.path, cls.urdf_subpath, LOADER_FIXES.get(name, cls.urdf_filename))
+
+
 def _packaged(name: str) -> Path | None:
     """The URDF of a :data:`PACKAGED` model, or None where its package is not installed."""
     import importlib.util
@@ -79,7 +89,7 @@ def urdf_of(name: str) -> Path:
     from example_robot_data.robots_loader import getModelPath
 
     cls = _loaders()[name]
-    sub = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
+    sub = _subpath(name, cls)
     return Path(normpath(join(cls.model_path or getModelPath(sub), sub)))
 
 
@@ -101,7 +111,7 @@ def find_robot(name: str) -> RobotEntry:
                     f"with --urdf {urdf_of(name)}; ")  # fmt: skip
         raise UnknownRobot(name, names, hint)
     cls = _loaders()[name]
-    sub = join(cls.path, cls.urdf_subpath, cls.urdf_filename)
+    sub = _subpath(name, cls)
     model_path = cls.model_path or getModelPath(sub)
     urdf = Path(normpath(join(model_path, sub)))
     # package://example-robot-data/robots/... resolves in share/example-robot-data (model_path/..)
