@@ -306,3 +306,20 @@ def test_an_off_track_run_says_so_and_check_makes_it_exit_4(tmp_path, capsys):
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and err.startswith("gid-sim: off-track: ")
     assert main([*argv, "--check", "--quiet", "--set", "simulation.tolerance=5"]) == 0
+
+
+def test_a_plant_whose_friction_shortens_its_steps_says_so(tmp_path, capsys):
+    """The z1's URDF friction (stiff through its gripper's 3e-4 kg m^2): the run prints the plant's RK4 steps and
+    summary.json has them; the UR5 (no friction) neither."""
+    out = tmp_path / "z1"
+    argv = ["--robot", "z1", "--config", "default", "--set", "simulation.duration=0.05", "--no-plots",
+            "--set", "simulation.tolerance=10", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    pl = json.loads((out / "summary.json").read_text())["plant"]
+    assert pl["engine"] == "pinocchio" and pl["rk4_step_s"]["start"] < pl["plant_dt"]
+    assert f"plant step        {pl['rk4_step_s']['start']:.3g} s at the start" in printed, printed
+    assert main(["--robot", "ur5", "--config", "default", "--set", "simulation.duration=0.05", "--no-plots",
+                 "--set", "simulation.tolerance=10", "--out", str(tmp_path / "ur5")]) == 0  # fmt: skip
+    assert "plant step" not in capsys.readouterr().out
+    assert json.loads((tmp_path / "ur5" / "summary.json").read_text()).get("plant") is None

@@ -226,3 +226,46 @@ def test_a_bad_model_file_plant_is_one_line(extra, needle):
 
     with pytest.raises(gp.ConfigError, match=needle):
         load_config(ROOT / "configs" / "fr3.yaml", extra)
+
+
+def _z1_gripper_pushed(plant, robot, extra, seconds=0.3):
+    """The Unitree z1 at rest, gravity compensated, its gripper (3e-4 kg m^2, URDF damping 1 N m s, friction 1 N m)
+    pushed with ``extra`` N m: the gripper's final velocity."""
+    q0 = robot.neutral
+    push = np.zeros(robot.nv)
+    push[-1] = extra
+    plant.reset(q0, np.zeros(robot.nv))
+    for _ in range(round(seconds / 1e-3)):
+        plant.advance(robot.gravity(plant.q) + push, 1e-3)
+    return plant.u[-1]
+
+
+def test_the_pinocchio_plant_shortens_its_step_where_the_friction_is_stiff():
+    """RK4 on the z1's smoothed Coulomb friction (b + c / v_c = 101 through M^-1 of the gripper: lambda h = 34 at
+    1e-4 s) chatters inside the tanh's band; at the step plant_step gives (2 / lambda) the gripper holds under half
+    its friction at the tanh's velocity, b u + c tanh(u / v_c) = 0.5 (u = 5.4e-3 rad/s)."""
+    from scipy.optimize import brentq
+
+    from gid_pin.sim.plants.pinocchio import STABLE_STEP, friction_stiffness, plant_step
+
+    robot = gp.load_urdf(find_robot("z1").urdf)
+    spec = PlantSpec(plant_dt=1e-4)
+    plant = PinocchioPlant(robot, spec)
+    q0 = robot.neutral
+    lam = friction_stiffness(robot, plant.viscous, plant.coulomb, spec.coulomb_velocity, q0)
+    assert lam * spec.plant_dt > 10  # stiff: RK4 at plant_dt is past its bound 2.785
+    h = plant_step(robot, plant.viscous, plant.coulomb, spec.coulomb_velocity, spec.plant_dt, q0)
+    assert h == pytest.approx(STABLE_STEP / lam, rel=1e-12)
+    assert plant.step(q0) == pytest.approx(h, rel=1e-9)  # the compiled core's step is the Python one
+    held = _z1_gripper_pushed(plant, robot, 0.5)
+    u_star = brentq(lambda v: 1.0 * v + 1.0 * np.tanh(v / 1e-2) - 0.5, 0.0, 0.5)
+    assert held == pytest.approx(u_star, rel=1e-3), (held, u_star)
+    assert plant.report()["rk4_step_s"]["start"] == pytest.approx(h)
+    chattering = PinocchioPlant(robot, spec)
+    chattering._core = False
+    chattering.step = lambda q: spec.plant_dt  # what the plant did before: RK4 at plant_dt
+    assert abs(_z1_gripper_pushed(chattering, robot, 0.5)) > 10 * u_star  # measured 0.18 rad/s
+    ur5 = gp.load_urdf(find_robot("ur5").urdf)
+    assert PinocchioPlant(ur5, PlantSpec(plant_dt=1e-4)).step(ur5.neutral) == 1e-4  # no friction: plant_dt
+    assert PinocchioPlant(ur5).report() is None
+

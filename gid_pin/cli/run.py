@@ -122,10 +122,15 @@ def report(summ: dict, res, spec, compile_s: float) -> list[str]:
 
 
 def robot_lines(summ: dict) -> list[str]:
-    """What a run on a robot did there (summary.json's ``plant``): nothing for a simulated plant."""
+    """What a run on a robot did there (summary.json's ``plant``), or the steps a simulated plant took where its
+    friction shortened them; else nothing."""
     pl = summ.get("plant")
     if not pl:
         return []
+    if "rk4_step_s" in pl:  # a simulated plant whose friction shortened its steps
+        st = pl["rk4_step_s"]
+        return [f"plant step        {st['start']:.3g} s at the start, {st['end']:.3g} s at the end (plant_dt "
+                f"{pl['plant_dt']:g} s): {pl['why']}"]  # fmt: skip
     c = pl["compute_time_s"]
     return [f"robot             {pl['host']}: {pl['ticks']} ticks, tick compute p50 {c['p50'] * 1e6:.0f} us, p99 "
             f"{c['p99'] * 1e6:.0f} us, max {c['max'] * 1e6:.0f} us; {pl['lost_ticks']} lost; torque rate limited on "

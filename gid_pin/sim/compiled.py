@@ -258,6 +258,8 @@ def simulate_sampled(controller, plant, q0, u0, options, loop, progress):
     stats = LoopStats.measured(k, step_times, sampler.chatter_sum, sampler.peak)
     res = _result(robot, logs, row, status, message, k, time.perf_counter() - start, extra)
     res.loop_stats = stats
+    if hasattr(plant, "report"):
+        res.plant = plant.report()
     return res
 
 

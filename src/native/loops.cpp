@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include "pinocchio_calls.hpp"
 
 namespace gid {
@@ -122,11 +124,28 @@ static void plant_acceleration(const pinocchio::Model& plant, pinocchio::Data& p
   }
 }
 
+double friction_stiffness(const pinocchio::Model& plant, pinocchio::Data& pd, const PlantParams& pp,
+                          const VectorXd& q) {
+  if (!pp.friction) return 0.0;
+  const int nv = plant.nv;
+  Eigen::MatrixXd M(nv, nv), D = Eigen::MatrixXd::Zero(nv, nv);
+  mass_matrix(plant, pd, q, M);
+  for (int i = 0; i < nv; ++i) D(i, i) = pp.viscous[i] + pp.coulomb[i] / pp.coulomb_velocity;
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(D, M, Eigen::EigenvaluesOnly | Eigen::Ax_lBx);
+  return es.info() == Eigen::Success ? es.eigenvalues().maxCoeff() : 0.0;
+}
+
+double plant_step(const pinocchio::Model& plant, pinocchio::Data& pd, const PlantParams& pp, const VectorXd& q) {
+  const double lambda = friction_stiffness(plant, pd, pp, q);
+  return lambda > 0.0 ? std::min(pp.plant_dt, STABLE_STEP / lambda) : pp.plant_dt;
+}
+
 void advance(const pinocchio::Model& plant, pinocchio::Data& pd, const PlantParams& pp, VectorXd& q, VectorXd& u,
              const VectorXd& F, double h) {
   const int nv = plant.nv;
   VectorXd Ff(nv), a1(nv), a2(nv), a3(nv), a4(nv), u2(nv), u3(nv), u4(nv), qa(q.size()), qb(q.size()), dv(nv);
-  const long m = std::max(1L, static_cast<long>(std::ceil(h / pp.plant_dt - 1e-9)));
+  const double step = plant_step(plant, pd, pp, q);
+  const long m = std::max(1L, static_cast<long>(std::ceil(h / step - 1e-9)));
   const double hh = h / m;
   for (long j = 0; j < m; ++j) {
     plant_acceleration(plant, pd, pp, q, u, F, Ff, a1);

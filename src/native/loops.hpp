@@ -86,7 +86,19 @@ LoopStop sampled(Law& law, Observer* comp, const pinocchio::Model& plant, pinocc
                  VectorXd& q_m, VectorXd& u_m, const RefView& ref, const double* z, long k0, long k1,
                  double* step_times, LogView& log, long row);
 
-// PinocchioPlant.advance: RK4 steps of at most pp.plant_dt over h [s] with F held, (q, u) updated in place.
+// The friction's stiffness at q [1/s]: the largest lambda of D x = lambda M(q) x, D = diag(b + c / v_c), the
+// largest slope of b u + c tanh(u / v_c) (at u = 0) through M^-1; 0 without friction (plants/pinocchio.py).
+double friction_stiffness(const pinocchio::Model& plant, pinocchio::Data& plant_data, const PlantParams& pp,
+                          const VectorXd& q);
+
+// RK4 is stable on u_dot = -lambda u for lambda h <= 2.785: the steps keep lambda h <= STABLE_STEP.
+constexpr double STABLE_STEP = 2.0;
+
+// The RK4 step at q: plant_dt, or STABLE_STEP / friction_stiffness where that is shorter.
+double plant_step(const pinocchio::Model& plant, pinocchio::Data& plant_data, const PlantParams& pp,
+                  const VectorXd& q);
+
+// PinocchioPlant.advance: RK4 steps of at most plant_step(q) over h [s] with F held, (q, u) updated in place.
 void advance(const pinocchio::Model& plant, pinocchio::Data& plant_data, const PlantParams& pp, VectorXd& q,
              VectorXd& u, const VectorXd& F, double h);
 

@@ -279,8 +279,16 @@ NB_MODULE(_native, m) {
             return nb::make_tuple(q, u);
           },
           "q"_a, "u"_a, "F"_a, "h"_a,
-          "(q, u) after h [s] with F held: RK4 steps of at most plant_dt on ABA with the joint friction "
-          "(plants.PinocchioPlant.advance).");
+          "(q, u) after h [s] with F held: RK4 steps of at most plant_dt (shorter where the joint friction is "
+          "stiff at q: step) on ABA with the joint friction (plants.PinocchioPlant.advance).")
+      .def(
+          "step",
+          [](Plant& p, Vec q) {
+            if (q.size() != p.model.nq) throw std::invalid_argument("gid_pin._native.Plant.step: q has size nq");
+            const VectorXd qq = q;
+            return gid::plant_step(p.model, p.data, p.params, qq);
+          },
+          "q"_a, "The RK4 step at q [s]: plant_dt, or 2 / (the friction's stiffness) where that is shorter.");
 
   m.def(
       "rk4",

@@ -1,5 +1,13 @@
 """The plant integrated by RK4 on Pinocchio's ABA, with the spec's friction, payload (or pick-up) and push.
 
+The joint friction b u + c tanh(u / v_c) is stiff where a light link carries it: its slope at u = 0,
+b + c / v_c, through M^-1 is a rate lambda [1/s] (the largest of D x = lambda M x, D = diag(b + c / v_c)),
+and RK4 is stable on u_dot = -lambda u only for lambda h <= 2.785.  The URDF of the Unitree z1 (c = 1 N m,
+M = 3e-4 kg m^2 at the gripper) gives lambda h = 34 at plant_dt = 1e-4 s: integrated at that step the
+joint chatters inside the tanh's band and never follows a torque.  So each step is plant_dt, or
+STABLE_STEP / lambda(q) where that is shorter (:func:`plant_step`, at the start of each period), and
+the run's summary says the steps it took (``plant.rk4_step_s``).
+
 Where the compiled core is in use and the plant does not change with time, a period's RK4 steps run in one
 C++ call (``gid_pin._native.Plant.advance``, the same steps as :meth:`PinocchioPlant.advance` here).
 """
@@ -14,6 +22,28 @@ import pinocchio as pin
 from ...control import native
 from ...dynamics.model import RobotModel
 from .spec import PlantSpec, Push, joint_frictions, perturbed_model
+
+#: RK4's steps keep lambda h at most this (stable up to 2.785 on the real axis)
+STABLE_STEP = 2.0
+
+
+def friction_stiffness(robot: RobotModel, viscous: np.ndarray, coulomb: np.ndarray, coulomb_velocity: float,
+                       q: np.ndarray) -> float:  # fmt: skip
+    """The friction's rate at q [1/s]: the largest lambda of D x = lambda M(q) x, D = diag(b + c / v_c) (0 without
+    friction)."""
+    D = np.asarray(viscous, dtype=float) + np.asarray(coulomb, dtype=float) / coulomb_velocity
+    if not D.any():
+        return 0.0
+    from scipy.linalg import eigh
+
+    return float(eigh(np.diag(D), robot.mass_matrix(q), eigvals_only=True)[-1])
+
+
+def plant_step(robot: RobotModel, viscous: np.ndarray, coulomb: np.ndarray, coulomb_velocity: float, plant_dt: float,
+               q: np.ndarray) -> float:  # fmt: skip
+    """The RK4 step at q [s]: plant_dt, or STABLE_STEP / :func:`friction_stiffness` where that is shorter."""
+    lam = friction_stiffness(robot, viscous, coulomb, coulomb_velocity, q)
+    return min(plant_dt, STABLE_STEP / lam) if lam > 0 else plant_dt
 
 
 class PinocchioPlant:
@@ -62,6 +92,26 @@ class PinocchioPlant:
         self.q = np.array(q, dtype=float)
         self.u = np.array(u, dtype=float)
         self.t = 0.0
+        self._first_step = self.step(self.q)
+
+    def step(self, q: np.ndarray) -> float:
+        """The RK4 step at q [s] (:func:`plant_step`): plant_dt, or shorter where the joint friction is stiff."""
+        if not self._has_friction:
+            return self.spec.plant_dt
+        core = self._compiled()
+        if core is not None:
+            return core.step(np.asarray(q, dtype=float))
+        return plant_step(self.robot, self.viscous, self.coulomb, self.spec.coulomb_velocity, self.spec.plant_dt, q)
+
+    def report(self) -> dict | None:
+        """For the run's summary (``plant``): the RK4 steps at the start and at the end, where the friction made them
+        shorter than plant_dt; else None."""
+        first = getattr(self, "_first_step", self.spec.plant_dt)
+        last = self.step(self.q)
+        if min(first, last) >= self.spec.plant_dt:
+            return None
+        return {"engine": self.engine, "plant_dt": self.spec.plant_dt, "rk4_step_s": {"start": first, "end": last},
+                "why": "the joint friction is stiff (b + c / coulomb_velocity through M^-1): RK4 needs a shorter step"}
 
     def model_at(self, t: float) -> RobotModel:
         """The plant's model at time t: before the pick-up, or with the payload."""
@@ -94,7 +144,7 @@ class PinocchioPlant:
             self.q, self.u = core.advance(self.q, self.u, np.asarray(F, dtype=float), duration)
             self.t += duration
             return
-        n = max(1, math.ceil(duration / self.spec.plant_dt - 1e-9))
+        n = max(1, math.ceil(duration / self.step(self.q) - 1e-9))
         h = duration / n
         integrate = self.robot.integrate
         timed = self.time_dependent
@@ -136,4 +186,4 @@ class _PushForces:
         return pin.aba(model, data, q, u, F, fext).copy()
 
 
-__all__ = ["PinocchioPlant"]
+__all__ = ["PinocchioPlant", "STABLE_STEP", "friction_stiffness", "plant_step"]
