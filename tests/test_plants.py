@@ -269,3 +269,32 @@ def test_the_pinocchio_plant_shortens_its_step_where_the_friction_is_stiff():
     assert PinocchioPlant(ur5, PlantSpec(plant_dt=1e-4)).step(ur5.neutral) == 1e-4  # no friction: plant_dt
     assert PinocchioPlant(ur5).report() is None
 
+
+@pytest.mark.parametrize("kind, slides", [("coulomb", False), ("soft", True)])
+def test_mujocos_frictionloss_holds_a_light_joint_as_declared_only_when_stiff(kind, slides):
+    """plant.mujoco_friction: MuJoCo's default frictionloss (time constant 0.02 s) lets the z1's gripper slide under
+    half its friction (measured 0.39 rad/s); ``coulomb`` holds it (< 0.01 rad/s) and under 1.5 times its friction
+    it slides at (F - c) / b = 0.5 rad/s."""
+    robot = gp.load_urdf(find_robot("z1").urdf)
+    urdf = str(find_robot("z1").urdf)
+    plant = MuJoCoPlant(robot, urdf, {}, PlantSpec(engine="mujoco", mujoco_friction=kind))
+    held = _z1_gripper_pushed(plant, robot, 0.5)
+    assert (abs(held) > 0.1) == slides, held
+    if not slides:
+        assert abs(held) < 0.01, held
+        assert _z1_gripper_pushed(plant, robot, 1.5) == pytest.approx(0.5, rel=0.01)
+    with pytest.raises(gp.GIDError, match="mujoco_friction"):
+        PlantSpec(engine="mujoco", mujoco_friction="hard")
+
+
+def test_a_joint_whose_limits_are_equal_leaves_no_mujoco_log(tmp_path, monkeypatch):
+    """asr_twodof's URDF gives lower = upper = 0 (no range): MuJoCo would warn into MUJOCO_LOG.TXT of the working
+    directory; the plant's URDF drops the empty range, and both engines integrate the same arm."""
+    monkeypatch.chdir(tmp_path)
+    entry = find_robot("asr_twodof")
+    robot = gp.load_urdf(entry.urdf)
+    mj = MuJoCoPlant(robot, str(entry.urdf), {}, PlantSpec(engine="mujoco"))
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    _, q_mj, _ = _open_loop(mj, robot)
+    _, q_pn, _ = _open_loop(PinocchioPlant(robot), robot)
+    assert np.abs(robot.difference(q_pn, q_mj)).max() < 1e-6

@@ -11,14 +11,24 @@ import numpy as np
 
 from ..dynamics.model import RobotModel
 from ..sim.options import SimulationOptions
-from ..sim.plants import ENGINES, HARDWARE, REALTIME, Payload, PlantSpec, Push, link_names, perturbed_model
+from ..sim.plants import (
+    ENGINES,
+    HARDWARE,
+    MUJOCO_FRICTION,
+    REALTIME,
+    Payload,
+    PlantSpec,
+    Push,
+    link_names,
+    perturbed_model,
+)
 from .base import ConfigData
 
 KEYS = ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
-        "com_shift", "push", "armature", "mjcf", "host", "realtime")  # fmt: skip
+        "com_shift", "push", "armature", "mjcf", "host", "realtime", "mujoco_friction")  # fmt: skip
 #: the keys of a simulated plant only: a robot has the masses, the friction and the pushes it has
 SIMULATION_ONLY = ("mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
-                   "com_shift", "push", "armature", "mjcf")  # fmt: skip
+                   "com_shift", "push", "armature", "mjcf", "mujoco_friction")  # fmt: skip
 #: the keys of a robot only
 ROBOT_ONLY = ("host", "realtime")
 #: the keys of a payload mapping (plant.payload)
@@ -111,6 +121,14 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
             raise cfg.error("plant.joint_limits", "plant.engine: mujoco (only MuJoCo enforces joint limits)",
                              p["joint_limits"])  # fmt: skip
         kw["joint_limits"] = p["joint_limits"]
+    if "mujoco_friction" in p:
+        v = p["mujoco_friction"]
+        if v not in MUJOCO_FRICTION:
+            raise cfg.error("plant.mujoco_friction", f"one of {', '.join(MUJOCO_FRICTION)} (how stiff MuJoCo's "
+                            "frictionloss is)", v)  # fmt: skip
+        if kw.get("engine", "pinocchio") != "mujoco":
+            raise cfg.error("plant.mujoco_friction", "plant.engine: mujoco", kw.get("engine", "pinocchio"))
+        kw["mujoco_friction"] = v
     pay = p.get("payload")
     if pay is not None:
         _link_mapping(cfg, pay, "payload", PAYLOAD_KEYS, ("link", "mass"),

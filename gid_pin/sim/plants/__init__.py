@@ -26,6 +26,7 @@ from .spec import (
     ENGINES,
     HARDWARE,
     MODEL_FILES,
+    MUJOCO_FRICTION,
     MUJOCO_TOLERANCE,
     PAYLOAD_INERTIA,
     PLANTS,
@@ -52,6 +53,7 @@ def make_plant(robot: RobotModel, urdf: str | Path, locked_joints: dict[str, flo
     return plant_class(spec).from_spec(robot, urdf, locked_joints, spec)
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_TOLERANCE", "MuJoCoPlant",
-           "PAYLOAD_INERTIA", "PLANTS", "Payload", "PinocchioPlant", "PlantError", "PlantSpec", "Push", "REALTIME",
-           "last_link", "link_names", "make_plant", "mujoco_urdf", "perturbed_model", "plant_class"]  # fmt: skip
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_FRICTION", "MUJOCO_TOLERANCE",
+           "MuJoCoPlant", "PAYLOAD_INERTIA", "PLANTS", "Payload", "PinocchioPlant", "PlantError", "PlantSpec", "Push",
+           "REALTIME", "last_link", "link_names", "make_plant", "mujoco_urdf", "perturbed_model",
+           "plant_class"]  # fmt: skip

@@ -87,6 +87,10 @@ class MJCFPlant(MuJoCoPlant):
     def time_dependent(self) -> bool:
         return False
 
+    def report(self) -> None:
+        """Nothing for the summary: the file's own steps and friction are the plant's."""
+        return None
+
     def compare_with_model(self, states: int = 4, seed: int = 0) -> dict[str, float]:
         """The largest relative differences of the file's M(q) and C(q, u) u + G(q) from the controller's model's, at
         a few states inside the joint limits (the file's extra joints at their reference pose)."""

@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...dynamics.model import RobotModel
+from .pinocchio import plant_step
 from .spec import (
     COM_SHIFT_DIRECTION,
     MUJOCO_TOLERANCE,
@@ -77,6 +78,11 @@ def mujoco_urdf(urdf: str | Path, locked_joints: dict[str, float], spec: PlantSp
             joint.remove(mimic)
         if name in locked_joints:
             _fix_joint(joint, float(locked_joints[name]))
+        limit = joint.find("limit")
+        if limit is not None and _floats(limit.get("lower"), 1, math.nan) == _floats(limit.get("upper"), 1, math.inf):
+            # lower = upper is no range (gid_pin reads it so too); MuJoCo ignores it, with a warning in the
+            # working directory's MUJOCO_LOG.TXT (the asr_twodof's joints, 0 and 0)
+            del limit.attrib["lower"], limit.attrib["upper"]
     if spec.payload is not None:
         p = spec.payload
         if p.link not in {link.get("name") for link in root.findall("link")}:
@@ -121,8 +127,20 @@ def _fix_joint(joint: ET.Element, value: float) -> None:
             joint.remove(el)
 
 
+#: plant.mujoco_friction ``coulomb``: the frictionloss constraint's time constant, in plant steps (MuJoCo asks at
+#: least 2), and its impedance (d0, d_width).  MuJoCo's default (0.02 s, 0.9 .. 0.95) lets a light joint slide
+#: under its friction: the Unitree z1's gripper (3e-4 kg m^2, friction 1 N m) at 0.39 rad/s under 0.5 N m, and at
+#: 1.17 rad/s under 1.5 N m where the declared friction and damping give 0.5; with these, 0.0017 and 0.5000
+FRICTION_TIMECONST = 2.0
+FRICTION_IMPEDANCE = (0.99, 0.99)
+
+
 class MuJoCoPlant:
     """The robot in MuJoCo, from the same URDF: RK4 with step plant_dt, F held over each period.
+
+    The URDF's damping is explicit in MuJoCo's RK4, stable for b / M h <= 2.785: each period's steps are plant_dt,
+    or shorter where the damping through M(q)^-1 needs it (``STABLE_STEP`` of the Pinocchio plant).  Its friction
+    is MuJoCo's frictionloss constraint, as stiff as ``plant.mujoco_friction`` says.
 
     Joints are mapped by name to the controller's model.  Contacts and joint limits are off.
     At load, M(q) and C(q, u) u + G(q) are compared with Pinocchio's (the perturbed model's)
@@ -170,6 +188,9 @@ class MuJoCoPlant:
         self.q = self.robot.neutral.copy()
         self.u = np.zeros(self.robot.nv)
         self.t = 0.0
+        self._damping = np.array(self.model.dof_damping[self._dof], dtype=float)
+        self._damped = bool(self._damping.any())
+        self._first_step = spec.plant_dt
 
     @property
     def time_dependent(self) -> bool:
@@ -198,6 +219,9 @@ class MuJoCoPlant:
             b, c = joint_frictions(self.robot, PlantSpec(viscous=spec.viscous, coulomb=spec.coulomb))
             m.dof_damping[dof] = b
             m.dof_frictionloss[dof] = c
+            if spec.mujoco_friction == "coulomb":  # the declared Coulomb friction, not MuJoCo's soft default
+                m.dof_solref[dof] = (FRICTION_TIMECONST * spec.plant_dt, 1.0)
+                m.dof_solimp[dof, :2] = FRICTION_IMPEDANCE
             m.dof_armature[dof] = np.asarray(self.robot.model.armature, dtype=float)  # the URDF importer has none
             if spec.com_shift:
                 # a body's frame is its joint's (URDF: the child link's frame): the shift of Pinocchio's inertias
@@ -262,6 +286,22 @@ class MuJoCoPlant:
                     )
         return worst
 
+    def step(self, q: np.ndarray) -> float:
+        """The plant's step at q [s]: plant_dt, or STABLE_STEP / (the damping's rate through M(q)^-1) where that is
+        shorter (the friction is a constraint, not a rate)."""
+        if not self._damped:
+            return self.spec.plant_dt
+        return plant_step(self.robot, self._damping, np.zeros(self.robot.nv), 1.0, self.spec.plant_dt, q)
+
+    def report(self) -> dict | None:
+        """For the run's summary (``plant``): the steps at the start and at the end, where the damping made them
+        shorter than plant_dt; else None."""
+        first, last = self._first_step, self.step(self.q)
+        if min(first, last) >= self.spec.plant_dt:
+            return None
+        return {"engine": self.engine, "plant_dt": self.spec.plant_dt, "rk4_step_s": {"start": first, "end": last},
+                "why": "the joint damping is stiff (b through M^-1): MuJoCo's RK4 needs a shorter step"}
+
     def reset(self, q: np.ndarray, u: np.ndarray) -> None:
         if self._before is not None:
             self.model, self.data = self._before
@@ -269,6 +309,7 @@ class MuJoCoPlant:
         self.q, self.u = np.array(q, dtype=float), np.array(u, dtype=float)
         self._to_mujoco(self.q, self.u)
         self.t = 0.0
+        self._first_step = self.step(self.q)
 
     def advance(self, F: np.ndarray, duration: float) -> None:
         """Integrate over ``duration`` [s] with F held, in MuJoCo steps of plant_dt.
@@ -277,7 +318,7 @@ class MuJoCoPlant:
         after its time; a push is MuJoCo's ``xfrc_applied`` (a world force at the body's centre of mass) on the
         steps that start inside its window."""
         mujoco = self._mj
-        n = max(1, math.ceil(duration / self.spec.plant_dt - 1e-9))
+        n = max(1, math.ceil(duration / self.step(self.q) - 1e-9))
         h = duration / n
         push = self.spec.push
         for j in range(n):

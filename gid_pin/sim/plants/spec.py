@@ -27,6 +27,8 @@ HARDWARE = ("franka",)
 #: plant.realtime of a robot: libfranka's RealtimeConfig (kIgnore for franky-sim, kEnforce on a real arm's RT kernel)
 REALTIME = ("ignore", "enforce")
 ENGINES = tuple(PLANTS)
+#: plant.mujoco_friction: the declared Coulomb friction, or MuJoCo's default soft frictionloss
+MUJOCO_FRICTION = ("coulomb", "soft")
 
 
 #: the relative agreement with Pinocchio that the MuJoCo plant must show at load
@@ -110,6 +112,9 @@ class PlantSpec:
             included) moved by this distance [m] along :data:`COM_SHIFT_DIRECTION` of its joint frame,
             its rotational inertia about it kept.
         push: an external force on a link over a time window, or None.
+        mujoco_friction: MuJoCo only: how stiff its frictionloss constraint is, ``coulomb`` (solreffriction
+            (2 plant_dt, 1), solimpfriction 0.99: the declared Coulomb friction) or ``soft`` (MuJoCo's defaults,
+            0.02 s, under which a light joint slides below its friction; :mod:`gid_pin.sim.plants.mujoco`).
         armature: rotor inertia per joint [kg m^2 or kg] added to the model's (``model.armature``) in the plant:
             what the controller's model lacks of the drives.
     """
@@ -128,6 +133,7 @@ class PlantSpec:
     mjcf: str | None = None
     host: str | None = None
     realtime: str = "ignore"
+    mujoco_friction: str = "coulomb"
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
@@ -150,6 +156,9 @@ class PlantSpec:
             raise ParameterError("plant.joint_limits: only the mujoco engine enforces joint limits")
         if self.mjcf is not None and self.engine != "mujoco":
             raise ParameterError("plant.mjcf: a MuJoCo model file, for plant.engine mujoco")
+        if self.mujoco_friction not in MUJOCO_FRICTION:
+            raise ParameterError(f"plant.mujoco_friction: expected one of {', '.join(MUJOCO_FRICTION)}, got "
+                                 f"{self.mujoco_friction!r}")  # fmt: skip
         if self.realtime not in REALTIME:
             raise ParameterError(f"plant.realtime: expected one of {', '.join(REALTIME)}, got {self.realtime!r}")
         if self.host is not None and not (isinstance(self.host, str) and self.host and self.host.isprintable()):
@@ -228,6 +237,6 @@ def last_link(robot: RobotModel) -> str:
     return bodies[0].name
 
 
-__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_TOLERANCE", "PAYLOAD_INERTIA", "PLANTS",
-           "Payload", "PlantError", "PlantSpec", "Push", "REALTIME", "joint_frictions", "last_link", "link_names",
-           "perturbed_model"]  # fmt: skip
+__all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_FRICTION", "MUJOCO_TOLERANCE",
+           "PAYLOAD_INERTIA", "PLANTS", "Payload", "PlantError", "PlantSpec", "Push", "REALTIME", "joint_frictions",
+           "last_link", "link_names", "perturbed_model"]  # fmt: skip
