@@ -290,3 +290,37 @@ def test_the_consistent_projection_keeps_a_body_physical():
     box = pin.Inertia.FromBox(2.0, 0.3, 0.1, 0.05)  # a physical body (a 2 kg box, 12 cm off its frame) is left alone
     good = np.array(pin.Inertia(box.mass, np.array([0.1, -0.05, 0.04]), box.inertia).toDynamicParameters())
     np.testing.assert_allclose(consistent(good), good, atol=1e-12)
+
+
+def test_the_model_coulomb_friction_is_fed_forward_at_the_reference_velocity_or_at_u():
+    """controller.coulomb_on: c tanh(v / v_c) with v = q_r_dot (reference) or u (measured); b u in both."""
+    b, c = np.array([1.0, 2.0]), np.array([0.5, 3.0])
+    u, qd_r = np.array([0.0, -0.2]), np.array([0.3, 0.0])
+    ref, meas = ModelFriction(b, c, 1e-2, "reference"), ModelFriction(b, c, 1e-2, "measured")
+    np.testing.assert_allclose(ref(u, qd_r), b * u + c * np.tanh(qd_r / 1e-2))
+    np.testing.assert_allclose(meas(u, qd_r), b * u + c * np.tanh(u / 1e-2))
+    np.testing.assert_allclose(ref(u), meas(u))  # no reference velocity given: at u
+    with pytest.raises(ValueError, match="on is one of reference, measured"):
+        ModelFriction(b, c, 1e-2, "commanded")
+    with pytest.raises(gp.ConfigError, match=r"controller\.coulomb_on=both: expected one of reference, measured"):
+        load_config(UR5_CONFIG, ["controller.coulomb_on=both"])
+    with pytest.raises(gp.ConfigError, match=r"plant\.mujoco_friction=soft: expected plant\.engine: mujoco"):
+        load_config(UR5_CONFIG, ["plant.mujoco_friction=soft"])
+
+
+@pytest.mark.parametrize("on", ["reference", "measured"])
+def test_the_compiled_observer_feeds_the_coulomb_friction_forward_as_python_does(on):
+    """The z1 (its URDF declares damping and friction on every joint) along a sampled run: the compiled observer with
+    the Coulomb term at q_r_dot or at u gives the Python mechanisms' F, tick by tick."""
+    from gid_pin.control import native
+
+    if not native.available():
+        pytest.skip(native.reason())
+    cfg = load_config(ROOT / "configs" / "default.yaml",
+                      ["simulation.duration=0.2", f"controller.coulomb_on={on}"])  # fmt: skip
+    robot = load_model(gp.find_robot("z1").urdf, cfg)
+    fast, slow = cfg.build(robot).controller, cfg.build(robot).controller
+    slow = Compensated(slow.inner, slow.mechanisms, slow.friction, implementation="python")
+    assert fast._core is not None and slow._core is None and fast.friction.on == on
+    worst, _, _ = compiled_against_python(fast, slow, cfg.build(robot), 200, 1e-3)
+    assert worst < 1e-10, worst

@@ -20,12 +20,13 @@ from ..control.compensation import (
     MomentumObserver,
     ReversalCoulomb,
 )
+from ..control.compensation.friction import COULOMB_ON
 from ..control.guards import servo_bandwidth
 from ..errors import ConfigWarning
 
 #: the controller keys this module reads
 KEYS = ("compensation", "observer_gain", "observer_filter", "integral_gain", "model_friction", "coulomb_velocity",
-        "adaptation_gain", "adapted_parameters")
+        "coulomb_on", "adaptation_gain", "adapted_parameters")
 #: gamma [1/s] of the adaptive estimate (normalised gradient)
 DEFAULT_ADAPTATION_GAIN = 20.0
 #: the sampled mode's default mechanism (the continuous mode has none: it simulates the controller's own model)
@@ -47,6 +48,7 @@ class CompensationSpec:
     adapted_parameters: str = "mass"  #: ``mass`` (a point payload) or ``all`` (the body's ten parameters)
     model_friction: bool = True  #: the URDF's <dynamics damping friction> in the controller's model
     coulomb_velocity: float = 1e-2  #: the tanh smoothing of the model's Coulomb friction [rad/s or m/s]
+    coulomb_on: str = "reference"  #: the model's Coulomb friction at q_r_dot (reference) or u (measured)
 
     @property
     def active(self) -> bool:
@@ -101,6 +103,12 @@ def parse(cfg, sampled: bool) -> CompensationSpec:
         if v not in ("mass", "all"):
             raise cfg.error(key + "adapted_parameters", "mass (a point payload) or all (the ten parameters)", v)
         kw["adapted_parameters"] = v
+    if "coulomb_on" in c:
+        v = c["coulomb_on"]
+        if v not in COULOMB_ON:
+            raise cfg.error(key + "coulomb_on", f"one of {', '.join(COULOMB_ON)} (the velocity of the model's Coulomb "
+                            "friction: q_r_dot or u)", v)  # fmt: skip
+        kw["coulomb_on"] = v
     if "model_friction" in c:
         v = c["model_friction"]
         if not isinstance(v, bool):
@@ -120,7 +128,7 @@ def integral_gain(spec: CompensationSpec, a1: float, a2: float) -> float:
 def wrap(controller, spec: CompensationSpec, a1: float, a2: float):
     """The controller with the spec's friction and mechanisms (:class:`Compensated`), or itself with neither."""
     robot = controller.robot
-    friction = ModelFriction.of(robot, spec.coulomb_velocity) if spec.model_friction else None
+    friction = ModelFriction.of(robot, spec.coulomb_velocity, spec.coulomb_on) if spec.model_friction else None
     mechanisms = []
     for name in spec.mechanisms:
         if name == "observer":

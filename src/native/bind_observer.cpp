@@ -25,6 +25,8 @@ void bind_observer(nb::module_& m) {
             new (self) gid::Observer(model, gain, filter, viscous, coulomb, coulomb_velocity);
           },
           "model_text"_a, "gain"_a, "filter"_a, "viscous"_a, "coulomb"_a, "coulomb_velocity"_a)
+      .def("set_coulomb_on_reference", &gid::Observer::set_coulomb_on_reference, "on"_a,
+           "The declared Coulomb friction at qd_r (true) or at u (false, the default).")
       .def(
           "reset",
           [](gid::Observer& o, Vec q0, Vec u0) {

@@ -53,7 +53,7 @@ int Observer::step(double t, const VectorXd& q, const VectorXd& u, const VectorX
   F_out = F_in;
   if (friction_)
     for (Eigen::Index i = 0; i < n; ++i) {
-      f_[i] = viscous_[i] * u[i] + coulomb_[i] * std::tanh(u[i] / cv_);
+      f_[i] = viscous_[i] * u[i] + coulomb_[i] * std::tanh((coulomb_ref_ ? qd_r[i] : u[i]) / cv_);
       F_out[i] += f_[i];
     }
   F_out -= rf_;

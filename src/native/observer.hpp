@@ -28,7 +28,10 @@ class Observer {
 
   void reset(const VectorXd& q0, const VectorXd& u0);
 
-  // One tick: F_out = F_in + f(u) - r_f (+ the learnt Coulomb feedforward on qd_r), and what the next tick
+  // The declared Coulomb friction's velocity: qd_r (true; friction.py's ModelFriction on="reference") or u.
+  void set_coulomb_on_reference(bool on) { coulomb_ref_ = on; }
+
+  // One tick: F_out = F_in + f(u, qd_r) - r_f (+ the learnt Coulomb feedforward on qd_r), and what the next tick
   // integrates.  Returns 0, or 1 where F_out is not finite (nothing of the state is kept then).
   int step(double t, const VectorXd& q, const VectorXd& u, const VectorXd& qd_r, double dt, const VectorXd& F_in,
            VectorXd& F_out);
@@ -50,6 +53,7 @@ class Observer {
   double gain_, filter_, cv_;
   VectorXd viscous_, coulomb_;
   bool friction_;
+  bool coulomb_ref_ = false;
   VectorXd p0_, integral_, r_, rf_, n_, pending_, f_, u_prev_, ff_;
   std::unique_ptr<ReversalCoulomb> learnt_;
   VectorXd bound_, out_;

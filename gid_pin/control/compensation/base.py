@@ -79,7 +79,7 @@ class Mechanism(Protocol):
 class Compensated:
     """A controller of the family, with the URDF's friction and the mechanisms' corrections added to its F.
 
-    F = F_controller(t, q, u) + f(u) + sum of the mechanisms' corrections, with f the
+    F = F_controller(t, q, u) + f(u, q_r_dot) + sum of the mechanisms' corrections, with f the
     :class:`ModelFriction` (or none).  ``reset``, ``step``, ``__call__``, ``last`` and
     ``reference_velocity`` are the wrapped controller's, so the sampled loop, the plots and the
     robustness matrix use it as they use the controller.  A compensation is a discrete-time
@@ -114,7 +114,7 @@ class Compensated:
         learnt = ms[1] if len(ms) == 2 and type(ms[1]) is ReversalCoulomb and ms[1].observer is ms[0] else None
         if len(ms) != 1 + (learnt is not None):
             return None
-        if not hasattr(native.module().Observer, "set_bound"):  # a core built before these were compiled in
+        if not hasattr(native.module().Observer, "set_coulomb_on_reference"):  # a core built before these were compiled
             return None
         obs, n = ms[0], self.robot.nv
         f = self.friction
@@ -123,6 +123,8 @@ class Compensated:
         cv = f.coulomb_velocity if f is not None else (learnt.coulomb_velocity if learnt is not None else 1.0)
         core = native.module().Observer(native.model_text(self.robot), obs.gain, obs.filter or 0.0,
                                         np.asarray(viscous, dtype=float), np.asarray(coulomb, dtype=float), cv)
+        if f is not None and f.on == "reference":
+            core.set_coulomb_on_reference(True)
         if learnt is not None:
             if f is not None and f.coulomb_velocity != learnt.coulomb_velocity:
                 return None
@@ -192,7 +194,7 @@ class Compensated:
             self._last, self._parts = None, (step, total)  # the step with F = total, built when asked (``last``)
             return total
         terms = ModelTerms(self.robot, q, u)
-        f = self.friction(u) if self.friction is not None else None
+        f = self.friction(u, step.qd_r) if self.friction is not None else None
         total = F if f is None else F + f
         modelled = f  # the friction the model adds (declared, or learnt): not a rigid-body torque
         for m in self.mechanisms:
@@ -219,7 +221,7 @@ class Compensated:
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray, u_r_state) -> ControlStep:
         s = self.inner(t, q, u, u_r_state)
-        F = s.F if self.friction is None else s.F + self.friction(np.asarray(u, dtype=float))
+        F = s.F if self.friction is None else s.F + self.friction(np.asarray(u, dtype=float), s.qd_r)
         if self._core is not None:
             return s._replace(F=F - self._core.r_f + self._core.feedforward)
         for m in self.mechanisms:
