@@ -146,4 +146,7 @@ def test_design_judges_81_and_83_only_where_the_guard_applies_them(capsys, tmp_p
     out = capsys.readouterr().out
     lines = [ln for ln in out.splitlines() if "(81)" in ln or "(83)" in ln]
     assert lines and all(("does not apply under guard feedforward" in ln) != applies for ln in lines[1:]), out
+    step7 = next(ln for ln in out.splitlines() if ln.startswith("step 7"))
+    assert ("does not apply under guard feedforward" in step7) != applies, step7
+    assert (" in D" in step7 or "NOT in the estimated domain D" in step7) == applies, step7
     assert "gains   servo bandwidth omega = 0.6277 1/s" in out and "the effort limits omega <= 1.74" in out

@@ -357,7 +357,8 @@ def format_report(r: DesignReport, joint_names: list[str]) -> str:
         + (("satisfied" if r.Q_ok else f"NOT satisfied; Q = c I needs c > {r.Q_threshold:.6g}") if applies else why),
         *([f"        with gamma = gamma_min, Q = c I needs c > {r.Q_threshold_at_gamma_min:.6g}"] if applies else []),
         f"step 7  (84)-(85): |e_u(t0)| = {r.e_u0_norm:.4g}, |e_u_gamma| = {r.e_u_gamma_norm:.4g}: "
-        + ("e_u(t0) is in D" if r.in_domain else "e_u(t0) is NOT in the estimated domain D"),
+        + (("e_u(t0) is in D" if r.in_domain else "e_u(t0) is NOT in the estimated domain D") if applies else
+           "the domain D of (84) rests on (81) and (83), so it " + why),  # fmt: skip
         f"rate    sampled loop at {r.control_rate:g} Hz: dt lambda_max(Q) / 2 = {r.sampled_index:.3g} "
         + (f"<= {SAMPLED_INDEX_MAX:g}: fine" if r.sampled_ok else
            f"> {SAMPLED_INDEX_MAX:g}: the nullspace gain rings or diverges at this rate; "
