@@ -190,6 +190,13 @@ def test_panda_meshes_and_ghost_render_in_chromium(tmp_path):
             return colour_fraction(shot, (235, 235, 235), tol=20) > 1e-3 and greenish(shot) > 2e-3
 
         shot = page.screenshot_until(drawn, "the Panda and its ghost", tmp_path / "panda.png")
-    white = colour_fraction(shot, (235, 235, 235), tol=20)  # the Panda's white links (measured 3e-3)
+    white = colour_fraction(shot, (235, 235, 235), tol=20)  # the Panda's white links (measured 3e-3, now 4e-2)
     assert white > 1e-3, f"no Panda mesh drawn ({white:.4f} white)"
     assert greenish(shot) > 2e-3, f"no reference ghost drawn ({greenish(shot):.4f} green)"  # measured 1e-2
+    # the camera frames the arm: its height (white links and green ghost, below meshcat's controls bar) is most of
+    # the picture's (measured 0.26 when the camera orbited the base from 2.4 x (|centre| + radius); now 0.77)
+    r, g, b = (shot[20:, :, i].astype(int) for i in range(3))
+    arm = np.all(np.abs(shot[20:].astype(int) - 235) <= 20, axis=-1) | ((g > r + 40) & (g > b + 20))
+    rows = np.flatnonzero(arm.sum(axis=1) >= 5)
+    height = (rows.max() - rows.min()) / shot.shape[0]
+    assert height > 0.5, f"the arm is {height:.2f} of the picture's height"

@@ -35,6 +35,9 @@ ARM_ROOT, GHOST_ROOT = "arm", "reference"
 #: a task run's lines: the target path x_r (magenta) and the frame's trace x (cyan), RGB; the target point moves
 PATH_COLOUR, TRACE_COLOUR = (0.85, 0.1, 0.75), (0.0, 0.75, 0.85)
 PATH_ROOT = "task"
+#: the camera stands this many of the swept space's radii from its centre (a sphere of that radius fills 0.86 of
+#: the 75 degree field of view's height)
+CAMERA_DISTANCE = 1.9
 
 
 class RecordingWindow:
@@ -209,8 +212,14 @@ class ArmScene:
         pts = np.array(pts)
         centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
         radius = max(float(np.linalg.norm(pts - centre, axis=1).max()), 0.3)
-        # meshcat's camera orbits the origin: stand back far enough to see the swept space from there
-        distance = 2.4 * (float(np.linalg.norm(centre)) + radius)
+        # meshcat's camera orbits, and looks at, the world's origin: move the scene (the arm, the ghost, the task's
+        # lines under /meshcat; the grid, the axes and the lights) so that the swept space's centre is there, and
+        # stand back so that a sphere of its radius fills most of the 75 degree field of view (R / sin(37.5 deg) =
+        # 1.64 R)
+        shift = translation_matrix(-centre)
+        for node in ("/meshcat", "/Grid", "/Axes", "/Lights"):
+            self.vis[node].set_transform(shift)
+        distance = CAMERA_DISTANCE * radius
         look = np.array([0.35, -1.0, 0.45]) / np.linalg.norm([0.35, -1.0, 0.45])
         if path is not None and len(path) > 2:
             normal = np.linalg.svd(np.asarray(path) - np.mean(path, axis=0), full_matrices=False)[2][-1]
