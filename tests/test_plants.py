@@ -298,3 +298,19 @@ def test_a_joint_whose_limits_are_equal_leaves_no_mujoco_log(tmp_path, monkeypat
     _, q_mj, _ = _open_loop(mj, robot)
     _, q_pn, _ = _open_loop(PinocchioPlant(robot), robot)
     assert np.abs(robot.difference(q_pn, q_mj)).max() < 1e-6
+
+
+def test_a_friction_no_affordable_step_can_integrate_is_refused_with_its_joint():
+    """tiago_no_hand's URDF: c = 1 N m over v_c = 1e-2 on arm_7_joint (a wrist without its hand) asks RK4 for
+    7.9e-8 s steps, below limits.MIN_DT: refused at reset, naming the joint and the key that softens it; with the
+    tanh twice as wide (plant.coulomb_velocity 0.02) the step is twice as long, and the plant runs."""
+    from gid_pin.limits import MIN_DT
+
+    robot = gp.load_urdf(find_robot("tiago_no_hand").urdf)
+    plant = PinocchioPlant(robot, PlantSpec(plant_dt=1e-4))
+    with pytest.raises(PlantError, match=r"joint 'arm_7_joint' .* asks RK4 for steps of 7\.87e-08 s, below 1e-07 s "
+                                         r"\(limits\.MIN_DT\); make plant\.coulomb_velocity \(now 0\.01\) larger"):
+        plant.reset(robot.neutral, np.zeros(robot.nv))
+    wider = PinocchioPlant(robot, PlantSpec(plant_dt=1e-4, coulomb_velocity=0.02))
+    wider.reset(robot.neutral, np.zeros(robot.nv))
+    assert MIN_DT <= wider.step(robot.neutral) < 1e-4

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...dynamics.model import RobotModel
-from .pinocchio import plant_step
+from .pinocchio import check_step, plant_step
 from .spec import (
     COM_SHIFT_DIRECTION,
     MUJOCO_TOLERANCE,
@@ -310,6 +310,7 @@ class MuJoCoPlant:
         self._to_mujoco(self.q, self.u)
         self.t = 0.0
         self._first_step = self.step(self.q)
+        check_step(self.robot, self._damping, np.zeros(self.robot.nv), 1.0, self._first_step, self.q, self.engine)
 
     def advance(self, F: np.ndarray, duration: float) -> None:
         """Integrate over ``duration`` [s] with F held, in MuJoCo steps of plant_dt.

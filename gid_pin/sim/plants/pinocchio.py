@@ -21,7 +21,8 @@ import pinocchio as pin
 
 from ...control import native
 from ...dynamics.model import RobotModel
-from .spec import PlantSpec, Push, joint_frictions, perturbed_model
+from ...limits import MIN_DT
+from .spec import PlantError, PlantSpec, Push, joint_frictions, perturbed_model
 
 #: RK4's steps keep lambda h at most this (stable up to 2.785 on the real axis)
 STABLE_STEP = 2.0
@@ -44,6 +45,27 @@ def plant_step(robot: RobotModel, viscous: np.ndarray, coulomb: np.ndarray, coul
     """The RK4 step at q [s]: plant_dt, or STABLE_STEP / :func:`friction_stiffness` where that is shorter."""
     lam = friction_stiffness(robot, viscous, coulomb, coulomb_velocity, q)
     return min(plant_dt, STABLE_STEP / lam) if lam > 0 else plant_dt
+
+
+def check_step(robot: RobotModel, viscous: np.ndarray, coulomb: np.ndarray, coulomb_velocity: float, h: float,
+               q: np.ndarray, engine: str) -> None:  # fmt: skip
+    """Refuse (PlantError, one line naming the joint) a step ``h`` [s] below limits.MIN_DT: the friction a URDF
+    declares on a light joint can ask RK4 for steps no run can afford (the Allegro hand's: 10 N m on a finger of
+    1.7e-5 kg m^2, 8.5e-9 s)."""
+    if h >= MIN_DT:
+        return
+    from scipy.linalg import eigh
+
+    D = np.asarray(viscous, dtype=float) + np.asarray(coulomb, dtype=float) / coulomb_velocity
+    lam, vec = eigh(np.diag(D), robot.mass_matrix(q))
+    j = int(np.argmax(np.abs(vec[:, -1])))
+    dry = bool(np.any(coulomb))
+    soften = f"plant.coulomb_velocity (now {coulomb_velocity:g}) larger, " if dry else ""
+    what = "b + c / coulomb_velocity" if dry else "its damping b"
+    raise PlantError(f"{engine} plant: the friction of joint {robot.joint_names[j]!r} ({what} = {D[j]:.3g} N m s/rad "
+                     f"through M(q)^-1: a rate of {lam[-1]:.3g} 1/s) asks RK4 for steps of {h:.3g} s, "
+                     f"below {MIN_DT:g} s (limits.MIN_DT); make {soften}or the URDF's <dynamics> of that joint "
+                     "smaller")  # fmt: skip
 
 
 class PinocchioPlant:
@@ -93,6 +115,8 @@ class PinocchioPlant:
         self.u = np.array(u, dtype=float)
         self.t = 0.0
         self._first_step = self.step(self.q)
+        check_step(self.robot, self.viscous, self.coulomb, self.spec.coulomb_velocity, self._first_step, self.q,
+                   self.engine)  # fmt: skip
 
     def step(self, q: np.ndarray) -> float:
         """The RK4 step at q [s] (:func:`plant_step`): plant_dt, or shorter where the joint friction is stiff."""
@@ -186,4 +210,4 @@ class _PushForces:
         return pin.aba(model, data, q, u, F, fext).copy()
 
 
-__all__ = ["PinocchioPlant", "STABLE_STEP", "friction_stiffness", "plant_step"]
+__all__ = ["PinocchioPlant", "STABLE_STEP", "check_step", "friction_stiffness", "plant_step"]
