@@ -302,6 +302,11 @@ def test_the_model_coulomb_friction_is_fed_forward_at_the_reference_velocity_or_
     np.testing.assert_allclose(ref(u), meas(u))  # no reference velocity given: at u
     with pytest.raises(ValueError, match="on is one of reference, measured"):
         ModelFriction(b, c, 1e-2, "commanded")
+    # the default per space: q_r_dot in joint space; u in task space, whose J_# x_r_dot has no self-motion
+    assert load_config(UR5_CONFIG).compensation().coulomb_on == "reference"
+    task = ROOT / "configs" / "ur5_task.yaml"
+    assert load_config(task).compensation().coulomb_on == "measured"
+    assert load_config(task, ["controller.coulomb_on=reference"]).compensation().coulomb_on == "reference"
     with pytest.raises(gp.ConfigError, match=r"controller\.coulomb_on=both: expected one of reference, measured"):
         load_config(UR5_CONFIG, ["controller.coulomb_on=both"])
     with pytest.raises(gp.ConfigError, match=r"plant\.mujoco_friction=soft: expected plant\.engine: mujoco"):

@@ -23,6 +23,7 @@ from ..control.compensation import (
 from ..control.compensation.friction import COULOMB_ON
 from ..control.guards import servo_bandwidth
 from ..errors import ConfigWarning
+from .base import is_task
 
 #: the controller keys this module reads
 KEYS = ("compensation", "observer_gain", "observer_filter", "integral_gain", "model_friction", "coulomb_velocity",
@@ -48,7 +49,7 @@ class CompensationSpec:
     adapted_parameters: str = "mass"  #: ``mass`` (a point payload) or ``all`` (the body's ten parameters)
     model_friction: bool = True  #: the URDF's <dynamics damping friction> in the controller's model
     coulomb_velocity: float = 1e-2  #: the tanh smoothing of the model's Coulomb friction [rad/s or m/s]
-    coulomb_on: str = "reference"  #: the model's Coulomb friction at q_r_dot (reference) or u (measured)
+    coulomb_on: str = "reference"  #: the model's Coulomb friction at q_r_dot (reference) or u (measured; a task config's)
 
     @property
     def active(self) -> bool:
@@ -103,6 +104,9 @@ def parse(cfg, sampled: bool) -> CompensationSpec:
         if v not in ("mass", "all"):
             raise cfg.error(key + "adapted_parameters", "mass (a point payload) or all (the ten parameters)", v)
         kw["adapted_parameters"] = v
+    # the default per space: a joint reference's q_r_dot, but in task space J_# x_r_dot, which has no part along the
+    # self-motion the objectives move (the FR3 through libfranka, identified: 2.7e-4 m at it, 7.9e-5 at u)
+    kw["coulomb_on"] = "measured" if is_task(cfg) else "reference"
     if "coulomb_on" in c:
         v = c["coulomb_on"]
         if v not in COULOMB_ON:
