@@ -20,6 +20,8 @@ controller:
   a1: 30.0     # [1/s]
   a2: 200.0    # [1/s^2]
   guard: feedforward
+  rho_0: 1.0e-10  # [m^2] the floor: the task default 1e-14 chattered into libfranka's rate limiter on 6-8 % of the
+                  # ticks after the first second through franky-sim, 1e-10 on 0.1 %, at the same error (docs/franka.md)
   compensation: [observer, coulomb]
   observer_gain: 150
   observer_filter: 300
