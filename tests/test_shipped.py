@@ -44,3 +44,11 @@ def test_gid_sim_runs_the_paper_example_by_name_from_another_directory(tmp_path)
     bad = subprocess.run([sys.executable, "-m", "gid_pin.cli", "--robot", "rp", "--config", "nosuch"], cwd=tmp_path,
                          capture_output=True, text=True)  # fmt: skip
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "shipped config" in bad.stderr
+
+
+@pytest.mark.parametrize("page, form", [("docs/index.md", "`{}`"), ("docs/development.md", "`{}.yaml`")])
+def test_the_pages_that_list_the_shipped_configs_list_them_all(page, form):
+    """docs/index.md and docs/development.md name every shipped config (they listed an old subset)."""
+    text = (ROOT / page).read_text()
+    missing = [n for n in gp.config_names() if form.format(n) not in text]
+    assert not missing, f"{page} does not name {missing}"
