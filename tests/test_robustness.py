@@ -136,3 +136,15 @@ def test_by_default_a_case_the_arm_cannot_size_is_left_out_and_said(tmp_path, ca
     data = json.loads((out / "robustness.json").read_text())
     cases = [o["case"] for o in data["outcomes"]]
     assert "payload_rated" not in cases and {"armature", "dry_friction", "realistic"} <= set(cases)
+
+
+def test_engine_flag_counts_for_a_key_that_asks_for_its_engine(tmp_path, capsys):
+    """--engine mujoco with --set plant.mujoco_friction=soft (a MuJoCo key): the flag is the engine the key sees
+    (it was refused: "expected plant.engine: mujoco, got 'pinocchio'"), and the run is on MuJoCo."""
+    pytest.importorskip("mujoco")
+    out = tmp_path / "rob"
+    argv = ["robustness", "--urdf", str(RP_URDF), "--config", str(RP_SAMPLED), "--out", str(out), "--duration",
+            "0.2", "--cases", "nominal_1kHz", "--controllers", "gid", "--engine", "mujoco", "--set",
+            "plant.mujoco_friction=soft", "--serial"]  # fmt: skip
+    assert main(argv) == 0, capsys.readouterr().err
+    assert json.loads((out / "robustness.json").read_text())["engine"] == "mujoco"

@@ -67,7 +67,8 @@ def run(args: argparse.Namespace) -> int:
     pool = make_executor(args, Progress())
     asked = args.cases is not None
     case_names = names(args.cases, CASE_NAMES, "--cases") if asked else list(CASE_NAMES)
-    cfg = load_config(args.config, [*args.set, "simulation.mode=sampled"])
+    engine_set = [f"plant.engine={args.engine}"] if args.engine else []  # before a key that asks for its engine
+    cfg = load_config(args.config, [*args.set, *engine_set, "simulation.mode=sampled"])
     task = is_task(cfg)
     chosen = args.controllers if args.controllers is not None else ",".join(default_controllers(task))
     controllers = names(chosen, controller_labels(task), "--controllers")
