@@ -48,10 +48,17 @@ def test_family_script_locks_what_blocks_loading_and_classifies(tmp_path):
     by = {r["robot"]: r for r in rows}
     assert by["panda"]["locked"] == ["panda_finger_joint1", "panda_finger_joint2"]
     assert by["panda"]["lock_reasons"] == ["mimic"] and by["bravo7_gripper"]["lock_reasons"] == ["no mass"]
-    assert by["panda"]["result"] == "not converged"  # 0.2 s is too short, and the table says so
+    for engine in ("pinocchio", "mujoco"):  # the config's sampled loop on both plants
+        cell = by["panda"]["cells"][engine]
+        assert cell["result"] == "off-track" and cell["tail_max"] > 0.1  # 0.2 s is too short, and the table says so
     text = readme.read_text()
     assert text.startswith("before\n") and text.endswith("after\n") and "old" not in text
-    assert "| panda | 7 | 2 (mimic) | not converged |" in text
+    assert "| panda | 7 | 2 (mimic) | 0.529 | off-track, " in text
+    cell = by["panda"]["cells"]["pinocchio"]
+    assert f"off-track, {cell['tail_max']:.2e} / {cell['e_q_final']:.2e} (panda_joint" in text
+    assert by["bravo7_gripper"]["cells"]["pinocchio"]["worst_ratio"] > 1  # joint2 at 1.69 x its limit, said
+    cont = fam["main"](["--only", "panda", "--duration", "0.2", "--jobs", "1", "--mode", "continuous"])
+    assert set(cont[0]["cells"]) == {"continuous"}
 
 
 def test_paper_rp_example_runs_from_the_shipped_files():
