@@ -49,7 +49,7 @@ class CompensationSpec:
     adapted_parameters: str = "mass"  #: ``mass`` (a point payload) or ``all`` (the body's ten parameters)
     model_friction: bool = True  #: the URDF's <dynamics damping friction> in the controller's model
     coulomb_velocity: float = 1e-2  #: the tanh smoothing of the model's Coulomb friction [rad/s or m/s]
-    coulomb_on: str = "reference"  #: the model's Coulomb friction at q_r_dot (reference) or u (measured; a task config's)
+    coulomb_on: str = "reference"  #: the model's Coulomb friction at q_r_dot (reference) or u (measured: in task space)
 
     @property
     def active(self) -> bool:
