@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,13 @@ import pytest
 from gid_pin.control.controller import GIDController, GIDParameters
 from gid_pin.dynamics.model import load_urdf
 from gid_pin.reference.trajectories import PaperRPReference
+
+# The tests that send Ctrl-C to a gid-sim they started need SIGINT to reach it. A runner started in the background
+# of a shell without job control (`bash .ci/run &`, nohup) ignores SIGINT, and an ignored signal stays ignored across
+# exec: every child would ignore the test's Ctrl-C and run to its end. A handled signal is reset to its default at
+# exec, so handling it here gives each child Python's own KeyboardInterrupt, as in a terminal.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parents[1]
 RP_URDF = ROOT / "urdf" / "rp.urdf"
