@@ -74,18 +74,21 @@ class ConfigData:
             raise self.error(key, what, v)
         return x
 
+    def joint_mapping(self, v: Mapping, key: str, names: list[str], unit: str = "", **kw) -> list[float]:
+        """A mapping joint name -> number that covers exactly ``names``: the numbers in their order."""
+        unknown = [k for k in v if k not in names]
+        if unknown:
+            raise self.error(f"{key}.{unknown[0]}", f"a joint of the model ({', '.join(names)})")
+        missing = [k for k in names if k not in v]
+        if missing:
+            raise self.error(key, f"a value for every joint; missing {', '.join(missing)}")
+        return [self.number(v[k], f"{key}.{k}", unit=unit, **kw) for k in names]
+
     def vector(self, v: object, key: str, n: int, robot: RobotModel | None = None, unit: str = "", **kw
                ) -> list[float]:  # fmt: skip
         """n numbers: a list, or (with a robot) a mapping joint name -> number covering every joint."""
         if isinstance(v, Mapping) and robot is not None:
-            names = robot.joint_names
-            unknown = [k for k in v if k not in names]
-            if unknown:
-                raise self.error(f"{key}.{unknown[0]}", f"a joint of the model ({', '.join(names)})")
-            missing = [k for k in names if k not in v]
-            if missing:
-                raise self.error(key, f"a value for every joint; missing {', '.join(missing)}")
-            return [self.number(v[k], f"{key}.{k}", unit=unit, **kw) for k in names]
+            return self.joint_mapping(v, key, robot.joint_names, unit=unit, **kw)
         if not isinstance(v, (list, tuple)) or len(v) != n:
             names = f" ({', '.join(robot.joint_names)})" if robot is not None else ""
             raise self.error(key, f"a list of {n} numbers{names}" + (f" {unit}" if unit else ""), v)

@@ -66,13 +66,8 @@ def armature(cfg: ConfigData, joint_names: list[str] | None = None):
     if isinstance(v, Mapping):
         if joint_names is None:
             return {str(k): cfg.number(x, f"{key}.{k}", nonneg=True, unit="[kg m^2 or kg]") for k, x in v.items()}
-        unknown = [k for k in v if k not in joint_names]
-        if unknown:
-            raise cfg.error(f"{key}.{unknown[0]}", f"a joint of the model ({', '.join(joint_names)})")
-        missing = [k for k in joint_names if k not in v]
-        if missing:
-            raise cfg.error(key, f"a value for every joint; missing {', '.join(missing)}")
-        return {k: cfg.number(v[k], f"{key}.{k}", nonneg=True, unit="[kg m^2 or kg]") for k in joint_names}
+        values = cfg.joint_mapping(v, key, list(joint_names), nonneg=True, unit="[kg m^2 or kg]")
+        return dict(zip(joint_names, values, strict=True))
     if isinstance(v, list):
         if joint_names is not None and len(v) != len(joint_names):
             raise cfg.error(key, f"a list of {len(joint_names)} numbers ({', '.join(joint_names)}) [kg m^2 or kg]", v)
