@@ -68,6 +68,39 @@ def test_a_step_that_is_not_at_the_reversal_is_not_learnt():
     assert reversal_jump(before, after, tb, ta, DT, 3.0) == pytest.approx(-8.8, rel=1e-9)
 
 
+def test_a_step_anywhere_after_the_gaps_first_4_ms_is_not_learnt():
+    """FIT (2 %) sits below the smallest misfit that a step off the reversal leaves in this geometry: a step of 8.8 N m
+    from the sixth tick after the gap to the windows' end misses the means by at least 2.5 % of it (measured), so
+    none is learnt (a step within the first 5 ticks, next to the reversal, may be, as the step at the reversal is)."""
+    rejected = []
+    for k in range(5, 3 * W):  # k ticks after the gap unchanged, the step at the next
+        t_push = 0.1 + (k - 0.5) * DT
+        before, after, tb, ta = _windows(lambda s, t_push=t_push: 1.0 + 0.5 * s - 8.8 * (s > t_push))
+        rejected.append(reversal_jump(before, after, tb, ta, DT, 3.0) is None)
+    assert all(rejected), [5 + i for i, r in enumerate(rejected) if not r]
+
+
+def test_the_realistic_cases_friction_is_learnt_on_mujoco():
+    """The robustness matrix's ``realistic`` case on the UR5 (MuJoCo's dry friction 1.3 % of the effort limits, its
+    armature, masses x1.2, noise, one tick of delay), 30 s: wrist 3's friction (0.364 N m) is learnt within 10 % and
+    the last 10 s stay within 3e-3 rad. The joint's catch-up after sticking leaves a misfit of 1.1 to 1.2 % of the
+    jump, which the FIT of 1 % before rejected at every reversal (c_hat stayed 0 and the run ended 9.4e-3 rad off;
+    measured now 1.05e-3, computed torque 8.25e-4)."""
+    pytest.importorskip("mujoco")
+    from gid_pin.studies.robustness import cases
+
+    effort = [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]
+    realistic = next(c for c in cases("wrist_3_link", 5.0, effort) if c.name == "realistic")
+    cfg = load_config(UR5_CONFIG, ["simulation.mode=sampled", "plant.engine=mujoco", "simulation.duration=30",
+                                   *realistic.overrides])  # fmt: skip
+    run = cfg.build(load_model(UR5, cfg))
+    res = run.simulate()
+    assert res.status == "ok", res.message
+    learnt = run.controller.report()["coulomb"]["coulomb"]
+    assert learnt[5] == pytest.approx(0.013 * 28.0, rel=0.1), learnt
+    assert float(np.max(res.e_q_norm[res.t >= 20.0])) < 3e-3
+
+
 def _run(*overrides, duration=6.0):
     cfg = load_config(UR5_CONFIG, ["simulation.mode=sampled", f"simulation.duration={duration}",
                                    "simulation.plant_dt=1e-3", "reference.frequency=0.25", *overrides])  # fmt: skip

@@ -8,7 +8,7 @@
 namespace gid {
 
 namespace {
-constexpr double kFit = 0.01;   // coulomb.py's FIT
+constexpr double kFit = 0.02;   // coulomb.py's FIT
 constexpr double kAgree = 0.2;  // coulomb.py's AGREE
 double sign(double x) { return static_cast<double>((x > 0.0) - (x < 0.0)); }
 }  // namespace

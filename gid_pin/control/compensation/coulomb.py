@@ -35,9 +35,12 @@ standard errors, the error estimated from the fit's own residual (two degrees of
 samples' tick-to-tick differences: sensor noise and a smooth torque that the quadratic fits are not
 learnt (on the Panda with noise and no friction, every c_hat stays 0).  Another step inside the
 windows (a push, a payload picked up) is not at the reversal: the model (a quadratic and one step at
-the gap) then misses the windows' means, and a fit whose misfit exceeds ``FIT`` of its step (1 %; or
+the gap) then misses the windows' means, and a fit whose misfit exceeds ``FIT`` of its step (2 %; or
 z times the means' noise) is not learnt either (the 20 N push on the Panda: 4 % of its 8.8 N m step;
-a friction jump: below 0.1 %).  The same test rejects the small steps that a smooth torque which is
+a step of the windows' geometry, anywhere after the gap's first 4 ms: 2.5 % at least; a friction jump:
+below 0.1 %, and 1.1 to 1.2 % where the plant's armature, masses x1.2 and one tick of delay make the
+joint's catch-up after a stick a smooth part that is not a quadratic: the UR5's wrist 3 in the
+matrix's ``realistic`` case, which ``FIT`` 1 % never learnt, so it ended 9.4e-3 rad off).  The same test rejects the small steps that a smooth torque which is
 not a quadratic over the ~0.5 s of the windows fakes (before it, the Panda with masses x1.2 learnt
 0.016 N m on its third joint, for a true 0; with it, 0).  With c constant, c_hat is learnt at the
 second reversal of each joint; a reference that never reverses, or reverses slower than
@@ -61,7 +64,7 @@ from .observer import MomentumObserver
 WINDOW = 0.07  #: [s] each of the three windows on each side
 GAP_VELOCITY = 0.05  #: [rad/s or m/s] |q_r_dot| below which a reversal's gap lies
 Z = 3.0  #: the jump's significance, in standard errors, below which nothing is learnt
-FIT = 0.01  #: the largest misfit of the windows' means, as a fraction of the step (or z times their noise)
+FIT = 0.02  #: the largest misfit of the windows' means, as a fraction of the step (or z times their noise)
 AGREE = 0.2  #: two consecutive reversals' c must agree to this fraction for c_hat to take their mean
 
 _MOVING, _GAP, _AFTER = 0, 1, 2
