@@ -37,11 +37,12 @@ learnt (on the Panda with noise and no friction, every c_hat stays 0).  Another 
 windows (a push, a payload picked up) is not at the reversal: the model (a quadratic and one step at
 the gap) then misses the windows' means, and a fit whose misfit exceeds ``FIT`` of its step (2 %; or
 z times the means' noise) is not learnt either (the 20 N push on the Panda: 4 % of its 8.8 N m step;
-a step of the windows' geometry, anywhere after the gap's first 4 ms: 2.5 % at least; a friction jump:
+a step of the windows' geometry, anywhere from 5 ms after the gap: 2.5 % at least; a friction jump:
 below 0.1 %, and 1.1 to 1.2 % where the plant's armature, masses x1.2 and one tick of delay make the
 joint's catch-up after a stick a smooth part that is not a quadratic: the UR5's wrist 3 in the
-matrix's ``realistic`` case, which ``FIT`` 1 % never learnt, so it ended 9.4e-3 rad off).  The same test rejects the small steps that a smooth torque which is
-not a quadratic over the ~0.5 s of the windows fakes (before it, the Panda with masses x1.2 learnt
+matrix's ``realistic`` case, which ``FIT`` 1 % never learnt, so it ended 9.4e-3 rad off).  The same
+test rejects the small steps that a smooth torque which is not a quadratic over the ~0.5 s of the
+windows fakes (before it, the Panda with masses x1.2 learnt
 0.016 N m on its third joint, for a true 0; with it, 0).  With c constant, c_hat is learnt at the
 second reversal of each joint; a reference that never reverses, or reverses slower than
 ``gap_velocity`` allows (|q_r_dot| never above it), learns nothing and feeds nothing forward.  c_hat
