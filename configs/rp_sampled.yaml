@@ -16,10 +16,12 @@ controller:
   a2: 4.5             # [1/s^2]
   Q: 6                # Q/2 = 2 omega (docs/robustness.md, "Bounded at the goal")
   gamma: 100          # (83); used by the design checks, not by the law
-  p: 4
+  p: 3                # the DSGI's power (22), the floor and u_r = q_r_dot (no (41)): chosen by this arm's matrix
   beta: 0.6
   delta: 0.1
   guard: feedforward  # bounded at e_q = 0
+  rho_0: 1.0e-14      # [rad^2] (docs/robustness.md, "precision": ahead of computed torque in every case; was 1e-6,
+  reference_velocity: desired   # p 4 and integrated, the paper's, as configs/rp.yaml keeps them)
   compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
   observer_gain: 100       # K_O [1/s]; K_O dt = 0.1 at 1 kHz
   observer_filter: 200     # [1/s]

@@ -28,6 +28,8 @@ controller:
   beta: 0.6
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
+  rho_0: 1.0e-14              # [rad^2] the guard's floor, and u_r = q_r_dot (no (41)): chosen by the UR5's matrix
+  reference_velocity: desired # (docs/robustness.md, "precision"): nominal 1.38e-6 rad, was 9.85e-5 (1e-6, integrated)
   compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
   observer_gain: 150       # K_O [1/s]; K_O dt = 0.15 at 1 kHz (chosen by the matrix: docs/robustness.md)
   observer_filter: 300     # [1/s] the low pass on its residual (sensor noise)

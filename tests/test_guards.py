@@ -124,6 +124,8 @@ def _on_reference(config, robot_name, guard, mode, duration, extra=()):
 
 
 DEFAULT_GUARD = gp.GIDParameters(Q=np.eye(1)).guard
+#: the paper's reading of u_r, (41), which configs/ur5.yaml and configs/rp_sampled.yaml leave for u_r = q_r_dot
+PRINTED = ("controller.reference_velocity=integrated",)
 ARMS = [("rp", "rp.yaml"), ("ur5", "ur5.yaml"), ("panda", "panda.yaml")]
 
 
@@ -139,20 +141,24 @@ def test_started_on_the_reference_the_default_guard_stays_there(arm, config):
 
 @pytest.mark.parametrize("arm, config", ARMS)
 def test_the_unguarded_law_leaves_the_reference_within_milliseconds(arm, config):
-    """The paper's law as printed (guard: none), started on the reference: a documented regression."""
+    """The paper's law as printed (guard: none, u_r integrated from (41)), started on the reference: a documented
+    regression. (configs/ur5.yaml reads u_r = q_r_dot: with it the unguarded law runs the 0.5 s without diverging.)"""
     from conftest import ROOT
 
-    res = _on_reference(ROOT / "configs" / config, arm, "none", "continuous", 0.5)
+    res = _on_reference(ROOT / "configs" / config, arm, "none", "continuous", 0.5, PRINTED)
     assert res.status == "diverged" and res.final_time < 0.01, (res.status, res.final_time)
 
 
 def test_a_sampled_loop_near_convergence_is_bounded_with_the_default_guard_and_runs_away_without():
-    """UR5 at 1 kHz from 1e-4 rad off the reference, 3 s: the default guard stays near it; none does not."""
+    """UR5 at 1 kHz from 1e-4 rad off the reference, 3 s: the default guard stays near it; none, the law as printed
+    (u_r of (41)), does not."""
     from conftest import ROOT
 
     out = {}
     for guard in (DEFAULT_GUARD, "none"):
-        cfg = load_config(ROOT / "configs" / "ur5.yaml", [f"controller.guard={guard}", "simulation.duration=3"])
+        printed = PRINTED if guard == "none" else ()
+        cfg = load_config(ROOT / "configs" / "ur5.yaml", [f"controller.guard={guard}", "simulation.duration=3",
+                                                           *printed])  # fmt: skip
         robot = gp.load_urdf(gp.find_robot("ur5").urdf)
         run = cfg.build(robot)
         x = run.controller.reference(0.0)

@@ -41,7 +41,8 @@ KEYS: dict[str, tuple[str, str]] = {
     'initial.u': ('—', 'initial joint velocities [rad/s or m/s]'),
     'controller.type': ('`gid`', '`gid` (the paper\'s law), `computed_torque` or `pd_gravity` (baselines, see "Real loops"); in a task config `gid` (the task-space law), `operational_space`, `cartesian_impedance`, `task_qp` or `pink_gid` (docs/task_space.md)'),
     'controller.guard': ('`feedforward`', '`feedforward`, `handoff`, `floor`, `error_damping` or `none` (the law as printed): see "Bounded at the goal"'),
-    'controller.rho_0': ('`1e-6`', 'the floor ρ_0 of `floor`, `feedforward` and `handoff` [rad², the units of ‖A‖²], > 0 (a task config: default `1e-14` [m²], chosen by the matrix: docs/task_space.md)'),
+    'controller.rho_0': ('`1e-6`', 'the floor ρ_0 of `floor`, `feedforward` and `handoff` [rad², the units of ‖A‖²], > 0 (a task config: default `1e-14` [m²], chosen by the matrix: docs/task_space.md; `configs/ur5.yaml` and '
+                         '`configs/rp_sampled.yaml` set `1e-14` rad², chosen by theirs: docs/robustness.md, "precision")'),
     'controller.kappa': ('`0.001`', 'κ of `error_damping`, ρ = κ‖A‖ [rad or m], > 0'),
     'controller.epsilon': ('`0.001`', 'ε of `handoff`: linear error feedback inside ‖e_q‖ < ε, blended up to 2ε [rad or m], > 0'),
     'controller.compensation': ('`[observer, coulomb]` (sampled), `none` (continuous)', 'what estimates and cancels the torque the model misses, for every `controller.type` alike (`gid_pin/control/compensation/`): `observer` (the generalized-momentum disturbance observer), `coulomb` (after `observer`: Coulomb friction learnt from the jump of the observer\'s residual at each reversal of the reference velocity, and fed forward on it), `integral` (integral action on the error dynamics, with anti-windup), `adaptive` (the observer and an online estimate of the last body\'s inertial parameters: the payload\'s mass is learnt and reported), a list of them (not observer with adaptive; `observer` alone is the default before `coulomb` was added), or `none` (the controller alone, the default before the model-error issue); sampled mode only (see "Model error")'),
@@ -61,10 +62,13 @@ KEYS: dict[str, tuple[str, str]] = {
     'controller.a2': ('`4`', 'servo-constraint coefficient a2 of (10) [1/s²], > 0 (a task config: default `200`)'),
     'controller.Q': ('—', 'Q of (68): a number c (Q = c I) or an n×n symmetric positive definite matrix'),
     'controller.gamma': ('`100`', 'γ of (71)/(83), > 0; used by design checks, not by the law'),
-    'controller.p': ('`4`', 'the vector p-norm of the DSGI (22), ≥ 1'),
+    'controller.p': ('`4`', 'the vector p-norm of the DSGI (22), ≥ 1 (`configs/rp_sampled.yaml` sets `3`: docs/robustness.md, '
+                         '"The DSGI\'s power p")'),
     'controller.beta': ('`0.6`', 'threshold β of the damped CCNP (109) on ‖A‖; `0` switches the damped form off'),
     'controller.delta': ('`0.1`', 'δ of the perturbed CCNP (24), h(δ) = 1 − δ; δ = 0 (h = 1) and δ = −1 (h = 2) are refused'),
-    'controller.reference_velocity': ('`integrated`', '`integrated` or `desired` (see readings)'),
+    'controller.reference_velocity': ('`integrated`', '`integrated` or `desired` (see readings; `configs/ur5.yaml` and '
+                                      '`configs/rp_sampled.yaml` set `desired`, chosen by their matrices: docs/robustness.md, '
+                                      '"precision")'),
     'controller.reference_inverse': ('`ccgi`', '`ccgi` or `dsgi` (see readings)'),
     'controller.scaling': ('`p_power`', '`p_power`, `squared` or `none` (see readings)'),
     'controller.nullspace_gain': ('`projected`', '`projected` or `literal` (see readings)'),
