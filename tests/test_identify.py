@@ -59,6 +59,39 @@ def test_the_fit_recovers_a_pinocchio_plants_armature_and_friction(ur5_plant_run
     assert np.max(np.abs(err["coulomb"])) < 1e-4, err
 
 
+def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(tmp_path):
+    """A plant whose bodies are not the URDF's (masses and inertias x1.2) and with known armature and friction, 10 s of
+    excitation: the base fit (inertial="base") recovers the plant's base parameters, each scaled by its column's norm
+    at random states, within 1e-5 of the largest (measured 1.9e-7), and predicts the plant's torque at random states
+    within 1e-5 (2.8e-7); the fit near the URDF's bodies does not (9.3e-5, 1.8e-4: its prior holds the bodies back)."""
+    from gid_pin.dynamics import base_parameters as bp
+
+    truth = {"armature": [0.1, 0.2, 0.05, 0.02, 0.03, 0.01], "viscous": [0.5, 0.8, 0.3, 0.1, 0.2, 0.05],
+             "coulomb": [1.0, 2.0, 0.5, 0.3, 0.2, 0.1]}  # fmt: skip
+    res, robot = _excitation_run(ROOT / "configs" / "ur5.yaml", gp.find_robot("ur5").urdf,
+                                 [f"plant.{k}={truth[v]}" for k, v in (("armature", "armature"), ("viscous_friction",
+                                  "viscous"), ("coulomb_friction", "coulomb"))] + ["plant.mass_scale=1.2"])  # fmt: skip
+    b = bp.base_parameters(robot)
+    n = robot.nv
+    theta0 = bp.urdf_parameters(robot)
+    plant = np.concatenate([1.2 * theta0[: 10 * n], truth["armature"], truth["viscous"], truth["coulomb"]])
+    W = np.vstack([bp.regressor(robot, bp.rigid_body_model(robot), bp.rigid_body_model(robot).createData(),
+                                x, v, a) for x, v, a in np.random.default_rng(5).uniform(-3, 3, (30, 3, n))])[:, b.base]
+    scale = np.linalg.norm(W, axis=0)
+    errors = {}
+    for mode in ("base", "prior"):
+        ident = idf.fit(res, robot, inertial=mode, min_speed=0.2)
+        theta = np.concatenate([theta0[: 10 * n] + ident.inertial.ravel(),
+                                *[[getattr(f, k) for f in ident.joints.values()] for k in truth]])  # fmt: skip
+        d = b.reduce(theta) - b.reduce(plant)
+        errors[mode] = (np.max(np.abs(d) * scale) / np.max(np.abs(b.reduce(plant)) * scale),
+                        np.linalg.norm(W @ d) / np.linalg.norm(W @ b.reduce(plant)))  # fmt: skip
+        if mode == "base":
+            assert ident.base["rank"] == b.rank and len(ident.base["base"]) == b.rank
+    assert errors["base"][0] < 1e-5 and errors["base"][1] < 1e-5, errors
+    assert errors["prior"][1] > 10 * errors["base"][1], errors
+
+
 def _fr3_xml():
     franky_sim = pytest.importorskip("franky_sim")
     return Path(franky_sim.__file__).parent / "assets" / "fr3.xml"
@@ -178,6 +211,15 @@ def test_gid_sim_identify_writes_its_files_and_refuses_a_task_config(tmp_path, c
     assert data["validation"]["relative_rms_error"] < 0.05
     assert json.loads((tmp_path / "id" / "identify.json").read_text())["seed"] == 0
     assert "held-out excitation" in out and "robot: {identified:" in out
+    rc = main(["identify", "--robot", "ur5", "--config", "ur5", "--duration", "4", "--out", str(tmp_path / "b"),
+               "--base-parameters"])  # fmt: skip
+    out = capsys.readouterr().out
+    base = yaml.safe_load((tmp_path / "b" / "identified.yaml").read_text())["base_parameters"]
+    assert rc == 0 and base["rank"] == 52 and "base parameters: 52 of 78" in out, out
+    assert base["base"][0]["parameter"].startswith("armature(shoulder_pan_joint)")
+    with pytest.raises(SystemExit) as exc:  # argparse's own usage error
+        main(["identify", "--robot", "ur5", "--config", "ur5", "--no-inertial", "--base-parameters"])
+    assert exc.value.code == 2 and "not allowed with" in capsys.readouterr().err
     rc = main(["identify", "--robot", "panda", "--config", "panda_task", "--out", str(tmp_path / "t")])
     err = capsys.readouterr().err
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "task config" in err

@@ -38,8 +38,12 @@ def parser() -> argparse.ArgumentParser:
                    help="its largest joint speed, a fraction of the URDF's velocity limits (default 0.4)")
     p.add_argument("--acceleration", choices=idf.ACCELERATIONS, default="difference",
                    help="u_dot of a tick: the held torque's difference (default), or savgol for noisy data")
-    p.add_argument("--no-inertial", action="store_true", help="take the URDF's bodies as they are (fit each joint "
-                   "alone), instead of fitting their inertial parameters near the URDF's")  # fmt: skip
+    fit = p.add_mutually_exclusive_group()
+    fit.add_argument("--no-inertial", action="store_true", help="take the URDF's bodies as they are (fit each joint "
+                     "alone), instead of fitting their inertial parameters near the URDF's")  # fmt: skip
+    fit.add_argument("--base-parameters", action="store_true", help="fit the base parameters (Gautier and Khalil: the "
+                     "combinations the torque determines) by least squares without the URDF as a prior; what the "
+                     "URDF's bodies do not explain goes to the armature and friction")  # fmt: skip
     p.add_argument("--force", action="store_true", help="replace a directory that holds another run")
     return p
 
@@ -85,7 +89,8 @@ def run(args: argparse.Namespace) -> int:
     cfg, robot, res = _excitation_run(args, args.seed, Progress())
     out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_identify")
     with RunDir(out, owner(args), args.force, own=IDENTIFY_FILES) as rundir:
-        ident = idf.fit(res, robot, args.acceleration, inertial=not args.no_inertial)
+        inertial = "none" if args.no_inertial else "base" if args.base_parameters else "prior"
+        ident = idf.fit(res, robot, args.acceleration, inertial=inertial)
         _, _, held = _excitation_run(args, args.validation_seed, Progress())
         idf.validate(ident, held, robot)
         wall = time.perf_counter() - start
@@ -110,6 +115,8 @@ def run(args: argparse.Namespace) -> int:
     if "relative_rms_error_urdf_bodies" in v:
         line += f" ({100 * v['relative_rms_error_urdf_bodies']:.2f} % with the URDF's bodies, as robot.identified)"
     print(line)
+    if ident.base is not None:
+        print(f"base parameters: {ident.base['rank']} of {ident.base['parameters']} (identified.yaml: base_parameters)")
     print(f"units: armature kg m^2, viscous N m s/rad, coulomb N m; {wall:.1f} s wall")
     print(f"wrote   {out / 'identified.yaml'}, {out / 'identify.json'}, {out / 'identify.png'}")
     print(f"use it: robot: {{identified: {out / 'identified.yaml'}}} in a config")

@@ -25,8 +25,8 @@ Validation: a second excitation (another seed), the torque it applied against th
 prediction; the error's RMS over the torque's RMS, per joint and overall.
 
 What a controller takes from it (``robot.identified``): the armature and the friction; the bodies stay the URDF's
-(the change delta is written down, not applied: it is not kept physically consistent, and the base parameters of
-Gautier and Khalil are not separated).
+(the change delta is written down, not applied: it is not kept physically consistent).  ``inertial="base"`` fits
+the base parameters of Gautier and Khalil instead (:mod:`gid_pin.dynamics.base_parameters`), without a prior.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..dynamics.base_parameters import base_parameters, regressor, rigid_body_model, urdf_parameters
 from ..dynamics.model import RobotModel
 from ..errors import GIDError
 from ..sim.result import SimulationResult
@@ -47,6 +48,8 @@ from ..sim.result import SimulationResult
 MIN_SPEED = 0.02
 #: how the acceleration is taken from the logged velocities
 ACCELERATIONS = ("difference", "savgol")
+#: how the bodies' inertial parameters are fitted (:func:`fit`)
+INERTIAL = ("prior", "base", "none")
 
 
 class IdentificationError(GIDError):
@@ -75,6 +78,8 @@ class Identification:
     validation: dict[str, Any] = field(default_factory=dict)
     #: the change of each body's ten inertial parameters from the URDF's (n x 10: m, m c, I), or None
     inertial: np.ndarray | None = None
+    #: the base parameters fitted (``inertial="base"``): rank, and each combination with its value and the URDF's
+    base: dict[str, Any] | None = None
 
     def to_yaml_dict(self) -> dict[str, Any]:
         """identified.yaml's content: ``joints: {NAME: {armature, viscous, coulomb}}``, residuals, validation."""
@@ -87,18 +92,10 @@ class Identification:
             "inertial_change": None if self.inertial is None else {
                 j: [float(v) for v in row] for j, row in zip(self.joints, self.inertial, strict=True)},
             "validation": self.validation,
+            **({"base_parameters": self.base} if self.base is not None else {}),
             "units": {"armature": "kg m^2 (kg on a prismatic joint)", "viscous": "N m s/rad (N s/m)",
                       "coulomb": "N m (N)"},
         }  # fmt: skip
-
-
-def rigid_body_model(robot: RobotModel) -> pin.Model:
-    """The URDF's rigid-body model: ``robot``'s, with no armature, damping or friction."""
-    model = robot.model.copy()
-    model.armature = np.zeros(robot.nv)
-    model.damping = np.zeros(robot.nv)
-    model.friction = np.zeros(robot.nv)
-    return model
 
 
 def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "difference",
@@ -147,13 +144,18 @@ MAX_SAMPLES = 6000
 
 
 def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "difference", min_speed: float = MIN_SPEED,
-        inertial: bool = True, prior: float = PRIOR) -> Identification:  # fmt: skip
+        inertial: bool | str = True, prior: float = PRIOR) -> Identification:  # fmt: skip
     """The armature, viscous and Coulomb friction of every joint from one run (see the module's text).
 
-    ``inertial``: fit each body's ten inertial parameters too (Pinocchio's ``computeJointTorqueRegressor``), kept
-    near the URDF's by a ridge ``prior``, in one least-squares problem over every joint; otherwise the URDF's
-    rigid body is taken as it is and each joint is fitted alone.
+    ``inertial``: ``True`` or ``"prior"``: fit each body's ten inertial parameters too (Pinocchio's
+    ``computeJointTorqueRegressor``), kept near the URDF's by a ridge ``prior``, in one least-squares problem over
+    every joint; ``"base"``: fit the base parameters instead (:mod:`gid_pin.dynamics.base_parameters`) by ordinary
+    least squares, no prior, the combinations the data cannot split given the URDF's bodies; ``False`` or
+    ``"none"``: the URDF's rigid body is taken as it is and each joint is fitted alone.
     """
+    inertial = {True: "prior", False: "none"}.get(inertial, inertial) if isinstance(inertial, bool) else inertial
+    if inertial not in INERTIAL:
+        raise IdentificationError(f"inertial: expected one of {', '.join(INERTIAL)}, got {inertial!r}")
     x, u, a, F = samples(res, robot, acceleration)
     n = robot.nv
     for j, name in enumerate(robot.joint_names):
@@ -161,7 +163,8 @@ def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "differenc
         if moving < 30:
             raise IdentificationError(f"joint {name!r} moved faster than {min_speed:g} on {moving} ticks only: it "
                                       "cannot be identified (it never moves)")  # fmt: skip
-    if not inertial:
+    base = None
+    if inertial == "none":
         r = F - rigid_body_torque(robot, x, u, a)
         theta = np.zeros((3, n))
         for j in range(n):
@@ -171,8 +174,11 @@ def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "differenc
             theta[:, j] = np.linalg.lstsq(X / sc, r[m, j], rcond=None)[0] / sc
         ident = Identification({}, acceleration)
     else:
-        theta, delta = _inertial_fit(robot, x, u, a, F, min_speed, prior)
-        ident = Identification({}, acceleration)
+        if inertial == "base":
+            theta, delta, base = _base_fit(robot, x, u, a, F, min_speed)
+        else:
+            theta, delta = _inertial_fit(robot, x, u, a, F, min_speed, prior)
+        ident = Identification({}, acceleration, base=base)
         ident.inertial = delta  # the change of each body's ten parameters from the URDF's
     pred = predicted_torque_of(robot, theta, x, u, a, getattr(ident, "inertial", None))
     for j, name in enumerate(robot.joint_names):
@@ -193,19 +199,43 @@ def _inertial_fit(robot, x, u, a, F, min_speed, prior):
     every = max(1, len(u) // MAX_SAMPLES)
     rows, ys = [], []
     for k in range(0, len(u), every):
-        Y = pin.computeJointTorqueRegressor(model, data, robot.configuration(x[k]), u[k], a[k])
+        W = regressor(robot, model, data, x[k], u[k], a[k])
         m = np.abs(u[k]) > min_speed
-        joint = np.zeros((n, 3 * n))
-        idx = np.arange(n)
-        joint[idx, idx], joint[idx, n + idx], joint[idx, 2 * n + idx] = a[k], u[k], np.sign(u[k])
-        rows.append(np.hstack([Y, joint])[m])
-        ys.append(F[k][m] - (Y @ theta0)[m])
+        rows.append(W[m])
+        ys.append(F[k][m] - (W[:, : 10 * n] @ theta0)[m])
     A, y = np.vstack(rows), np.concatenate(ys)
     sc = np.maximum(np.linalg.norm(A, axis=0), 1e-300)
     ridge = np.zeros((10 * n, A.shape[1]))
     ridge[:, : 10 * n] = prior * math.sqrt(len(y)) * np.eye(10 * n)
     sol = np.linalg.lstsq(np.vstack([A / sc, ridge]), np.concatenate([y, np.zeros(10 * n)]), rcond=None)[0] / sc
     return sol[10 * n :].reshape(3, n), sol[: 10 * n].reshape(n, 10)
+
+
+def _base_fit(robot, x, u, a, F, min_speed):
+    """(armature, viscous, Coulomb) per joint (3 x n), the bodies' parameter change (n x 10) and the base parameters
+    fitted (a dict for identified.yaml): theta_b by ordinary least squares over the ticks where a joint moves, then the
+    full theta with the dependent entries (bodies' parameters only: the armatures and friction come first in the
+    base) at the URDF's values, which predicts the same torque as theta_b at every state."""
+    bp = base_parameters(robot)
+    model = rigid_body_model(robot)
+    data = model.createData()
+    n = robot.nv
+    every = max(1, len(u) // MAX_SAMPLES)
+    rows, ys = [], []
+    for k in range(0, len(u), every):
+        m = np.abs(u[k]) > min_speed
+        rows.append(regressor(robot, model, data, x[k], u[k], a[k])[m][:, bp.base])
+        ys.append(F[k][m])
+    A, y = np.vstack(rows), np.concatenate(ys)
+    sc = np.maximum(np.linalg.norm(A, axis=0), 1e-300)
+    theta_b = np.linalg.lstsq(A / sc, y, rcond=None)[0] / sc
+    theta0 = urdf_parameters(robot)
+    theta0[10 * n :] = 0.0  # the URDF says nothing of armature and friction
+    theta = bp.expand(theta_b, theta0[bp.dependent])
+    fitted = {"rank": bp.rank, "parameters": len(bp.names),
+              "base": [{"parameter": e, "value": float(v), "urdf": float(w)}
+                       for e, v, w in zip(bp.expressions(), theta_b, bp.reduce(theta0), strict=True)]}  # fmt: skip
+    return theta[10 * n :].reshape(3, n), (theta[: 10 * n] - theta0[: 10 * n]).reshape(n, 10), fitted
 
 
 def predicted_torque_of(robot, theta, x, u, a, inertial=None) -> np.ndarray:
@@ -307,6 +337,6 @@ def summary_dict(ident: Identification) -> dict[str, Any]:
     return {j: asdict(f) for j, f in ident.joints.items()}
 
 
-__all__ = ["ACCELERATIONS", "Identification", "IdentificationError", "JointFit", "MAX_SAMPLES", "MIN_SPEED", "PRIOR",
-           "fit", "plot", "predicted_torque_of", "predicted_torque", "rigid_body_model", "rigid_body_torque", "samples",
-           "summary_dict", "validate", "write_yaml"]  # fmt: skip
+__all__ = ["ACCELERATIONS", "INERTIAL", "Identification", "IdentificationError", "JointFit", "MAX_SAMPLES",
+           "MIN_SPEED", "PRIOR", "fit", "plot", "predicted_torque_of", "predicted_torque", "rigid_body_model",
+           "rigid_body_torque", "samples", "summary_dict", "validate", "write_yaml"]  # fmt: skip
