@@ -65,6 +65,7 @@ def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(tmp_path):
     at random states, within 1e-5 of the largest (measured 1.9e-7), and predicts the plant's torque at random states
     within 1e-5 (2.8e-7); the fit near the URDF's bodies does not (9.3e-5, 1.8e-4: its prior holds the bodies back)."""
     from gid_pin.dynamics import base_parameters as bp
+    from gid_pin.dynamics.consistency import pseudo_inertia
 
     truth = {"armature": [0.1, 0.2, 0.05, 0.02, 0.03, 0.01], "viscous": [0.5, 0.8, 0.3, 0.1, 0.2, 0.05],
              "coulomb": [1.0, 2.0, 0.5, 0.3, 0.2, 0.1]}  # fmt: skip
@@ -88,6 +89,11 @@ def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(tmp_path):
                         np.linalg.norm(W @ d) / np.linalg.norm(W @ b.reduce(plant)))  # fmt: skip
         if mode == "base":
             assert ident.base["rank"] == b.rank and len(ident.base["base"]) == b.rank
+        # each fitted body's consistency margin, from its pseudo-inertia (three of the base fit's bodies are none)
+        bodies = theta0[: 10 * n].reshape(n, 10) + ident.inertial
+        for j, body in zip(robot.joint_names, bodies, strict=True):
+            eig = np.linalg.eigvalsh(pseudo_inertia(body))
+            assert ident.consistency[j] == pytest.approx(eig[0] / abs(eig[-1]), rel=1e-9)
     assert errors["base"][0] < 1e-5 and errors["base"][1] < 1e-5, errors
     assert errors["prior"][1] > 10 * errors["base"][1], errors
 
@@ -215,7 +221,7 @@ def test_gid_sim_identify_writes_its_files_and_refuses_a_task_config(tmp_path, c
                "--base-parameters"])  # fmt: skip
     out = capsys.readouterr().out
     base = yaml.safe_load((tmp_path / "b" / "identified.yaml").read_text())["base_parameters"]
-    assert rc == 0 and base["rank"] == 52 and "base parameters: 52 of 78" in out, out
+    assert rc == 0 and base["rank"] == 52 and "base parameters: 52 of 78" in out and "fitted bodies:" in out, out
     assert base["base"][0]["parameter"].startswith("armature(shoulder_pan_joint)")
     with pytest.raises(SystemExit) as exc:  # argparse's own usage error
         main(["identify", "--robot", "ur5", "--config", "ur5", "--no-inertial", "--base-parameters"])

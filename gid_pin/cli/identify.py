@@ -115,6 +115,11 @@ def run(args: argparse.Namespace) -> int:
     if "relative_rms_error_urdf_bodies" in v:
         line += f" ({100 * v['relative_rms_error_urdf_bodies']:.2f} % with the URDF's bodies, as robot.identified)"
     print(line)
+    if ident.consistency is not None:
+        bad = [j for j, v in ident.consistency.items() if v < 0]
+        print("fitted bodies: physically consistent" if not bad else f"fitted bodies: no mass distribution has the "
+              f"parameters fitted for {', '.join(bad)} (identified.yaml: bodies_consistency); robot.identified takes "
+              "the URDF's bodies")  # fmt: skip
     if ident.base is not None:
         print(f"base parameters: {ident.base['rank']} of {ident.base['parameters']} (identified.yaml: base_parameters)")
     print(f"units: armature kg m^2, viscous N m s/rad, coulomb N m; {wall:.1f} s wall")

@@ -40,6 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..dynamics.base_parameters import base_parameters, regressor, rigid_body_model, urdf_parameters
+from ..dynamics.consistency import consistency_margin
 from ..dynamics.model import RobotModel
 from ..errors import GIDError
 from ..sim.result import SimulationResult
@@ -80,6 +81,9 @@ class Identification:
     inertial: np.ndarray | None = None
     #: the base parameters fitted (``inertial="base"``): rank, and each combination with its value and the URDF's
     base: dict[str, Any] | None = None
+    #: each fitted body's physical-consistency margin (:func:`gid_pin.dynamics.consistency.consistency_margin` of the
+    #: URDF's parameters plus ``inertial``; < 0: no mass distribution has them), by joint, or None
+    consistency: dict[str, float] | None = None
 
     def to_yaml_dict(self) -> dict[str, Any]:
         """identified.yaml's content: ``joints: {NAME: {armature, viscous, coulomb}}``, residuals, validation."""
@@ -93,6 +97,9 @@ class Identification:
                 j: [float(v) for v in row] for j, row in zip(self.joints, self.inertial, strict=True)},
             "validation": self.validation,
             **({"base_parameters": self.base} if self.base is not None else {}),
+            **({"bodies_consistency": {"margin": self.consistency,
+                                       "consistent": all(v >= 0 for v in self.consistency.values())}}
+               if self.consistency is not None else {}),  # fmt: skip
             "units": {"armature": "kg m^2 (kg on a prismatic joint)", "viscous": "N m s/rad (N s/m)",
                       "coulomb": "N m (N)"},
         }  # fmt: skip
@@ -180,6 +187,8 @@ def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "differenc
             theta, delta = _inertial_fit(robot, x, u, a, F, min_speed, prior)
         ident = Identification({}, acceleration, base=base)
         ident.inertial = delta  # the change of each body's ten parameters from the URDF's
+        bodies = urdf_parameters(robot)[: 10 * n].reshape(n, 10) + delta
+        ident.consistency = {j: consistency_margin(b) for j, b in zip(robot.joint_names, bodies, strict=True)}
     pred = predicted_torque_of(robot, theta, x, u, a, getattr(ident, "inertial", None))
     for j, name in enumerate(robot.joint_names):
         m = np.abs(u[:, j]) > min_speed

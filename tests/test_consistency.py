@@ -1,0 +1,43 @@
+"""A body's physical consistency (gid_pin/dynamics/consistency.py): the pseudo-inertia of a point mass is
+m [c c^T, c; c^T, 1] (rank one, semi-definite), a body's from the URDF is definite, and a negative mass or an inertia
+that breaks a triangle inequality about the centre of mass is refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import gid_pin as gp
+from gid_pin.dynamics.consistency import consistency_margin, physically_consistent, pseudo_inertia
+
+
+def _params(m, c, inertia_com):
+    """The ten parameters about the frame's origin of a body of mass m, centre c and inertia about it."""
+    c = np.asarray(c, dtype=float)
+    inertia = np.asarray(inertia_com, dtype=float) + m * (c @ c * np.eye(3) - np.outer(c, c))
+    return np.array([m, *(m * c), inertia[0, 0], inertia[0, 1], inertia[1, 1], inertia[0, 2], inertia[1, 2],
+                     inertia[2, 2]])  # fmt: skip
+
+
+def test_a_point_mass_is_a_rank_one_pseudo_inertia():
+    c = np.array([0.1, -0.2, 0.3])
+    J = pseudo_inertia(_params(2.0, c, np.zeros((3, 3))))
+    np.testing.assert_allclose(J, 2.0 * np.block([[np.outer(c, c), c[:, None]], [c[None, :], np.ones((1, 1))]]),
+                               atol=1e-15)  # fmt: skip
+    assert np.linalg.matrix_rank(J, tol=1e-12) == 1 and physically_consistent(_params(2.0, c, np.zeros((3, 3))))
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_the_urdfs_bodies_are_consistent(name):
+    robot = gp.load_urdf(gp.find_robot(name).urdf, {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+                         if name == "panda" else None)  # fmt: skip
+    for i in range(1, robot.model.njoints):
+        assert consistency_margin(robot.model.inertias[i].toDynamicParameters()) > 0
+
+
+def test_a_negative_mass_or_a_broken_triangle_inequality_is_no_body():
+    box = np.diag([0.02, 0.03, 0.04])  # a box's inertia: each moment below the sum of the other two
+    assert physically_consistent(_params(1.0, [0.1, 0.0, 0.0], box))
+    assert not physically_consistent(_params(-1.0, [0.1, 0.0, 0.0], box))
+    assert not physically_consistent(_params(1.0, [0.1, 0.0, 0.0], np.diag([0.08, 0.03, 0.04])))  # 0.08 > 0.07
+    assert not physically_consistent(_params(1.0, [0.0, 0.0, 0.0], np.diag([0.02, -0.01, 0.03])))
