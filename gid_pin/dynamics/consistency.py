@@ -15,7 +15,7 @@ import numpy as np
 
 
 def pseudo_inertia(params: np.ndarray) -> np.ndarray:
-    """J (4 x 4) of the ten parameters [m, mc_x, mc_y, mc_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz] [kg, kg m, kg m^2]."""
+    """J (4 x 4) of the ten parameters m, mc_x, mc_y, mc_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz (kg, kg m, kg m^2)."""
     m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz = np.asarray(params, dtype=float)
     inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     out = np.empty((4, 4))
