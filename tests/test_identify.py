@@ -89,7 +89,8 @@ def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(tmp_path):
                         np.linalg.norm(W @ d) / np.linalg.norm(W @ b.reduce(plant)))  # fmt: skip
         if mode == "base":
             assert ident.base["rank"] == b.rank and len(ident.base["base"]) == b.rank
-        # each fitted body's consistency margin, from its pseudo-inertia (three of the base fit's bodies are none)
+        # each fitted body's consistency margin, from its pseudo-inertia (measured, not asserted: three of the base
+        # fit's bodies are none)
         bodies = theta0[: 10 * n].reshape(n, 10) + ident.inertial
         for j, body in zip(robot.joint_names, bodies, strict=True):
             eig = np.linalg.eigvalsh(pseudo_inertia(body))

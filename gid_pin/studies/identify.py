@@ -160,7 +160,8 @@ def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "differenc
     least squares, no prior, the combinations the data cannot split given the URDF's bodies; ``False`` or
     ``"none"``: the URDF's rigid body is taken as it is and each joint is fitted alone.
     """
-    inertial = {True: "prior", False: "none"}.get(inertial, inertial) if isinstance(inertial, bool) else inertial
+    if isinstance(inertial, bool):
+        inertial = "prior" if inertial else "none"
     if inertial not in INERTIAL:
         raise IdentificationError(f"inertial: expected one of {', '.join(INERTIAL)}, got {inertial!r}")
     x, u, a, F = samples(res, robot, acceleration)
