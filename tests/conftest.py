@@ -19,6 +19,15 @@ from gid_pin.reference.trajectories import PaperRPReference
 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 
+try:  # hypothesis' per-example deadline (200 ms) is a timed assertion: on a shared machine with both cores busy
+    # tests/test_law.py's DSGI properties took 268 ms for one example and failed. Speed belongs to the benchmarks.
+    from hypothesis import settings as _hypothesis_settings
+
+    _hypothesis_settings.register_profile("gid_pin", deadline=None)
+    _hypothesis_settings.load_profile("gid_pin")
+except ImportError:  # pragma: no cover - hypothesis comes with .[test]
+    pass
+
 ROOT = Path(__file__).resolve().parents[1]
 RP_URDF = ROOT / "urdf" / "rp.urdf"
 RP_CONFIG = ROOT / "configs" / "rp.yaml"
