@@ -1,6 +1,7 @@
 """A body's physical consistency (gid_pin/dynamics/consistency.py): the pseudo-inertia of a point mass is
 m [c c^T, c; c^T, 1] (rank one, semi-definite), a body's from the URDF is definite, and a negative mass or an inertia
-that breaks a triangle inequality about the centre of mass is refused."""
+that breaks a triangle inequality about the centre of mass is refused; the log-Cholesky parameters give every body
+and only bodies."""
 
 from __future__ import annotations
 
@@ -8,7 +9,13 @@ import numpy as np
 import pytest
 
 import gid_pin as gp
-from gid_pin.dynamics.consistency import consistency_margin, physically_consistent, pseudo_inertia
+from gid_pin.dynamics.consistency import (
+    consistency_margin,
+    from_log_cholesky,
+    log_cholesky,
+    physically_consistent,
+    pseudo_inertia,
+)
 
 
 def _params(m, c, inertia_com):
@@ -41,3 +48,30 @@ def test_a_negative_mass_or_a_broken_triangle_inequality_is_no_body():
     assert not physically_consistent(_params(-1.0, [0.1, 0.0, 0.0], box))
     assert not physically_consistent(_params(1.0, [0.1, 0.0, 0.0], np.diag([0.08, 0.03, 0.04])))  # 0.08 > 0.07
     assert not physically_consistent(_params(1.0, [0.0, 0.0, 0.0], np.diag([0.02, -0.01, 0.03])))
+
+
+def test_log_cholesky_parameters_are_every_body_and_only_bodies():
+    """Every z gives a consistent body (J = U U^T), the URDF's bodies come back from their z to rounding, and the
+    Jacobian of the ten parameters in z matches central differences."""
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        assert consistency_margin(from_log_cholesky(rng.normal(scale=2.0, size=10))[0]) > -1e-15
+    robot = gp.load_urdf(gp.find_robot("ur5").urdf)
+    for i in range(1, robot.model.njoints):
+        p = robot.model.inertias[i].toDynamicParameters()
+        z = log_cholesky(p)
+        back, jac = from_log_cholesky(z)
+        np.testing.assert_allclose(back, p, rtol=0, atol=1e-14 * np.abs(p).max())
+        h = 1e-6
+        num = np.column_stack([(from_log_cholesky(z + h * e)[0] - from_log_cholesky(z - h * e)[0]) / (2 * h)
+                               for e in np.eye(10)])  # fmt: skip
+        np.testing.assert_allclose(jac, num, rtol=0, atol=1e-8 * np.abs(jac).max())
+
+
+def test_a_point_mass_is_moved_to_the_nearest_definite_body():
+    """log_cholesky of a semi-definite J (a point mass) is the body with J's eigenvalues floored at 1e-6 of its
+    largest: a body within that of the point mass."""
+    p = _params(2.0, [0.1, -0.2, 0.3], np.zeros((3, 3)))
+    back = from_log_cholesky(log_cholesky(p))[0]
+    assert consistency_margin(back) == pytest.approx(1e-6, rel=1e-6)
+    np.testing.assert_allclose(back, p, atol=1e-5 * np.abs(p).max())

@@ -59,19 +59,31 @@ def test_the_fit_recovers_a_pinocchio_plants_armature_and_friction(ur5_plant_run
     assert np.max(np.abs(err["coulomb"])) < 1e-4, err
 
 
-def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(tmp_path):
+#: the plant of the inertial fits' tests: the URDF's bodies x1.2, known armature and friction
+HEAVY = {"armature": [0.1, 0.2, 0.05, 0.02, 0.03, 0.01], "viscous": [0.5, 0.8, 0.3, 0.1, 0.2, 0.05],
+         "coulomb": [1.0, 2.0, 0.5, 0.3, 0.2, 0.1]}  # fmt: skip
+HEAVY_PLANT = [f"plant.{k}={HEAVY[v]}" for k, v in (("armature", "armature"), ("viscous_friction", "viscous"),
+                                                     ("coulomb_friction", "coulomb"))] + ["plant.mass_scale=1.2"]
+
+
+@pytest.fixture(scope="module")
+def ur5_heavy_run():
+    """10 s of excitation on that plant."""
+    return _excitation_run(ROOT / "configs" / "ur5.yaml", gp.find_robot("ur5").urdf, HEAVY_PLANT)
+
+
+def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(ur5_heavy_run):
     """A plant whose bodies are not the URDF's (masses and inertias x1.2) and with known armature and friction, 10 s of
     excitation: the base fit (inertial="base") recovers the plant's base parameters, each scaled by its column's norm
     at random states, within 1e-5 of the largest (measured 1.9e-7), and predicts the plant's torque at random states
-    within 1e-5 (2.8e-7); the fit near the URDF's bodies does not (9.3e-5, 1.8e-4: its prior holds the bodies back)."""
+    within 1e-5 (2.8e-7); the fit near the URDF's bodies does not (9.3e-5, 1.8e-4: its prior holds the bodies back).
+    The physically consistent fit (inertial="consistent") recovers them as well as the base fit (measured 3.8e-7,
+    6.2e-7), and all its bodies are bodies, where three of the base fit's are not."""
     from gid_pin.dynamics import base_parameters as bp
     from gid_pin.dynamics.consistency import pseudo_inertia
 
-    truth = {"armature": [0.1, 0.2, 0.05, 0.02, 0.03, 0.01], "viscous": [0.5, 0.8, 0.3, 0.1, 0.2, 0.05],
-             "coulomb": [1.0, 2.0, 0.5, 0.3, 0.2, 0.1]}  # fmt: skip
-    res, robot = _excitation_run(ROOT / "configs" / "ur5.yaml", gp.find_robot("ur5").urdf,
-                                 [f"plant.{k}={truth[v]}" for k, v in (("armature", "armature"), ("viscous_friction",
-                                  "viscous"), ("coulomb_friction", "coulomb"))] + ["plant.mass_scale=1.2"])  # fmt: skip
+    truth = HEAVY
+    res, robot = ur5_heavy_run
     b = bp.base_parameters(robot)
     n = robot.nv
     theta0 = bp.urdf_parameters(robot)
@@ -80,7 +92,7 @@ def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(tmp_path):
                                 x, v, a) for x, v, a in np.random.default_rng(5).uniform(-3, 3, (30, 3, n))])[:, b.base]
     scale = np.linalg.norm(W, axis=0)
     errors = {}
-    for mode in ("base", "prior"):
+    for mode in ("base", "prior", "consistent"):
         ident = idf.fit(res, robot, inertial=mode, min_speed=0.2)
         theta = np.concatenate([theta0[: 10 * n] + ident.inertial.ravel(),
                                 *[[getattr(f, k) for f in ident.joints.values()] for k in truth]])  # fmt: skip
@@ -95,7 +107,13 @@ def test_the_base_fit_recovers_a_pinocchio_plants_base_parameters(tmp_path):
         for j, body in zip(robot.joint_names, bodies, strict=True):
             eig = np.linalg.eigvalsh(pseudo_inertia(body))
             assert ident.consistency[j] == pytest.approx(eig[0] / abs(eig[-1]), rel=1e-9)
+        if mode == "consistent":
+            assert all(v >= -1e-12 for v in ident.consistency.values()), ident.consistency
+            assert set(ident.body_parameters) == set(robot.joint_names)
+        elif mode == "base":
+            assert min(ident.consistency.values()) < -1e-3, ident.consistency  # what "consistent" adds
     assert errors["base"][0] < 1e-5 and errors["base"][1] < 1e-5, errors
+    assert errors["consistent"][0] < 1e-5 and errors["consistent"][1] < 1e-5, errors
     assert errors["prior"][1] > 10 * errors["base"][1], errors
 
 
@@ -185,6 +203,60 @@ def test_a_config_with_robot_identified_predicts_the_plants_torque_better_than_t
     assert error(ctl_model) < 0.5 * error(model), (error(ctl_model), error(model))  # measured 0.24 against 0.90 N m
 
 
+def test_robot_identified_gives_a_controller_the_consistent_fits_bodies(ur5_heavy_run, tmp_path):
+    """identified.yaml of the consistent fit holds the bodies; a config naming it gives the controller's model those
+    inertias (the plant stays the URDF's), and on the heavy plant (bodies x1.2) its GID ends 10 x closer than with
+    the URDF's bodies and the identified joints (measured, 10 s: max |e_q| over the last 2 s 8.2e-6 against
+    2.0e-4 rad; 30 s, gid-sim: |e_q(T)| 8.5e-7 against 2.3e-4)."""
+    res, robot = ur5_heavy_run
+    ident = idf.fit(res, robot, inertial="consistent", min_speed=0.2)
+    idf.write_yaml(ident, tmp_path / "identified.yaml", {"test": True})
+    import yaml
+
+    data = yaml.safe_load((tmp_path / "identified.yaml").read_text())
+    joints_only = {k: v for k, v in data.items() if k != "bodies"}
+    (tmp_path / "joints.yaml").write_text(yaml.safe_dump(joints_only))
+    tails = {}
+    for name in ("identified.yaml", "joints.yaml"):
+        cfg = load_config(ROOT / "configs" / "ur5.yaml", [f"robot.identified={tmp_path / name}", *HEAVY_PLANT])
+        model = load_model(gp.find_robot("ur5").urdf, cfg)
+        run = cfg.build(model)
+        ctl = run.controller.robot.model
+        for k, j in enumerate(model.joint_names, start=1):
+            want = np.array([data["bodies"][j][p] for p in bp_names()]) if name == "identified.yaml" else \
+                model.model.inertias[k].toDynamicParameters()
+            np.testing.assert_allclose(ctl.inertias[k].toDynamicParameters(), want, rtol=1e-12, atol=1e-15)
+        assert run.plant_base is model
+        out = run.simulate()
+        assert out.status == "ok", out.message
+        tails[name] = float(np.max(np.linalg.norm(out.e_q[out.t >= out.t[-1] - 2.0], axis=1)))
+    assert tails["identified.yaml"] < 0.1 * tails["joints.yaml"], tails
+
+
+def bp_names():
+    from gid_pin.dynamics.base_parameters import BODY_PARAMETERS
+
+    return BODY_PARAMETERS
+
+
+def test_an_identified_yaml_whose_body_is_no_body_is_one_line(tmp_path):
+    import yaml
+
+    robot = gp.load_urdf(gp.find_robot("ur5").urdf)
+    body = dict(zip(bp_names(), robot.model.inertias[1].toDynamicParameters().tolist(), strict=True))
+    data = {"joints": {j: {"armature": 0.1, "viscous": 0.0, "coulomb": 0.0} for j in robot.joint_names},
+            "bodies": {j: dict(body) for j in robot.joint_names}}  # fmt: skip
+    data["bodies"]["elbow_joint"]["m"] = -1.0
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(data))
+    cfg = load_config(ROOT / "configs" / "ur5.yaml", [f"robot.identified={tmp_path / 'bad.yaml'}"])
+    with pytest.raises(gp.GIDError, match=r"robot.identified.*bodies.elbow_joint: no mass distribution"):
+        cfg.build(load_model(gp.find_robot("ur5").urdf, cfg))
+    data["bodies"]["elbow_joint"]["m"] = "heavy"
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(data))
+    with pytest.raises(gp.GIDError, match=r"bodies.elbow_joint.m: expected a finite number, got 'heavy'"):
+        cfg.build(load_model(gp.find_robot("ur5").urdf, cfg))
+
+
 def test_data_that_cannot_identify_is_one_line(ur5_plant_run):
     res, robot, _ = ur5_plant_run
     still = gp.SimulationResult(**{**res.__dict__, "u": res.u.copy()})
@@ -224,6 +296,12 @@ def test_gid_sim_identify_writes_its_files_and_refuses_a_task_config(tmp_path, c
     base = yaml.safe_load((tmp_path / "b" / "identified.yaml").read_text())["base_parameters"]
     assert rc == 0 and base["rank"] == 52 and "base parameters: 52 of 78" in out and "fitted bodies:" in out, out
     assert base["base"][0]["parameter"].startswith("armature(shoulder_pan_joint)")
+    rc = main(["identify", "--robot", "ur5", "--config", "ur5", "--duration", "4", "--out", str(tmp_path / "c"),
+               "--consistent"])  # fmt: skip
+    out = capsys.readouterr().out
+    data = yaml.safe_load((tmp_path / "c" / "identified.yaml").read_text())
+    assert rc == 0 and set(data["bodies"]) == set(data["joints"]) and data["bodies_consistency"]["consistent"], out
+    assert "physically consistent by construction" in out and "with the URDF's bodies" not in out, out
     with pytest.raises(SystemExit) as exc:  # argparse's own usage error
         main(["identify", "--robot", "ur5", "--config", "ur5", "--no-inertial", "--base-parameters"])
     assert exc.value.code == 2 and "not allowed with" in capsys.readouterr().err

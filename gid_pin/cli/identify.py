@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..config.config import load_config, load_model
 from ..config.task import is_task
+from ..dynamics.consistency import TOL
 from ..errors import GIDError
 from ..sim.output import write_json
 from ..studies import identify as idf
@@ -44,6 +45,10 @@ def parser() -> argparse.ArgumentParser:
     fit.add_argument("--base-parameters", action="store_true", help="fit the base parameters (Gautier and Khalil: the "
                      "combinations the torque determines) by least squares without the URDF as a prior; what the "
                      "URDF's bodies do not explain goes to the armature and friction")  # fmt: skip
+    fit.add_argument("--consistent", action="store_true", help="fit the bodies' inertial parameters so that each is a "
+                     "body (its pseudo-inertia positive semi-definite, Wensing et al. 2017), near the URDF's only "
+                     "where the torque does not say; identified.yaml then holds the bodies, and robot.identified "
+                     "gives a controller them too")  # fmt: skip
     p.add_argument("--force", action="store_true", help="replace a directory that holds another run")
     return p
 
@@ -89,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
     cfg, robot, res = _excitation_run(args, args.seed, Progress())
     out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_identify")
     with RunDir(out, owner(args), args.force, own=IDENTIFY_FILES) as rundir:
-        inertial = "none" if args.no_inertial else "base" if args.base_parameters else "prior"
+        inertial = ("none" if args.no_inertial else "base" if args.base_parameters else "consistent"
+                    if args.consistent else "prior")  # fmt: skip
         ident = idf.fit(res, robot, args.acceleration, inertial=inertial)
         _, _, held = _excitation_run(args, args.validation_seed, Progress())
         idf.validate(ident, held, robot)
@@ -112,14 +118,17 @@ def run(args: argparse.Namespace) -> int:
     v = ident.validation
     line = (f"held-out excitation (seed {args.validation_seed}): torque error {100 * v['relative_rms_error']:.2f} % "
             "of RMS")
-    if "relative_rms_error_urdf_bodies" in v:
+    if "relative_rms_error_urdf_bodies" in v and ident.body_parameters is None:
         line += f" ({100 * v['relative_rms_error_urdf_bodies']:.2f} % with the URDF's bodies, as robot.identified)"
     print(line)
-    if ident.consistency is not None:
-        bad = [j for j, v in ident.consistency.items() if v < 0]
+    if ident.body_parameters is not None:
+        print("fitted bodies: physically consistent by construction (identified.yaml: bodies); robot.identified "
+              "gives a controller them")  # fmt: skip
+    elif ident.consistency is not None:
+        bad = [j for j, v in ident.consistency.items() if v < -TOL]
         print("fitted bodies: physically consistent" if not bad else f"fitted bodies: no mass distribution has the "
-              f"parameters fitted for {', '.join(bad)} (identified.yaml: bodies_consistency); robot.identified takes "
-              "the URDF's bodies")  # fmt: skip
+              f"parameters fitted for {', '.join(bad)} (identified.yaml: bodies_consistency)", end="")
+        print("; robot.identified takes the URDF's bodies (--consistent gives it fitted ones)")
     if ident.base is not None:
         print(f"base parameters: {ident.base['rank']} of {ident.base['parameters']} (identified.yaml: base_parameters)")
     print(f"units: armature kg m^2, viscous N m s/rad, coulomb N m; {wall:.1f} s wall")

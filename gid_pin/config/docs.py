@@ -110,7 +110,7 @@ KEYS: dict[str, tuple[str, str]] = {
     'design.samples': ('`2000`', '`gid-sim design`: random samples before local refinement'),
     'design.seed': ('`0`', '`gid-sim design`: seed of the samples'),
     'robot.armature': ('`urdf`', "the drives' rotor inertia on M's diagonal (Pinocchio's `model.armature`) of the controller's model and the plant [kg m² or kg]: `urdf` (motor_inertia × gear_ratio² where the URDF's `<dynamics>` declares both, outside the standard; 0 elsewhere), `none`, a number, or one per joint"),
-    'robot.identified': ('none', "an `identified.yaml` written by `gid-sim identify` (relative to the config): each joint's armature, viscous and Coulomb friction, into the controller's model (not the simulated plant's)"),
+    'robot.identified': ('none', "an `identified.yaml` written by `gid-sim identify` (relative to the config): each joint's armature, viscous and Coulomb friction, and the bodies' inertial parameters where it holds them (`--consistent`), into the controller's model (not the simulated plant's)"),
     'task.frame': ('—', 'a task config (docs/task_space.md): the link of the URDF whose origin tracks `task.reference` (3 joints go to the task, the rest to `task.objectives`); a config with a `task` section has no `reference` section and runs the sampled loop'),
     'task.kind': ('`position`', '`position`: φ = e_xᵀ W e_x with e_x = x − x_r [m]; `pose`: the 6-D error e = (x − x_r, log3(R R_rᵀ)) [m, rad] with the orientation R_r held (`task.orientation`), the `gid` type only, on the Python law'),
     'task.origin': ('`world`', '`world`: the path\'s points in the world\'s axes [m]; `start`: relative to the frame\'s origin at `initial.q`'),

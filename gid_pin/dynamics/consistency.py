@@ -7,6 +7,10 @@ with these parameters exists if and only if the pseudo-inertia matrix
 mc_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz) is positive semi-definite; positive definite for a body that is not
 flat, a line or a point.  It contains m > 0, the inertia about the centre of mass positive definite and its
 triangle inequalities.  An identified body whose J has a negative eigenvalue is no body at all.
+
+The log-Cholesky parameters (Rucker and Wensing 2022) make every body of a fit one: J = U U^T with U upper
+triangular, its diagonal exp(z_1..z_4) and its six entries above z_5..z_10, ten unconstrained numbers whose every
+value is a physically consistent body (J positive definite) and every such body one value.
 """
 
 from __future__ import annotations
@@ -31,9 +35,61 @@ def consistency_margin(params: np.ndarray) -> float:
     return float(eig[0] / max(abs(eig[-1]), 1e-300))
 
 
-def physically_consistent(params: np.ndarray, tol: float = 1e-12) -> bool:
+#: a margin at least -TOL counts as consistent (rounding: a fit at the cone's edge ends at -1e-16)
+TOL = 1e-12
+
+
+def physically_consistent(params: np.ndarray, tol: float = TOL) -> bool:
     """True where J is positive semi-definite (to ``tol`` of its largest eigenvalue)."""
     return consistency_margin(params) >= -tol
 
 
-__all__ = ["consistency_margin", "physically_consistent", "pseudo_inertia"]
+#: U's entries above the diagonal, in the order of z_5..z_10
+_UPPER = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+
+
+def parameters_of_pseudo_inertia(J: np.ndarray) -> np.ndarray:
+    """The ten parameters of a pseudo-inertia J (the inverse of :func:`pseudo_inertia`: I = tr(Sigma) 1 - Sigma)."""
+    sigma = J[:3, :3]
+    inertia = np.trace(sigma) * np.eye(3) - sigma
+    return np.array([J[3, 3], J[0, 3], J[1, 3], J[2, 3], inertia[0, 0], inertia[0, 1], inertia[1, 1], inertia[0, 2],
+                     inertia[1, 2], inertia[2, 2]])  # fmt: skip
+
+
+def _upper(z: np.ndarray) -> np.ndarray:
+    U = np.diag(np.exp(z[:4]))
+    for (i, j), v in zip(_UPPER, z[4:], strict=True):
+        U[i, j] = v
+    return U
+
+
+def from_log_cholesky(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The ten parameters of the body whose log-Cholesky parameters are ``z`` (size 10), and their Jacobian in z
+    (10 x 10): dJ = dU U^T + U dU^T, linear in each entry of U."""
+    z = np.asarray(z, dtype=float)
+    U = _upper(z)
+    params = parameters_of_pseudo_inertia(U @ U.T)
+    jac = np.empty((10, 10))
+    for k in range(10):
+        dU = np.zeros((4, 4))
+        if k < 4:
+            dU[k, k] = U[k, k]
+        else:
+            dU[_UPPER[k - 4]] = 1.0
+        jac[:, k] = parameters_of_pseudo_inertia(dU @ U.T + U @ dU.T)
+    return params, jac
+
+
+def log_cholesky(params: np.ndarray, floor: float = 1e-6) -> np.ndarray:
+    """z of a body (the inverse of :func:`from_log_cholesky`); a body whose J is only semi-definite (a point mass, a
+    rod) or not at all is first moved to the nearest definite one with eigenvalues at least ``floor`` of the largest."""
+    J = pseudo_inertia(params)
+    w, V = np.linalg.eigh(J)
+    J = (V * np.maximum(w, floor * max(abs(w[-1]), 1e-300))) @ V.T
+    flip = np.eye(4)[::-1]
+    U = flip @ np.linalg.cholesky(flip @ J @ flip) @ flip  # J = U U^T, U upper triangular
+    return np.concatenate([np.log(np.diag(U)), [U[i, j] for i, j in _UPPER]])
+
+
+__all__ = ["TOL", "consistency_margin", "from_log_cholesky", "log_cholesky", "parameters_of_pseudo_inertia",
+           "physically_consistent", "pseudo_inertia"]

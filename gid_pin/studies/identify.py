@@ -27,6 +27,8 @@ prediction; the error's RMS over the torque's RMS, per joint and overall.
 What a controller takes from it (``robot.identified``): the armature and the friction; the bodies stay the URDF's
 (the change delta is written down, not applied: it is not kept physically consistent).  ``inertial="base"`` fits
 the base parameters of Gautier and Khalil instead (:mod:`gid_pin.dynamics.base_parameters`), without a prior.
+``inertial="consistent"`` fits bodies that are bodies (each pseudo-inertia positive semi-definite, through its
+log-Cholesky parameters, :mod:`gid_pin.dynamics.consistency`): those a controller takes too.
 """
 
 from __future__ import annotations
@@ -39,8 +41,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..dynamics.base_parameters import base_parameters, regressor, rigid_body_model, urdf_parameters
-from ..dynamics.consistency import consistency_margin
+from ..dynamics.base_parameters import BODY_PARAMETERS, base_parameters, regressor, rigid_body_model, urdf_parameters
+from ..dynamics.consistency import TOL, consistency_margin
 from ..dynamics.model import RobotModel
 from ..errors import GIDError
 from ..sim.result import SimulationResult
@@ -50,7 +52,7 @@ MIN_SPEED = 0.02
 #: how the acceleration is taken from the logged velocities
 ACCELERATIONS = ("difference", "savgol")
 #: how the bodies' inertial parameters are fitted (:func:`fit`)
-INERTIAL = ("prior", "base", "none")
+INERTIAL = ("prior", "base", "consistent", "none")
 
 
 class IdentificationError(GIDError):
@@ -84,6 +86,17 @@ class Identification:
     #: each fitted body's physical-consistency margin (:func:`gid_pin.dynamics.consistency.consistency_margin` of the
     #: URDF's parameters plus ``inertial``; < 0: no mass distribution has them), by joint, or None
     consistency: dict[str, float] | None = None
+    #: how the bodies were fitted (:data:`INERTIAL`); only a ``"consistent"`` fit's bodies go to identified.yaml
+    inertial_fit: str = "none"
+    #: a consistent fit's bodies by joint ({NAME: {m, mc_x, ..., I_zz}}: what ``robot.identified`` gives a
+    #: controller besides the joints), or None
+    body_parameters: dict[str, dict[str, float]] | None = None
+
+    def bodies(self, robot: RobotModel) -> np.ndarray | None:
+        """The fitted bodies' ten parameters each (n x 10: the URDF's plus ``inertial``), or None."""
+        if self.inertial is None:
+            return None
+        return urdf_parameters(robot)[: 10 * robot.nv].reshape(robot.nv, 10) + self.inertial
 
     def to_yaml_dict(self) -> dict[str, Any]:
         """identified.yaml's content: ``joints: {NAME: {armature, viscous, coulomb}}``, residuals, validation."""
@@ -97,11 +110,12 @@ class Identification:
                 j: [float(v) for v in row] for j, row in zip(self.joints, self.inertial, strict=True)},
             "validation": self.validation,
             **({"base_parameters": self.base} if self.base is not None else {}),
+            **({"bodies": self.body_parameters} if self.body_parameters is not None else {}),
             **({"bodies_consistency": {"margin": self.consistency,
-                                       "consistent": all(v >= 0 for v in self.consistency.values())}}
+                                       "consistent": all(v >= -TOL for v in self.consistency.values())}}
                if self.consistency is not None else {}),  # fmt: skip
             "units": {"armature": "kg m^2 (kg on a prismatic joint)", "viscous": "N m s/rad (N s/m)",
-                      "coulomb": "N m (N)"},
+                      "coulomb": "N m (N)", "bodies": "kg, kg m, kg m^2 about the joint's frame"},
         }  # fmt: skip
 
 
@@ -146,19 +160,25 @@ def rigid_body_torque(robot: RobotModel, x: np.ndarray, u: np.ndarray, a: np.nda
 #: columns): small, so that the data decides what it can and the URDF what it cannot (the first joints' rotor
 #: inertia and their link's moment about the axis are one column: without it their split is arbitrary)
 PRIOR = 1e-4
+#: the prior's weight in the physically consistent fit (``inertial="consistent"``): the consistency holds the
+#: bodies, the prior only settles what the torque does not determine (measured on a UR5 plant with masses x1.2:
+#: 1e-6 recovers the base parameters as well as ordinary least squares, 1e-4 holds them 3e-4 back)
+CONSISTENT_PRIOR = 1e-6
 #: the samples an inertial fit uses at most (every k-th tick; the regressor is 10 parameters a body)
 MAX_SAMPLES = 6000
 
 
 def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "difference", min_speed: float = MIN_SPEED,
-        inertial: bool | str = True, prior: float = PRIOR) -> Identification:  # fmt: skip
+        inertial: bool | str = True, prior: float | None = None) -> Identification:  # fmt: skip
     """The armature, viscous and Coulomb friction of every joint from one run (see the module's text).
 
     ``inertial``: ``True`` or ``"prior"``: fit each body's ten inertial parameters too (Pinocchio's
     ``computeJointTorqueRegressor``), kept near the URDF's by a ridge ``prior``, in one least-squares problem over
-    every joint; ``"base"``: fit the base parameters instead (:mod:`gid_pin.dynamics.base_parameters`) by ordinary
-    least squares, no prior, the combinations the data cannot split given the URDF's bodies; ``False`` or
-    ``"none"``: the URDF's rigid body is taken as it is and each joint is fitted alone.
+    every joint; ``"consistent"``: fit them so that every body is a body (its pseudo-inertia positive
+    semi-definite), near the URDF's by the weaker :data:`CONSISTENT_PRIOR` (a ``prior`` replaces it), its bodies
+    then in identified.yaml; ``"base"``: fit the base parameters instead (:mod:`gid_pin.dynamics.base_parameters`)
+    by ordinary least squares, no prior, the combinations the data cannot split given the URDF's bodies; ``False``
+    or ``"none"``: the URDF's rigid body is taken as it is and each joint is fitted alone.
     """
     if isinstance(inertial, bool):
         inertial = "prior" if inertial else "none"
@@ -184,12 +204,17 @@ def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "differenc
     else:
         if inertial == "base":
             theta, delta, base = _base_fit(robot, x, u, a, F, min_speed)
+        elif inertial == "consistent":
+            theta, delta = _consistent_fit(robot, x, u, a, F, min_speed, CONSISTENT_PRIOR if prior is None else prior)
         else:
-            theta, delta = _inertial_fit(robot, x, u, a, F, min_speed, prior)
-        ident = Identification({}, acceleration, base=base)
+            theta, delta = _inertial_fit(robot, x, u, a, F, min_speed, PRIOR if prior is None else prior)
+        ident = Identification({}, acceleration, base=base, inertial_fit=inertial)
         ident.inertial = delta  # the change of each body's ten parameters from the URDF's
-        bodies = urdf_parameters(robot)[: 10 * n].reshape(n, 10) + delta
+        bodies = ident.bodies(robot)
         ident.consistency = {j: consistency_margin(b) for j, b in zip(robot.joint_names, bodies, strict=True)}
+        if inertial == "consistent":  # the bodies a controller takes (robot.identified), by joint
+            ident.body_parameters = {j: dict(zip(BODY_PARAMETERS, (float(v) for v in b), strict=True))
+                             for j, b in zip(robot.joint_names, bodies, strict=True)}  # fmt: skip
     pred = predicted_torque_of(robot, theta, x, u, a, getattr(ident, "inertial", None))
     for j, name in enumerate(robot.joint_names):
         m = np.abs(u[:, j]) > min_speed
@@ -199,26 +224,101 @@ def fit(res: SimulationResult, robot: RobotModel, acceleration: str = "differenc
     return ident
 
 
-def _inertial_fit(robot, x, u, a, F, min_speed, prior):
-    """(armature, viscous, Coulomb) per joint (3 x n) and the bodies' parameter change (n x 10), one ridge
-    least-squares problem: tau = Y(q, u, a) (theta_urdf + delta) + I a + b u + c sign(u), |delta| kept small."""
+def _stacked(robot, x, u, a, F, min_speed):
+    """W (13 n columns) and F stacked over the ticks (every k-th, at most MAX_SAMPLES), the rows of the joints that
+    move; and theta_urdf's bodies (10 n)."""
     model = rigid_body_model(robot)
     data = model.createData()
-    n = robot.nv
     theta0 = np.concatenate([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
     every = max(1, len(u) // MAX_SAMPLES)
     rows, ys = [], []
     for k in range(0, len(u), every):
-        W = regressor(robot, model, data, x[k], u[k], a[k])
         m = np.abs(u[k]) > min_speed
-        rows.append(W[m])
-        ys.append(F[k][m] - (W[:, : 10 * n] @ theta0)[m])
-    A, y = np.vstack(rows), np.concatenate(ys)
-    sc = np.maximum(np.linalg.norm(A, axis=0), 1e-300)
+        rows.append(regressor(robot, model, data, x[k], u[k], a[k])[m])
+        ys.append(F[k][m])
+    return np.vstack(rows), np.concatenate(ys), theta0
+
+
+def _inertial_fit(robot, x, u, a, F, min_speed, prior):
+    """(armature, viscous, Coulomb) per joint (3 x n) and the bodies' parameter change (n x 10), one ridge
+    least-squares problem: tau = Y(q, u, a) (theta_urdf + delta) + I a + b u + c sign(u), |delta| kept small."""
+    return _ridge(*_stacked(robot, x, u, a, F, min_speed), robot.nv, prior)
+
+
+def _column_scale(A: np.ndarray) -> np.ndarray:
+    """Each column's norm, and the median of theirs for a column the torque never sees (zero at every tick, but
+    for rounding: its parameter then stays where the prior holds it, not rounding / 1e-300)."""
+    sc = np.linalg.norm(A, axis=0)
+    seen = sc > 1e-8 * sc.max()
+    return np.where(seen, sc, np.median(sc[seen]))
+
+
+def _ridge(A, F_rows, theta0, n, prior):
+    y = F_rows - A[:, : 10 * n] @ theta0
+    sc = _column_scale(A)
     ridge = np.zeros((10 * n, A.shape[1]))
     ridge[:, : 10 * n] = prior * math.sqrt(len(y)) * np.eye(10 * n)
     sol = np.linalg.lstsq(np.vstack([A / sc, ridge]), np.concatenate([y, np.zeros(10 * n)]), rcond=None)[0] / sc
     return sol[10 * n :].reshape(3, n), sol[: 10 * n].reshape(n, 10)
+
+
+def _consistent_fit(robot, x, u, a, F, min_speed, prior):
+    """(armature, viscous, Coulomb) per joint (3 x n) and the bodies' parameter change (n x 10) of the least-squares
+    fit whose every body is a body: each body's ten parameters those of its log-Cholesky parameters z
+    (:func:`gid_pin.dynamics.consistency.from_log_cholesky`, Rucker and Wensing 2022), the bodies kept near the URDF's
+    by a ridge ``prior`` (:data:`CONSISTENT_PRIOR`, 100 x weaker than the fit near them: it only settles what the
+    torque does not determine, such as the first joint's rotor inertia against its link's moment).  The joints'
+    armature and friction are not bounded (below 0 the data or the model is wrong; ``robot.identified`` reads it
+    as 0).  Nonlinear in z: Levenberg-Marquardt on the QR-reduced problem (R theta = Q^T F: 13 n rows, not the
+    ticks'), from two starts, the lower cost kept: the URDF's bodies and the ridge fit's (each made definite where it
+    is not, :func:`~gid_pin.dynamics.consistency.log_cholesky`), the ridge fit's joints.  A body whose best fit is
+    flat or a line ends at the cone's edge (margin ~0, z_k -> -inf), where the iteration crawls: one start can stop
+    on its evaluation budget far from the other's cost (measured on a UR5 plant: 1.6e-4 against 3.4e-7)."""
+    from scipy.optimize import least_squares
+
+    from ..dynamics.consistency import from_log_cholesky, log_cholesky
+
+    n = robot.nv
+    A, y, theta0 = _stacked(robot, x, u, a, F, min_speed)
+    sc = _column_scale(A)  # a column the torque never sees keeps a prior (a zero column of the Jacobian otherwise)
+    Q, R = np.linalg.qr(A / sc)
+    qy = Q.T @ y
+    w = prior * math.sqrt(len(y))
+    sb = sc[: 10 * n]
+    joints0, delta0 = _ridge(A, y, theta0, n, PRIOR)
+
+    def bodies(v):
+        parts = [from_log_cholesky(v[10 * i : 10 * i + 10]) for i in range(n)]
+        jac = np.zeros((10 * n, 10 * n))
+        for i, (_, d) in enumerate(parts):
+            jac[10 * i : 10 * i + 10, 10 * i : 10 * i + 10] = d
+        return np.concatenate([p for p, _ in parts]), jac
+
+    def residual(v):
+        b, _ = bodies(v)
+        return np.concatenate([R @ np.concatenate([b * sb, v[10 * n :]]) - qy, w * (b - theta0) * sb])
+
+    def jacobian(v):
+        _, d = bodies(v)
+        return np.vstack([np.hstack([R[:, : 10 * n] @ (sb[:, None] * d), R[:, 10 * n :]]),
+                          np.hstack([w * sb[:, None] * d, np.zeros((10 * n, 3 * n))])])  # fmt: skip
+
+    best = None
+    for start in (theta0, theta0 + delta0.ravel()):  # the URDF's bodies, and the ridge fit's made bodies
+        z0 = [log_cholesky(start[10 * i : 10 * i + 10]) for i in range(n)]
+        v0 = np.concatenate([*z0, joints0.ravel() * sc[10 * n :]])
+        with np.errstate(over="ignore", invalid="ignore"):  # a trial step far out; the iteration rejects it
+            sol = least_squares(residual, v0, jacobian, method="lm", x_scale=1.0, max_nfev=300 * n)
+        if np.isfinite(sol.cost) and (best is None or sol.cost < best.cost):
+            best = sol
+    if best is None:
+        raise IdentificationError("the physically consistent fit did not converge (a body's parameters are not "
+                                  "finite): fit without it, or with a longer excitation")  # fmt: skip
+    b, _ = bodies(best.x)
+    if not np.all(np.isfinite(b)):
+        raise IdentificationError("the physically consistent fit did not converge (a body's parameters are not "
+                                  "finite): fit without it, or with a longer excitation")  # fmt: skip
+    return (best.x[10 * n :] / sc[10 * n :]).reshape(3, n), (b - theta0).reshape(n, 10)
 
 
 def _base_fit(robot, x, u, a, F, min_speed):
@@ -347,6 +447,6 @@ def summary_dict(ident: Identification) -> dict[str, Any]:
     return {j: asdict(f) for j, f in ident.joints.items()}
 
 
-__all__ = ["ACCELERATIONS", "INERTIAL", "Identification", "IdentificationError", "JointFit", "MAX_SAMPLES",
-           "MIN_SPEED", "PRIOR", "fit", "plot", "predicted_torque_of", "predicted_torque", "rigid_body_model",
-           "rigid_body_torque", "samples", "summary_dict", "validate", "write_yaml"]  # fmt: skip
+__all__ = ["ACCELERATIONS", "CONSISTENT_PRIOR", "INERTIAL", "Identification", "IdentificationError", "JointFit",
+           "MAX_SAMPLES", "MIN_SPEED", "PRIOR", "fit", "plot", "predicted_torque_of", "predicted_torque",
+           "rigid_body_model", "rigid_body_torque", "samples", "summary_dict", "validate", "write_yaml"]  # fmt: skip
