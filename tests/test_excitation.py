@@ -53,3 +53,11 @@ def test_the_smoothstep():
     np.testing.assert_allclose(w, [0.0, 0.5, 1.0])
     np.testing.assert_allclose(d[[0, 2]], 0.0)
     np.testing.assert_allclose(dd[[0, 2]], 0.0)
+
+
+def test_its_vectorised_samples_are_its_calls(ref):
+    times = np.linspace(-0.5, 12.5, 301)
+    S = ref.samples(times)
+    for i in (0, 7, 150, 299, 300):
+        s = ref(float(times[i]))
+        np.testing.assert_allclose(S[i], np.stack([s.q, s.qd, s.qdd]), rtol=0, atol=1e-12)

@@ -148,7 +148,10 @@ def test_the_command_excludes_gravity(franky, tmp_path):
             plant.advance(robot.gravity(plant.q), 1e-3)
         assert np.max(np.abs(plant._last)) < 1e-9  # what went out: F - G(q), nothing
         assert np.max(np.abs(robot.coordinates(plant.q) - robot.coordinates(q0))) < 5e-3  # held by the robot's G
-        assert plant.t == pytest.approx(0.3, abs=1e-9)  # the robot's clock: 1 ms a tick
+        # the robot's clock: 1 ms a tick, and a period more for each the connection lost (a tick later than 1 ms:
+        # one in the suite's run of 2026-12-22, 0.301 s)
+        assert plant.t == pytest.approx(1e-3 * (300 + plant.lost_ticks), abs=1e-9), plant.lost_ticks
+        assert plant.lost_ticks <= 30, plant.lost_ticks  # held at 1 kHz, give or take a loaded machine
     finally:
         plant.close()
     assert "brought to rest" in plant.stopped

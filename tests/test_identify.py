@@ -302,6 +302,12 @@ def test_gid_sim_identify_writes_its_files_and_refuses_a_task_config(tmp_path, c
     data = yaml.safe_load((tmp_path / "c" / "identified.yaml").read_text())
     assert rc == 0 and set(data["bodies"]) == set(data["joints"]) and data["bodies_consistency"]["consistent"], out
     assert "physically consistent by construction" in out and "with the URDF's bodies" not in out, out
+    rc = main(["identify", "--robot", "ur5", "--config", "ur5", "--duration", "4", "--out", str(tmp_path / "o"),
+               "--optimise", "--no-inertial"])  # fmt: skip
+    out = capsys.readouterr().out
+    exc = json.loads((tmp_path / "o" / "identify.json").read_text())["excitation"]
+    assert rc == 0 and exc["optimised"] and exc["condition"] < exc["condition_before"], (exc, out)
+    assert f"optimised from {exc['condition_before']:.3g}" in out, out
     with pytest.raises(SystemExit) as exc:  # argparse's own usage error
         main(["identify", "--robot", "ur5", "--config", "ur5", "--no-inertial", "--base-parameters"])
     assert exc.value.code == 2 and "not allowed with" in capsys.readouterr().err

@@ -19,6 +19,8 @@ from ..dynamics.consistency import TOL
 from ..errors import GIDError
 from ..sim.output import write_json
 from ..studies import identify as idf
+from ..studies.optimal_excitation import optimise as optimise_excitation
+from ..studies.optimal_excitation import regressor_condition
 from .common import Parser, Progress, common_args, default_out, owner, urdf_path, write_files
 from .rundir import RunDir
 
@@ -37,6 +39,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--base-frequency", type=float, default=0.1, help="its base frequency [Hz] (default 0.1)")
     p.add_argument("--speed-fraction", type=float, default=0.4,
                    help="its largest joint speed, a fraction of the URDF's velocity limits (default 0.4)")
+    p.add_argument("--optimise", action="store_true", help="optimise the identification excitation's coefficients "
+                   "for the fit (Swevers et al. 1997: the least condition number of the base regressor along it, "
+                   "inside the same limits; the held-out excitation stays a draw)")  # fmt: skip
     p.add_argument("--acceleration", choices=idf.ACCELERATIONS, default="difference",
                    help="u_dot of a tick: the held torque's difference (default), or savgol for noisy data")
     fit = p.add_mutually_exclusive_group()
@@ -66,7 +71,7 @@ def _check(args) -> None:
         raise GIDError("--validation-seed: expected another seed than --seed (a held-out excitation)")
 
 
-def _excitation_run(args, seed: int, progress):
+def _excitation_run(args, seed: int, progress, optimise: bool = False):
     """The config's run with its reference the excitation of ``seed``, logged at every tick."""
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"simulation.duration={args.duration}"])
     if is_task(cfg):
@@ -79,30 +84,46 @@ def _excitation_run(args, seed: int, progress):
     cfg.cache.clear()
     cfg.validate_structure()
     robot = load_model(args.urdf, cfg)
-    res = cfg.build(robot).simulate(progress)
+    built = cfg.build(robot)
+    if optimise:  # the draw's coefficients optimised (the self-collision check of the config's excitation kept)
+        from ..config.reference import self_collision
+
+        drawn = built.controller.reference
+        opt = optimise_excitation(drawn, robot, collides=self_collision(robot, drawn.start)[0])
+        cfg.data["reference"]["coefficients"] = {"a": opt.raw[0].tolist(), "b": opt.raw[1].tolist()}
+        cfg.cache.clear()
+        built = cfg.build(robot)
+        ref = built.controller.reference
+        ref.condition, ref.condition_start, ref.backtracked = opt.condition, opt.condition_start, opt.backtracked
+    res = built.simulate(progress)
     if res.status != "ok":
         raise idf.IdentificationError(f"the excitation of seed {seed} did not finish ({res.status} at t = "
                                       f"{res.final_time:.6g} s: {res.message}); the arm must follow it: a slower one "
                                       "(--speed-fraction), or a controller that tracks it")  # fmt: skip
-    return cfg, robot, res
+    return cfg, robot, res, built.controller.reference
 
 
 def run(args: argparse.Namespace) -> int:
     _check(args)
     args.urdf = urdf_path(args)
     start = time.perf_counter()
-    cfg, robot, res = _excitation_run(args, args.seed, Progress())
+    cfg, robot, res, excitation = _excitation_run(args, args.seed, Progress(), args.optimise)
     out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_identify")
     with RunDir(out, owner(args), args.force, own=IDENTIFY_FILES) as rundir:
         inertial = ("none" if args.no_inertial else "base" if args.base_parameters else "consistent"
                     if args.consistent else "prior")  # fmt: skip
         ident = idf.fit(res, robot, args.acceleration, inertial=inertial)
-        _, _, held = _excitation_run(args, args.validation_seed, Progress())
+        _, _, held, _ = _excitation_run(args, args.validation_seed, Progress())
         idf.validate(ident, held, robot)
         wall = time.perf_counter() - start
+        cond = excitation.condition if args.optimise else regressor_condition(excitation, robot)
         meta = {**owner(args), "overrides": list(args.set), "duration_s": args.duration, "seed": args.seed,
                 "validation_seed": args.validation_seed, "plant": cfg.plant_spec(robot).engine,
-                "mjcf": cfg.plant_spec(robot).mjcf, "wall_time_s": wall}  # fmt: skip
+                "mjcf": cfg.plant_spec(robot).mjcf, "wall_time_s": wall,
+                "excitation": {"optimised": args.optimise, "condition": cond,
+                               "self_collision": excitation.self_collision,
+                               **({"condition_before": excitation.condition_start,
+                                   "backtracked": excitation.backtracked} if args.optimise else {})}}
 
         def write() -> None:
             idf.write_yaml(ident, rundir.file("identified.yaml"), meta)
@@ -131,6 +152,11 @@ def run(args: argparse.Namespace) -> int:
         print("; robot.identified takes the URDF's bodies (--consistent gives it fitted ones)")
     if ident.base is not None:
         print(f"base parameters: {ident.base['rank']} of {ident.base['parameters']} (identified.yaml: base_parameters)")
+    back = getattr(excitation, "backtracked", 1.0)
+    print(f"excitation: cond(W_b) {cond:.3g} along it (the base regressor's, columns normalised" + (
+        f"; optimised from {excitation.condition_start:.3g}" + (f", taken {back:g} of the way to the optimum, which "
+                                                                 "touched" if back < 1 else "") + ")"
+        if args.optimise else ")") + f"; self-collision {excitation.self_collision}")  # fmt: skip
     print(f"units: armature kg m^2, viscous N m s/rad, coulomb N m; {wall:.1f} s wall")
     print(f"wrote   {out / 'identified.yaml'}, {out / 'identify.json'}, {out / 'identify.png'}")
     print(f"use it: robot: {{identified: {out / 'identified.yaml'}}} in a config")

@@ -31,6 +31,7 @@ KEYS: dict[str, tuple[str, str]] = {
     'reference.seed': ('`0`', '`excitation`: the seed its coefficients are drawn from (the best conditioned of 8 draws is kept)'),
     'reference.ramp': ('`1`', '`excitation`: the time [s] it takes to ramp up from rest at the start, and down to it at the end'),
     'reference.margin': ('`0.1`', '`excitation`: how far [rad or m] it stays inside the joint limits'),
+    'reference.coefficients': ('—', '`excitation`: the series\' coefficients `{a: [[...]], b: [[...]]}`, one row a joint, one column a harmonic, scaled to the limits as a draw is (instead of the seed\'s draws; `gid-sim identify --optimise` gives its run those it optimised, docs/identify.md); refused where the arm would touch itself'),
     'reference.speed_fraction': ('`0.4`', '`excitation`: its largest joint speed, a fraction of the URDF\'s velocity limits'),
     'reference.start': ('—', '`quintic`: start coordinates [rad or m], or `start` (the run\'s start, as for `offset`)'),
     'reference.goal': ('—', '`quintic`: goal coordinates [rad or m]'),

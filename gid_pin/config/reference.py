@@ -21,7 +21,7 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "sinusoid": ("offset", "amplitude", "frequency", "phase"),
     "quintic": ("start", "goal", "duration", "t0"),
     "expression": ("expressions",),
-    "excitation": ("harmonics", "base_frequency", "seed", "ramp", "margin", "speed_fraction"),
+    "excitation": ("harmonics", "base_frequency", "seed", "ramp", "margin", "speed_fraction", "coefficients"),
     "csv": ("path",),
 }
 KEYS = ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v}))
@@ -76,10 +76,67 @@ def _excitation(cfg: ConfigData, robot: RobotModel, r: dict, start: np.ndarray |
                 raise cfg.error(f"reference.{name}", "a whole number " + (">= 1" if name == "harmonics" else ">= 0"), v)
             kw[name] = v
     duration = options(cfg).duration
+    start = np.asarray(start, dtype=float)
+    collides, unchecked = self_collision(robot, start)
     try:
-        return excitation(np.asarray(start, dtype=float), lo, hi, robot.velocity_limits(), duration, **kw)
+        if "coefficients" in r:
+            ref = _given(cfg, robot, r, start, lo, hi, duration, kw, collides)
+        else:
+            ref = excitation(start, lo, hi, robot.velocity_limits(), duration, **kw, collides=collides)
     except ParameterError as exc:
         raise cfg.error("reference", f"an excitation that fits the run ({exc})") from None
+    ref.self_collision = unchecked or "checked"  # what gid-sim identify reports
+    return ref
+
+
+def _given(cfg, robot, r, start, lo, hi, duration, kw, collides) -> Reference:
+    """reference.coefficients: {a, b}, n x harmonics each (``gid-sim identify --optimise`` writes them), scaled to
+    the limits as a draw is; refused where the arm would touch itself."""
+    from ..reference.excitation import fitted, grid_of, limits_room
+
+    c = r["coefficients"]
+    n = robot.nv
+    if not isinstance(c, dict) or set(c) != {"a", "b"}:
+        raise cfg.error("reference.coefficients", f"a mapping {{a, b}} of {n} rows of the harmonics each", c)
+    ab = []
+    for k in ("a", "b"):
+        try:
+            m = np.asarray(c[k], dtype=float)
+        except (TypeError, ValueError):
+            m = None
+        if m is None or m.ndim != 2 or m.shape[0] != n or m.shape[1] < 1 or not np.all(np.isfinite(m)):
+            raise cfg.error(f"reference.coefficients.{k}", f"{n} rows (one a joint) of finite numbers, one a harmonic",
+                            c[k])  # fmt: skip
+        ab.append(m)
+    if ab[0].shape != ab[1].shape or not np.any(ab[0]) and not np.any(ab[1]):
+        raise cfg.error("reference.coefficients", "a and b of the same shape, not all zero", c)
+    room, vmax = limits_room(start, lo, hi, robot.velocity_limits(), kw.get("margin", 0.1),
+                             kw.get("speed_fraction", 0.4))  # fmt: skip
+    grid = grid_of(duration)
+    ref = fitted(start, ab[0], ab[1], room, vmax, kw.get("base_frequency", 0.1), duration, kw.get("ramp", 1.0), grid)
+    hit = collides(grid, ref.samples(grid)[:, 0]) if collides is not None else None
+    if hit is not None:
+        raise cfg.error("reference.coefficients", "an excitation along which the arm does not touch itself",
+                        f"one that touches: {hit}")  # fmt: skip
+    ref.limits = (room, vmax)
+    return ref
+
+
+def self_collision(robot: RobotModel, start: np.ndarray):
+    """(a function of times and joint coordinates saying where they make the arm touch itself, None) from the
+    URDF's collision geometry (:mod:`gid_pin.dynamics.collision`), or (None, why it is not checked)."""
+    from ..dynamics.collision import SelfCollision
+
+    try:
+        check = SelfCollision(robot, start)
+    except ValueError as exc:
+        return None, f"not checked: {exc}"
+
+    def collides(times, xs):
+        hit = check.first(xs)
+        return None if hit is None else f"{hit.describe()} at t = {times[hit.index]:.3f} s"
+
+    return collides, None
 
 
 def reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = None) -> Reference:
@@ -162,4 +219,4 @@ def reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = Non
     return ExpressionReference(texts)
 
 
-__all__ = ["KEYS", "REFERENCE_KEYS", "reference"]
+__all__ = ["KEYS", "REFERENCE_KEYS", "reference", "self_collision"]

@@ -64,47 +64,100 @@ class FourierExcitation(Reference):
         wdd = ddup / r**2 * down - 2 * dup / r * ddown / r + up * dddown / r**2
         return w, wd, wdd
 
+    def samples(self, times: np.ndarray) -> np.ndarray:
+        """[q_r | q_r_dot | q_r_ddot] at each time (len(times), 3, n), vectorised: the same numbers as ``__call__``."""
+        t = np.asarray(times, dtype=float)[:, None, None]
+        wl = self._l[None, None, :]
+        s, c = np.sin(wl * t)[:, 0], np.cos(wl * t)[:, 0]  # (T, L)
+        D = s @ (self.a / self._l).T - c @ (self.b / self._l).T - self._d0
+        Dd = c @ self.a.T + s @ self.b.T
+        Ddd = -s @ (self.a * self._l).T + c @ (self.b * self._l).T
+        w = self._windows(t[:, 0, 0])
+        out = np.empty((len(t), 3, self.n))
+        out[:, 0] = self.start + w[:, :1] * D
+        out[:, 1] = w[:, 1:2] * D + w[:, :1] * Dd
+        out[:, 2] = w[:, 2:3] * D + 2 * w[:, 1:2] * Dd + w[:, :1] * Ddd
+        return out
+
+    def _windows(self, t: np.ndarray) -> np.ndarray:
+        """(w, w_dot, w_ddot) at each time (len(t), 3): :meth:`_window` over an array."""
+        if self.ramp == 0:
+            return np.column_stack([np.ones_like(t), np.zeros_like(t), np.zeros_like(t)])
+        r = self.ramp
+        up, dup, ddup = smoothstep(t / r)
+        down, ddown, dddown = smoothstep((self.duration - t) / r)
+        return np.column_stack([up * down, dup / r * down - up * ddown / r,
+                                ddup / r**2 * down - 2 * dup / r * ddown / r + up * dddown / r**2])  # fmt: skip
+
     def __call__(self, t: float) -> ReferenceSample:
         D, Dd, Ddd = self._series(float(t))
         w, wd, wdd = self._window(float(t))
         return ReferenceSample(self.start + w * D, wd * D + w * Dd, wdd * D + 2 * wd * Dd + w * Ddd)
 
 
-def excitation(start: np.ndarray, lower: np.ndarray, upper: np.ndarray, velocity: np.ndarray, duration: float,
-               seed: int = 0, harmonics: int = 5, base_frequency: float = 0.1, ramp: float = 1.0,
-               margin: float = 0.1, speed_fraction: float = 0.4, tries: int = 8) -> FourierExcitation:  # fmt: skip
-    """The excitation about ``start`` [rad or m] of the best conditioned of ``tries`` draws from ``seed``, inside
-    [lower + margin, upper - margin] and below ``speed_fraction`` of the velocity limits (inf: none; a joint
-    without a range swings 1 rad or m at most)."""
-    start = np.asarray(start, dtype=float)
-    n = start.size
+def limits_room(start: np.ndarray, lower: np.ndarray, upper: np.ndarray, velocity: np.ndarray, margin: float,
+                speed_fraction: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """How far each joint may swing from ``start`` inside [lower + margin, upper - margin] (1 where it has no
+    range) and how fast (``speed_fraction`` of the velocity limit; inf where none)."""
     room = np.minimum(start - (np.asarray(lower) + margin), (np.asarray(upper) - margin) - start)
     room = np.where(np.isfinite(room), room, 1.0)
     if np.any(room <= 0):
         j = int(np.argmin(room))
         raise ParameterError(f"excitation: joint {j} starts within {margin:g} of its limits: no room to excite it")
-    vmax = np.where(np.isfinite(velocity), speed_fraction * np.asarray(velocity), np.inf)
-    grid = np.linspace(0.0, duration, int(duration * 200) + 1)
+    return room, np.where(np.isfinite(velocity), speed_fraction * np.asarray(velocity), np.inf)
+
+
+def fitted(start: np.ndarray, a: np.ndarray, b: np.ndarray, room: np.ndarray, vmax: np.ndarray,
+           base_frequency: float, duration: float, ramp: float, grid: np.ndarray) -> FourierExcitation:  # fmt: skip
+    """The excitation of the coefficients ``a``, ``b`` scaled per joint to 95 % of its ``room`` and speed ``vmax``
+    on ``grid`` (any coefficients give one inside the limits)."""
+    S = FourierExcitation(start, a, b, base_frequency, duration, ramp).samples(grid)
+    scale = np.minimum(room / np.maximum(np.max(np.abs(S[:, 0] - start), axis=0), 1e-12),
+                       vmax / np.maximum(np.max(np.abs(S[:, 1]), axis=0), 1e-12))  # fmt: skip
+    scale = 0.95 * np.minimum(scale, 1e6)
+    return FourierExcitation(start, a * scale[:, None], b * scale[:, None], base_frequency, duration, ramp)
+
+
+def grid_of(duration: float) -> np.ndarray:
+    """The times the limits are checked at (200 a second)."""
+    return np.linspace(0.0, duration, int(duration * 200) + 1)
+
+
+def excitation(start: np.ndarray, lower: np.ndarray, upper: np.ndarray, velocity: np.ndarray, duration: float,
+               seed: int = 0, harmonics: int = 5, base_frequency: float = 0.1, ramp: float = 1.0,
+               margin: float = 0.1, speed_fraction: float = 0.4, tries: int = 8,
+               collides=None) -> FourierExcitation:  # fmt: skip
+    """The excitation about ``start`` [rad or m] of the best conditioned of ``tries`` draws from ``seed``, inside
+    [lower + margin, upper - margin] and below ``speed_fraction`` of the velocity limits (inf: none; a joint
+    without a range swings 1 rad or m at most).  ``collides``: a function of times (200 a second) and the joint
+    coordinates at them (rows) that says where the arm would touch itself (a description, or None); a draw that
+    touches is passed over for the next best, and where all do, :class:`ParameterError` says the first one's."""
+    start = np.asarray(start, dtype=float)
+    n = start.size
+    room, vmax = limits_room(start, lower, upper, velocity, margin, speed_fraction)
+    grid = grid_of(duration)
     rng = np.random.default_rng(seed)
-    best, best_cond = None, math.inf
+    draws = []
     for _ in range(tries):
         a, b = rng.uniform(-1, 1, (n, harmonics)), rng.uniform(-1, 1, (n, harmonics))
-        ref = FourierExcitation(start, a, b, base_frequency, duration, ramp)
-        S = ref.samples(grid)
-        scale = np.minimum(room / np.maximum(np.max(np.abs(S[:, 0] - start), axis=0), 1e-12),
-                           vmax / np.maximum(np.max(np.abs(S[:, 1]), axis=0), 1e-12))  # fmt: skip
-        scale = 0.95 * np.minimum(scale, 1e6)
-        ref = FourierExcitation(start, a * scale[:, None], b * scale[:, None], base_frequency, duration, ramp)
+        ref = fitted(start, a, b, room, vmax, base_frequency, duration, ramp, grid)
         S = ref.samples(grid)
         cond = 0.0
         for j in range(n):
             X = np.column_stack([S[:, 2, j], S[:, 1, j], np.sign(S[:, 1, j])])
             X = X / np.maximum(np.linalg.norm(X, axis=0), 1e-300)
             cond = max(cond, float(np.linalg.cond(X)))
-        if cond < best_cond:
-            best, best_cond = ref, cond
-    best.condition = best_cond  # the worst joint's condition number of its normalised regressor
-    return best
+        draws.append((cond, len(draws), ref))
+    first = None
+    for cond, _, ref in sorted(draws, key=lambda d: d[:2]):  # the best conditioned first
+        hit = collides(grid, ref.samples(grid)[:, 0]) if collides is not None else None
+        if hit is None:
+            ref.condition = cond  # the worst joint's condition number of its normalised regressor
+            ref.limits = (room, vmax)
+            return ref
+        first = first or hit
+    raise ParameterError(f"excitation: each of the {tries} draws of seed {seed} makes the arm touch itself (the best "
+                         f"conditioned: {first}): another seed, or less room (margin, speed_fraction)")  # fmt: skip
 
 
-__all__ = ["FourierExcitation", "excitation", "smoothstep"]
+__all__ = ["FourierExcitation", "excitation", "fitted", "grid_of", "limits_room", "smoothstep"]
