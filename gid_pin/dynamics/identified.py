@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -16,7 +17,7 @@ from .consistency import physically_consistent
 from .model import RobotModel
 
 
-def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[str, float]]:
+def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[str, Any]]:
     """identified.yaml's ``joints``: every joint of ``joint_names`` with finite armature, viscous and coulomb >= 0,
     each with its body's ten parameters (``body``: m, mc_x, ..., I_zz) where the file holds ``bodies``;
     :class:`GIDError` names the file and the key otherwise (a body that is no body too)."""
@@ -65,7 +66,7 @@ def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[
     return out
 
 
-def with_identified(robot: RobotModel, values: dict[str, dict[str, float]], source: str) -> RobotModel:
+def with_identified(robot: RobotModel, values: dict[str, dict[str, Any]], source: str) -> RobotModel:
     """A copy of ``robot`` whose armature, damping and friction are the identified ones, and its bodies where
     ``values`` hold them (every controller built on it uses them: CRBA, ABA, RNEA, and the compensation's model
     friction)."""
