@@ -25,3 +25,12 @@ def test_the_loop_benchmark_prints_a_row_per_shipped_sampled_config(capsys):
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ") and "[s]" not in line]
     assert [r.split("|")[1].strip() for r in rows] == ["rp_sampled", "ur5", "panda", "panda_task", "ur5_task"]
     assert all(r.split("|")[3].strip() == "compiled" for r in rows[:3])  # the joint-space default's fast path
+
+
+def test_the_identify_benchmark_prints_each_step(capsys):
+    main = runpy.run_path(str(ROOT / "benchmarks" / "bench_identify.py"))["main"]
+    assert main(["--quick"]) == 0
+    out = capsys.readouterr().out
+    assert "ur5 (6 joints), 4 s excitation" in out
+    assert all(s in out for s in ("build (draws, self-collision check)", "excitation's run", "fit, inertial=none",
+                                  "fit, inertial=base"))  # fmt: skip
