@@ -53,16 +53,9 @@ class FourierExcitation(Reference):
         return D, Dd, Ddd
 
     def _window(self, t: float) -> tuple[float, float, float]:
-        if self.ramp == 0:
-            return 1.0, 0.0, 0.0
-        up, dup, ddup = (float(x) for x in smoothstep(np.array(t / self.ramp)))
-        down, ddown, dddown = (float(x) for x in smoothstep(np.array((self.duration - t) / self.ramp)))
-        r = self.ramp
-        # w = up * down, the second factor's derivative in t carrying the sign of -1/r
-        w = up * down
-        wd = dup / r * down - up * ddown / r
-        wdd = ddup / r**2 * down - 2 * dup / r * ddown / r + up * dddown / r**2
-        return w, wd, wdd
+        """(w, w_dot, w_ddot) at one time (:meth:`_windows`)."""
+        w, wd, wdd = self._windows(np.array([float(t)]))[0]
+        return float(w), float(wd), float(wdd)
 
     def samples(self, times: np.ndarray) -> np.ndarray:
         """[q_r | q_r_dot | q_r_ddot] at each time (len(times), 3, n), vectorised: the same numbers as ``__call__``."""
@@ -86,6 +79,7 @@ class FourierExcitation(Reference):
         r = self.ramp
         up, dup, ddup = smoothstep(t / r)
         down, ddown, dddown = smoothstep((self.duration - t) / r)
+        # w = up * down, the second factor's derivative in t carrying the sign of -1/r
         return np.column_stack([up * down, dup / r * down - up * ddown / r,
                                 ddup / r**2 * down - 2 * dup / r * ddown / r + up * dddown / r**2])  # fmt: skip
 
