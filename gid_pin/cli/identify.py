@@ -10,17 +10,13 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 from pathlib import Path
 
-from ..config.config import load_config, load_model
-from ..config.task import is_task
 from ..dynamics.consistency import TOL
 from ..errors import GIDError
 from ..sim.output import write_json
 from ..studies import identify as idf
-from ..studies.optimal_excitation import optimise as optimise_excitation
-from ..studies.optimal_excitation import regressor_condition
+from ..studies.identify_run import IdentifyOptions, identify
 from .common import Parser, Progress, common_args, default_out, owner, urdf_path, write_files
 from .rundir import RunDir
 
@@ -42,8 +38,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--optimise", action="store_true", help="optimise the identification excitation's coefficients "
                    "for the fit (Swevers et al. 1997: the least condition number of the base regressor along it, "
                    "inside the same limits; the held-out excitation stays a draw)")  # fmt: skip
-    p.add_argument("--acceleration", choices=idf.ACCELERATIONS, default="difference",
-                   help="u_dot of a tick: the held torque's difference (default), or savgol for noisy data")
+    p.add_argument("--acceleration", choices=("auto", *idf.ACCELERATIONS), default="auto",
+                   help="u_dot of a tick: the held torque's difference, or savgol (a zero-phase Savitzky-Golay "
+                   "derivative) for noisy data; auto (default): savgol where the config's loop has sensor noise (its "
+                   "logs carry it), else difference")  # fmt: skip
     fit = p.add_mutually_exclusive_group()
     fit.add_argument("--no-inertial", action="store_true", help="take the URDF's bodies as they are (fit each joint "
                      "alone), instead of fitting their inertial parameters near the URDF's")  # fmt: skip
@@ -71,59 +69,22 @@ def _check(args) -> None:
         raise GIDError("--validation-seed: expected another seed than --seed (a held-out excitation)")
 
 
-def _excitation_run(args, seed: int, progress, optimise: bool = False):
-    """The config's run with its reference the excitation of ``seed``, logged at every tick."""
-    cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"simulation.duration={args.duration}"])
-    if is_task(cfg):
-        raise GIDError(f"{cfg.file}: gid-sim identify runs a joint-space excitation; this is a task config (a task: "
-                       "section): use a joint-space config of the same arm")  # fmt: skip
-    rate = cfg.options().control_rate
-    cfg.data.setdefault("simulation", {})["log_interval"] = 1.0 / rate
-    cfg.data["reference"] = {"type": "excitation", "seed": seed, "harmonics": args.harmonics,
-                             "base_frequency": args.base_frequency, "speed_fraction": args.speed_fraction}
-    cfg.cache.clear()
-    cfg.validate_structure()
-    robot = load_model(args.urdf, cfg)
-    built = cfg.build(robot)
-    if optimise:  # the draw's coefficients optimised (the self-collision check of the config's excitation kept)
-        from ..config.reference import self_collision
-
-        drawn = built.controller.reference
-        opt = optimise_excitation(drawn, robot, collides=self_collision(robot, drawn.start)[0])
-        cfg.data["reference"]["coefficients"] = {"a": opt.raw[0].tolist(), "b": opt.raw[1].tolist()}
-        cfg.cache.clear()
-        built = cfg.build(robot)
-        ref = built.controller.reference
-        ref.condition, ref.condition_start, ref.backtracked = opt.condition, opt.condition_start, opt.backtracked
-    res = built.simulate(progress)
-    if res.status != "ok":
-        raise idf.IdentificationError(f"the excitation of seed {seed} did not finish ({res.status} at t = "
-                                      f"{res.final_time:.6g} s: {res.message}); the arm must follow it: a slower one "
-                                      "(--speed-fraction), or a controller that tracks it")  # fmt: skip
-    return cfg, robot, res, built.controller.reference
-
-
 def run(args: argparse.Namespace) -> int:
     _check(args)
     args.urdf = urdf_path(args)
-    start = time.perf_counter()
-    cfg, robot, res, excitation = _excitation_run(args, args.seed, Progress(), args.optimise)
-    out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_identify")
+    inertial = ("none" if args.no_inertial else "base" if args.base_parameters else "consistent"
+                if args.consistent else "prior")  # fmt: skip
+    opts = IdentifyOptions(args.duration, args.seed, args.validation_seed, args.harmonics, args.base_frequency,
+                           args.speed_fraction, args.optimise, args.acceleration, inertial)  # fmt: skip
+    out = Path(args.out) if args.out else None
+    if out is None:
+        from ..config.config import load_config
+
+        out = default_out(load_config(args.config, list(args.set)), args.urdf, "_identify")
     with RunDir(out, owner(args), args.force, own=IDENTIFY_FILES) as rundir:
-        inertial = ("none" if args.no_inertial else "base" if args.base_parameters else "consistent"
-                    if args.consistent else "prior")  # fmt: skip
-        ident = idf.fit(res, robot, args.acceleration, inertial=inertial)
-        _, _, held, _ = _excitation_run(args, args.validation_seed, Progress())
-        idf.validate(ident, held, robot)
-        wall = time.perf_counter() - start
-        cond = excitation.condition if args.optimise else regressor_condition(excitation, robot)
-        meta = {**owner(args), "overrides": list(args.set), "duration_s": args.duration, "seed": args.seed,
-                "validation_seed": args.validation_seed, "plant": cfg.plant_spec(robot).engine,
-                "mjcf": cfg.plant_spec(robot).mjcf, "wall_time_s": wall,
-                "excitation": {"optimised": args.optimise, "condition": cond,
-                               "self_collision": excitation.self_collision,
-                               **({"condition_before": excitation.condition_start,
-                                   "backtracked": excitation.backtracked} if args.optimise else {})}}
+        done = identify(str(args.urdf), str(args.config), list(args.set), opts, Progress())
+        ident, robot, excitation, cond, wall = done.ident, done.robot, done.excitation, done.condition, done.wall_s
+        meta = {**owner(args), **done.meta}
 
         def write() -> None:
             idf.write_yaml(ident, rundir.file("identified.yaml"), meta)

@@ -400,15 +400,20 @@ def validate(ident: Identification, res: SimulationResult, robot: RobotModel,
     return ident.validation
 
 
-def write_yaml(ident: Identification, path: str | Path, meta: dict[str, Any]) -> None:
-    """identified.yaml (whole or absent): the fit, the validation, and ``meta`` (where it came from)."""
+def yaml_text(ident: Identification, meta: dict[str, Any]) -> str:
+    """identified.yaml's text: the fit, the validation, and ``meta`` (where it came from)."""
     import yaml
 
+    data = {**ident.to_yaml_dict(), "source": meta}
+    return ("# gid-sim identify: what the URDF does not say of each joint (robot.identified: this file)\n"
+            + yaml.safe_dump(data, sort_keys=False))
+
+
+def write_yaml(ident: Identification, path: str | Path, meta: dict[str, Any]) -> None:
+    """identified.yaml (whole or absent): :func:`yaml_text`."""
     from ..sim.output import atomic_write
 
-    data = {**ident.to_yaml_dict(), "source": meta}
-    atomic_write(Path(path), "# gid-sim identify: what the URDF does not say of each joint (robot.identified: this "
-                 "file)\n" + yaml.safe_dump(data, sort_keys=False))  # fmt: skip
+    atomic_write(Path(path), yaml_text(ident, meta))
 
 
 def plot(ident: Identification, joint_names: list[str], path: str | Path) -> None:
@@ -449,4 +454,5 @@ def summary_dict(ident: Identification) -> dict[str, Any]:
 
 __all__ = ["ACCELERATIONS", "CONSISTENT_PRIOR", "INERTIAL", "Identification", "IdentificationError", "JointFit",
            "MAX_SAMPLES", "MIN_SPEED", "PRIOR", "fit", "plot", "predicted_torque_of", "predicted_torque",
-           "rigid_body_model", "rigid_body_torque", "samples", "summary_dict", "validate", "write_yaml"]  # fmt: skip
+           "rigid_body_model", "rigid_body_torque", "samples", "summary_dict", "validate", "write_yaml",
+           "yaml_text"]  # fmt: skip

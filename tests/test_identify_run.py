@@ -1,0 +1,49 @@
+"""gid-sim identify's procedure (gid_pin/studies/identify_run.py): a noisy loop's logs carry its sensor noise, and
+the acceleration ``auto`` is then the Savitzky-Golay derivative; noise-free logs are the plant's state."""
+
+from __future__ import annotations
+
+import numpy as np
+import yaml
+from conftest import ROOT, RP_URDF
+
+from gid_pin.config.config import load_config, load_model
+from gid_pin.sim.imperfections import LoopOptions
+from gid_pin.studies.identify_run import IdentifyOptions, excitation_run, identified_text, identify, noisy, sensed
+
+RP_SAMPLED = str(ROOT / "configs" / "rp_sampled.yaml")
+
+
+def test_a_noisy_loops_logs_carry_its_noise_and_a_clean_loops_do_not():
+    opts = IdentifyOptions(duration=3.0)
+    _, robot, clean, _ = excitation_run(str(RP_URDF), RP_SAMPLED, [], opts, 0)
+    assert sensed(clean, robot, LoopOptions(), 0) is clean
+    loop = LoopOptions(noise_q=1e-3, noise_u=(1e-2, 2e-2), seed=4)
+    assert noisy(loop) and not noisy(LoopOptions())
+    logged = sensed(clean, robot, loop, 0)
+    dq, du = logged.q - clean.q, logged.u - clean.u
+    assert np.allclose(dq.std(axis=0), 1e-3, rtol=0.05) and abs(dq.mean()) < 1e-4
+    assert np.allclose(du.std(axis=0), [1e-2, 2e-2], rtol=0.05)
+    assert np.array_equal(logged.F, clean.F) and np.array_equal(logged.t, clean.t)  # the torque is the loop's own
+    again = sensed(clean, robot, loop, 0)
+    assert np.array_equal(again.q, logged.q)  # seeded
+    assert not np.array_equal(sensed(clean, robot, loop, 1).q, logged.q)  # the held-out excitation's draw differs
+    # the run through the config: the same noise is in what the fit reads
+    _, _, through, _ = excitation_run(str(RP_URDF), RP_SAMPLED, ["loop.noise_q=1e-3", "loop.noise_u=1e-2"], opts, 0)
+    assert np.allclose((through.u - clean.u).std(axis=0), 1e-2, rtol=0.2)
+
+
+def test_auto_takes_savgol_on_noisy_logs_and_the_difference_on_clean_ones():
+    opts = IdentifyOptions(duration=4.0)
+    clean = identify(str(RP_URDF), RP_SAMPLED, [], opts)
+    assert clean.meta["acceleration"] == "difference" and clean.meta["log_noise"] is False
+    assert clean.ident.validation["relative_rms_error"] < 1e-4  # the held torque's difference is exact
+    noisy_run = identify(str(RP_URDF), RP_SAMPLED, ["loop.noise_q=1e-4", "loop.noise_u=1e-3", "loop.seed=1"], opts)
+    assert noisy_run.meta["acceleration"] == "savgol" and noisy_run.meta["log_noise"] is True
+    err = noisy_run.ident.validation["relative_rms_error"]
+    assert 1e-4 < err < 0.05  # the noise is in the held-out logs too: measured, not zero
+    text = identified_text(noisy_run, {"urdf": "here"})
+    data = yaml.safe_load(text)
+    assert list(data["source"])[:2] == ["urdf", "overrides"] and data["source"]["acceleration"] == "savgol"
+    cfg = load_config(RP_SAMPLED, [])
+    assert set(data["joints"]) == set(load_model(str(RP_URDF), cfg).joint_names)
