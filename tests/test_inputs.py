@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from conftest import RP_CONFIG, RP_URDF
 
@@ -33,3 +35,15 @@ def test_a_plant_urdf_travels_and_the_config_is_pointed_at_its_copy(tmp_path):
 def test_a_missing_file_is_one_line():
     with pytest.raises(GIDError, match="nope.yaml: cannot be read"):
         InputFiles.read(RP_URDF, "nope.yaml")
+
+
+def test_a_text_is_written_once_under_its_hash(tmp_path):
+    from gid_pin.studies.inputs import materialise_text
+
+    a = materialise_text("identified.yaml", "joints: {}\n", tmp_path)
+    assert Path(a).name == "identified.yaml" and Path(a).read_text() == "joints: {}\n"
+    mtime = Path(a).stat().st_mtime_ns
+    assert materialise_text("identified.yaml", "joints: {}\n", tmp_path) == a and Path(a).stat().st_mtime_ns == mtime
+    b = materialise_text("identified.yaml", "joints: {j: {}}\n", tmp_path)
+    assert b != a and Path(b).read_text() == "joints: {j: {}}\n" and Path(a).read_text() == "joints: {}\n"
+    assert not [p for p in tmp_path.rglob(".*")]  # no temporary file left

@@ -20,7 +20,7 @@ def test_the_cases_are_the_issue_s_matrix():
     by_name = {c.name: c for c in cases("tool", 3.0, [87.0, 12.0])}
     assert "plant.payload={link: tool, mass: 1.0}" in by_name["payload_1kg"].overrides
     assert "plant.payload={link: tool, mass: 3}" in by_name["payload_rated"].overrides
-    assert "plant.payload={link: tool, mass: 3, at: 10}" in by_name["pickup"].overrides
+    assert "plant.payload={link: tool, mass: 3, at: 10}" in by_name["pickup"].events
     assert "simulation.control_rate=500" in by_name["nominal_500Hz"].overrides
     # friction of realistic size: viscous 0.5 % and Coulomb 1 % of each joint's effort limit
     assert "plant.coulomb_friction=[0.87, 0.12]" in by_name["friction"].overrides
@@ -32,7 +32,7 @@ def test_the_cases_are_the_issue_s_matrix():
     assert "plant.coulomb_velocity=0.001" in by_name["dry_friction"].overrides
     realistic = set(by_name["realistic"].overrides)
     assert set(by_name["armature"].overrides[1:]) < realistic and set(by_name["dry_friction"].overrides[1:]) < realistic
-    assert "plant.push={link: tool, force: [20, 0, 0], start: 5, duration: 0.2}" in by_name["push"].overrides
+    assert "plant.push={link: tool, force: [20, 0, 0], start: 5, duration: 0.2}" in by_name["push"].events
     # without a rated payload or effort limits, the cases that need them are left out
     names = {c.name for c in cases("tool")}
     assert not {"payload_rated", "friction", "armature", "dry_friction", "realistic"} & names and "pickup" in names

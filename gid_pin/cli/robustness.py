@@ -25,6 +25,9 @@ from .common import (
 )
 from .rundir import RunDir
 
+#: what robustness writes (identified/: with --identify)
+ROBUSTNESS_FILES = ("robustness.json", "robustness.md", "robustness.png", "identified")
+
 
 def parser() -> argparse.ArgumentParser:
     from ..studies.robustness import CASE_NAMES, DEFAULT_CONTROLLERS, DEFAULT_TASK_CONTROLLERS
@@ -42,6 +45,11 @@ def parser() -> argparse.ArgumentParser:
                    f"task config {','.join(DEFAULT_TASK_CONTROLLERS)})")  # fmt: skip
     p.add_argument("--cases", help="comma-separated case names (default: every case the arm can size: "
                    f"{', '.join(CASE_NAMES)})")  # fmt: skip
+    p.add_argument("--identify", action="store_true", help="identify each case's arm first (gid-sim identify "
+                   "--consistent on the case's plant, without its push or pick-up) and give every controller of the "
+                   "case that model (robot.identified); the files go to OUT/identified/")  # fmt: skip
+    p.add_argument("--identify-duration", type=float, default=30.0,
+                   help="each identification excitation's length [s] (default 30)")
     executor_args(p)
     return p
 
@@ -90,14 +98,44 @@ def run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config, [*args.set, "simulation.mode=sampled", f"plant.engine={engine}"])
     spec = cfg.build(robot)
     spec.make_plant()
-    specs = make_specs(str(Path(args.urdf).resolve()), str(Path(args.config).resolve()), last_link(robot),
-                       args.duration, engine, controllers, case_names, args.set,
-                       InputFiles.read(args.urdf, args.config, cfg.plant_urdf), cfg.rated_payload,
-                       robot.effort_limits().tolist())  # fmt: skip
+    urdf_abs, config_abs = str(Path(args.urdf).resolve()), str(Path(args.config).resolve())
+    files = InputFiles.read(args.urdf, args.config, cfg.plant_urdf)
+    specs = make_specs(urdf_abs, config_abs, last_link(robot), args.duration, engine, controllers, case_names,
+                       args.set, files, cfg.rated_payload, robot.effort_limits().tolist())  # fmt: skip
+    if args.identify and task:
+        raise GIDError(f"--identify: {cfg.file} is a task config (a task: section); gid-sim identify runs a "
+                       "joint-space excitation: identify with a joint-space config of the arm and give the task "
+                       "config robot.identified")  # fmt: skip
+    if args.identify and not (args.identify_duration > 2.5 and args.identify_duration <= MAX_DURATION):
+        raise GIDError(f"--identify-duration: expected a time > 2.5 [s] and at most {MAX_DURATION:g}, got "
+                       f"{args.identify_duration}")  # fmt: skip
     out = Path(args.out) if args.out else default_out(cfg, args.urdf, "_robustness")
-    with RunDir(out) as rundir:
-        outcomes = pool.map(guarded(run_cell), specs)
-        result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes, "e_x" if task else "e_q")
+    # a directory holds one matrix: the files of an earlier one (identified/ of an earlier --identify) are not kept
+    with RunDir(out, own=ROBUSTNESS_FILES) as rundir:
+        identified = None
+        if args.identify:
+            from dataclasses import replace
+
+            from ..studies.robustness import cases
+            from ..studies.robustness_identify import (
+                MATRIX_IDENTIFY,
+                given_identified,
+                identify_cell,
+                identify_specs,  # fmt: skip
+            )
+
+            chosen = [c for c in cases(last_link(robot), cfg.rated_payload, robot.effort_limits().tolist())
+                      if c.name in case_names]  # fmt: skip
+            opts = replace(MATRIX_IDENTIFY, duration=args.identify_duration)
+            id_specs = identify_specs(urdf_abs, config_abs, chosen, args.set, engine, files, opts)
+            identified = pool.map(guarded(identify_cell), id_specs)
+            ready, failed = given_identified(specs, identified)
+            ran = {o.index: o for o in pool.map(guarded(run_cell), ready)}
+            outcomes = [ran.get(s.index) or failed[s.index] for s in specs]
+        else:
+            outcomes = pool.map(guarded(run_cell), specs)
+        result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes, "e_x" if task else "e_q",
+                                  [i.summary() for i in identified] if identified is not None else None)  # fmt: skip
         table = markdown(result)
 
         def write() -> None:
@@ -105,6 +143,10 @@ def run(args: argparse.Namespace) -> int:
                                                         "overrides": list(args.set), **result.to_dict()})  # fmt: skip
             atomic_write(rundir.file("robustness.md"), table)
             plot(result, rundir.file("robustness.png"))
+            for i in identified or ():
+                for case in i.cases if i.text is not None else ():
+                    rundir.file("identified").mkdir(exist_ok=True)
+                    atomic_write(rundir.file(f"identified/{case}.yaml"), i.text)
 
         write_files(rundir, out, write)
     print(table, end="")
@@ -113,8 +155,9 @@ def run(args: argparse.Namespace) -> int:
     for o in outcomes:
         if not o.bounded:
             print(f"failed: {o.controller} {o.case} at t = {o.failure_time:.6g} s: {o.message}")
-    print(f"wrote   {out / 'robustness.json'}, {out / 'robustness.md'}, {out / 'robustness.png'}")
+    print(f"wrote   {out / 'robustness.json'}, {out / 'robustness.md'}, {out / 'robustness.png'}"
+          + (f", {out / 'identified'}/CASE.yaml" if identified and any(i.text for i in identified) else ""))
     return 0
 
 
-__all__ = ["parser", "run"]
+__all__ = ["ROBUSTNESS_FILES", "parser", "run"]

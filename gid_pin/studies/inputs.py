@@ -77,4 +77,20 @@ class InputFiles:
         return str(d / self.urdf_name), str(d / self.config_name), extra
 
 
-__all__ = ["InputFiles"]
+def materialise_text(name: str, text: str, root: str | os.PathLike | None = None) -> str:
+    """Write ``text`` (once) as ``name`` in a directory named after its SHA-256 under ``root`` (default: the system's
+    temporary directory), as :meth:`InputFiles.materialise` does; its path."""
+    base = Path(root) if root is not None else Path(tempfile.gettempdir()) / "gid_pin_inputs"
+    data = text.encode()
+    d = base / hashlib.sha256(name.encode() + b"\0" + data).hexdigest()[:24]
+    path = d / name
+    if not path.is_file():
+        d.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=d)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)  # another worker writing the same bytes at once writes the same file
+    return str(path)
+
+
+__all__ = ["InputFiles", "materialise_text"]

@@ -32,7 +32,7 @@ from ..config.task import TASK_COMPENSATIONS, TASK_CONTROLLER_TYPES
 from ..control.baselines import CONTROLLER_TYPES
 from ..control.compensation import COMPENSATIONS
 from ..errors import GIDError
-from .inputs import InputFiles
+from .inputs import InputFiles, materialise_text
 
 #: the times at which |e_q| is reported [s]
 REPORT_TIMES = (1.0, 5.0, 10.0, 20.0, 30.0)
@@ -61,7 +61,13 @@ DRY_COULOMB_FRACTION, DRY_VISCOUS_FRACTION, DRY_VELOCITY = 0.013, 0.0025, 1e-3
 class Case:
     name: str
     description: str
-    overrides: tuple[str, ...]
+    overrides: tuple[str, ...]  #: the case's arm and loop
+    #: what happens during a run (the push, the pick-up): a run's overrides too, not the arm an identification sees
+    events: tuple[str, ...] = ()
+
+    @property
+    def run_overrides(self) -> tuple[str, ...]:
+        return (*self.overrides, *self.events)
 
 
 def _flow(values) -> str:
@@ -110,10 +116,10 @@ def cases(payload_link: str, rated_payload: float | None = None,
     out.append(Case("com_shift", "every centre of mass moved 1 cm", (r + "1000", f"plant.com_shift={COM_SHIFT:g}")))
     push = f"{{link: {payload_link}, force: {_flow(PUSH_FORCE)}, start: {PUSH_START:g}, duration: {PUSH_DURATION:g}}}"
     out.append(Case("push", f"{PUSH_FORCE[0]:g} N push on {payload_link}, {PUSH_DURATION:g} s at {PUSH_START:g} s",
-                    (r + "1000", f"plant.push={push}")))  # fmt: skip
+                    (r + "1000",), (f"plant.push={push}",)))  # fmt: skip
     mass = rated_payload if rated_payload is not None else 1.0
     out.append(Case("pickup", f"{mass:g} kg picked up at {PICKUP_AT:g} s",
-                    (r + "1000", f"plant.payload={{link: {payload_link}, mass: {mass:g}, at: {PICKUP_AT:g}}}")))
+                    (r + "1000",), (f"plant.payload={{link: {payload_link}, mass: {mass:g}, at: {PICKUP_AT:g}}}",)))
     out += [
         Case("saturation", "torque saturated at the effort limits", (r + "1000", "loop.saturation=true")),
         Case("delay_1", "one tick of delay", (r + "1000", "loop.delay=1")),
@@ -179,6 +185,8 @@ class RobustnessSpec:
     case: str
     duration: float
     files: InputFiles | None = field(default=None, repr=False)  #: the URDF and config bytes (else read urdf, config)
+    #: an identified.yaml's text the cell's controller takes (robot.identified: ``gid-sim robustness --identify``)
+    identified: str | None = field(default=None, repr=False)
 
     def failed(self, message: str) -> RobustnessOutcome:
         """The outcome of this cell when it raised instead of finishing: not bounded, nothing measured."""
@@ -186,10 +194,11 @@ class RobustnessSpec:
 
     def inputs(self) -> tuple[str, str, list[str]]:
         """Paths of the URDF and config on this machine, and the overrides (the spec's, then the copies')."""
+        extra = [f"robot.identified={materialise_text('identified.yaml', self.identified)}"] if self.identified else []
         if self.files is None:
-            return self.urdf, self.config, list(self.overrides)
-        urdf, config, extra = self.files.materialise()
-        return urdf, config, [*self.overrides, *extra]
+            return self.urdf, self.config, [*self.overrides, *extra]
+        urdf, config, copies = self.files.materialise()
+        return urdf, config, [*self.overrides, *copies, *extra]
 
 
 def _nothing_ran(spec: RobustnessSpec, message: str, effort: list[float]) -> RobustnessOutcome:
@@ -290,7 +299,7 @@ def make_specs(urdf: str, config: str, payload_link: str, duration: float, engin
     specs = []
     for ctrl in controllers:
         for case in chosen:
-            specs.append(RobustnessSpec(len(specs), urdf, config, tuple(base + list(case.overrides)), ctrl,
+            specs.append(RobustnessSpec(len(specs), urdf, config, tuple(base + list(case.run_overrides)), ctrl,
                                         case.name, float(duration), files))  # fmt: skip
     return specs
 
@@ -302,6 +311,8 @@ class RobustnessResult:
     duration: float
     outcomes: list[RobustnessOutcome]
     error: str = "e_q"  #: what the outcomes' errors are: ``e_q`` [rad, m], or a task config's ``e_x`` [m]
+    #: ``--identify``: each identification's summary (its cases, held-out error, joints), else None
+    identified: list[dict[str, Any]] | None = None
 
     def bounded_counts(self) -> dict[str, tuple[int, int]]:
         """Per controller: (bounded runs, runs)."""
@@ -315,13 +326,14 @@ class RobustnessResult:
     def from_dict(cls, data: dict[str, Any]) -> RobustnessResult:
         """The result back from its robustness.json."""
         return cls(data["robot"], data["engine"], data["duration"], [RobustnessOutcome(**o) for o in data["outcomes"]],
-                   data.get("error", "e_q"))  # fmt: skip
+                   data.get("error", "e_q"), data.get("identified"))  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         return {"robot": self.robot, "engine": self.engine, "duration": self.duration, "error": self.error,
                 "report_times": list(REPORT_TIMES), "tail": TAIL,
                 "bounded": {k: {"bounded": b, "runs": n} for k, (b, n) in self.bounded_counts().items()},
-                "outcomes": [asdict(o) for o in self.outcomes]}  # fmt: skip
+                "outcomes": [asdict(o) for o in self.outcomes],
+                **({"identified": self.identified} if self.identified is not None else {})}  # fmt: skip
 
 
 def failure_cause(message: str) -> str:
@@ -367,6 +379,14 @@ def markdown(result: RobustnessResult) -> str:
     lines.append(f"Bounded runs: {counts}.")
     off = [f"{o.controller} {o.case}" for o in result.outcomes if o.bounded and o.on_track is False]
     lines.append(f"Off-track (the tail past simulation.tolerance): {', '.join(off) if off else 'none'}.")
+    if result.identified is not None:
+        lines += ["", "Each case's arm identified first (--identify: gid-sim identify --consistent on the case's "
+                  "plant, its file robot.identified of every controller of the case):", "",
+                  "| cases | held-out torque error / RMS | wall [s] |", "|---|---|---|"]  # fmt: skip
+        for i in result.identified:
+            err = (f"{100 * i['held_out_relative_rms_error']:.2f} %" if i["identified"]
+                   else f"**failed** ({i['message'][:80]})")  # fmt: skip
+            lines.append(f"| {', '.join(i['cases'])} | {err} | {_g(i['wall_time_s'])} |")
     return "\n".join(lines) + "\n"
 
 
