@@ -47,3 +47,21 @@ def test_auto_takes_savgol_on_noisy_logs_and_the_difference_on_clean_ones():
     assert list(data["source"])[:2] == ["urdf", "overrides"] and data["source"]["acceleration"] == "savgol"
     cfg = load_config(RP_SAMPLED, [])
     assert set(data["joints"]) == set(load_model(str(RP_URDF), cfg).joint_names)
+
+
+def test_gid_sim_identify_says_its_logs_carry_the_noise(tmp_path, capsys):
+    import json
+
+    from gid_pin.cli import main
+
+    argv = ["identify", "--urdf", str(RP_URDF), "--config", RP_SAMPLED, "--duration", "3", "--out", str(tmp_path / "n"),
+            "--set", "loop.noise_u=1e-3"]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "logs: q and u with the loop's sensor noise (loop.noise_q, loop.noise_u); u_dot by savgol" in out
+    data = json.loads((tmp_path / "n" / "identify.json").read_text())
+    assert data["acceleration"] == "savgol" and data["log_noise"] is True
+    assert main(["identify", "--urdf", str(RP_URDF), "--config", RP_SAMPLED, "--duration", "3", "--out",
+                 str(tmp_path / "c")]) == 0  # fmt: skip
+    assert "logs:" not in capsys.readouterr().out
+    assert json.loads((tmp_path / "c" / "identify.json").read_text())["acceleration"] == "difference"

@@ -118,6 +118,9 @@ def run(args: argparse.Namespace) -> int:
         f"; optimised from {excitation.condition_start:.3g}" + (f", taken {back:g} of the way to the optimum, which "
                                                                  "touched" if back < 1 else "") + ")"
         if args.optimise else ")") + f"; self-collision {excitation.self_collision}")  # fmt: skip
+    if meta["log_noise"]:
+        print("logs: q and u with the loop's sensor noise (loop.noise_q, loop.noise_u); u_dot by "
+              f"{meta['acceleration']}")
     print(f"units: armature kg m^2, viscous N m s/rad, coulomb N m; {wall:.1f} s wall")
     print(f"wrote   {out / 'identified.yaml'}, {out / 'identify.json'}, {out / 'identify.png'}")
     print(f"use it: robot: {{identified: {out / 'identified.yaml'}}} in a config")

@@ -384,7 +384,7 @@ def markdown(result: RobustnessResult) -> str:
                   "plant, its file robot.identified of every controller of the case):", "",
                   "| cases | held-out torque error / RMS | wall [s] |", "|---|---|---|"]  # fmt: skip
         for i in result.identified:
-            err = (f"{100 * i['held_out_relative_rms_error']:.2f} %" if i["identified"]
+            err = (f"{100 * i['held_out_relative_rms_error']:.3g} %" if i["identified"]
                    else f"**failed** ({i['message'][:80]})")  # fmt: skip
             lines.append(f"| {', '.join(i['cases'])} | {err} | {_g(i['wall_time_s'])} |")
     return "\n".join(lines) + "\n"
