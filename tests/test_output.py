@@ -70,3 +70,16 @@ def test_the_verdict_judges_the_tail_against_the_tolerance():
     assert s["status"] == "off-track" and s["verdict"]["within"] is False and "worst: b" in s["message"]
     res.status = "diverged"
     assert not judge(res, 10.0).within and summary(res, tolerance=10.0)["status"] == "diverged"
+
+
+def test_a_run_that_stopped_before_its_first_record_has_empty_arrays():
+    """A controller that fails at the first tick (a model with NaN in it) logs no record: the result is empty arrays
+    of the joint part, not a KeyError of the part it never started."""
+    from conftest import RP_URDF
+
+    from gid_pin.dynamics.model import load_urdf
+    from gid_pin.sim.result import Log
+
+    robot = load_urdf(RP_URDF)
+    res = Log(robot).result("diverged", "the controller refused at t = 0 s", 0, 0.0)
+    assert res.status == "diverged" and res.q.shape == (0, 2) and res.u_r.shape == (0, 2) and res.t.shape == (0,)

@@ -338,10 +338,11 @@ class Log:
         n = self.robot.nv
         r = self.rows
 
-        def arr(key: str, width: int | None = n) -> np.ndarray:
+        def arr(key: str, width: int | None = n) -> np.ndarray:  # a run that stopped before its first record has none
+            rows = r.get(key, [])
             if width is None:
-                return np.array(r[key], dtype=float).reshape(-1)
-            return np.array(r[key], dtype=float).reshape(-1, width) if r[key] else np.zeros((0, width))
+                return np.array(rows, dtype=float).reshape(-1)
+            return np.array(rows, dtype=float).reshape(-1, width) if rows else np.zeros((0, width))
 
         joint = self.kind != "task"
         part = (lambda k, w=n: arr(k, w)) if joint else (lambda k, w=n: None)  # noqa: E731
