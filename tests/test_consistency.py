@@ -12,6 +12,7 @@ import gid_pin as gp
 from gid_pin.dynamics.consistency import (
     consistency_margin,
     from_log_cholesky,
+    inertia,
     log_cholesky,
     physically_consistent,
     pseudo_inertia,
@@ -75,3 +76,19 @@ def test_a_point_mass_is_moved_to_the_nearest_definite_body():
     back = from_log_cholesky(log_cholesky(p))[0]
     assert consistency_margin(back) == pytest.approx(1e-6, rel=1e-6)
     np.testing.assert_allclose(back, p, atol=1e-5 * np.abs(p).max())
+
+
+def test_a_massless_bodys_inertia_is_finite_and_a_bodys_is_pinocchios():
+    """A fit can drive a body's mass to exactly 0 (the UR5's wrist 3 under masses x0.8: its exponent to -inf), its
+    first moments left at 1e-14; Pinocchio's c = h / m is then NaN.  inertia() keeps the rotational inertia about
+    the origin, m = 0 and c = 0; a body with mass is Pinocchio's to the last bit."""
+    import pinocchio as pin
+
+    body = _params(2.0, [0.1, -0.05, 0.2], np.diag([0.02, 0.03, 0.04]))
+    assert np.array_equal(inertia(body).toDynamicParameters(), pin.Inertia.FromDynamicParameters(body)
+                          .toDynamicParameters())  # fmt: skip
+    massless = np.array([0.0, 5.6e-14, -9.6e-14, 1.2e-15, 1.4e-3, 2.9e-8, 1.37e-2, -1.1e-7, -3.2e-8, 1.47e-2])
+    assert not np.all(np.isfinite(pin.Inertia.FromDynamicParameters(massless).toDynamicParameters()))
+    got = inertia(massless).toDynamicParameters()
+    assert np.all(np.isfinite(got)) and got[0] == 0 and np.array_equal(got[1:4], np.zeros(3))
+    assert np.allclose(got[4:], massless[4:], rtol=0, atol=1e-18)

@@ -16,6 +16,12 @@ value is a physically consistent body (J positive definite) and every such body 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
+
+#: a body lighter than this [kg] is massless (a fit along a direction the torque does not see can drive a mass to
+#: exactly 0, its log-Cholesky exponent to -inf): :func:`inertia` drops its first moments, which its consistency
+#: bounds by sqrt(m), instead of dividing them by m
+MASSLESS = 1e-9
 
 
 def pseudo_inertia(params: np.ndarray) -> np.ndarray:
@@ -33,6 +39,17 @@ def consistency_margin(params: np.ndarray) -> float:
     """The smallest eigenvalue of J over its largest [-]: >= 0 for a physically consistent body, < 0 for none."""
     eig = np.linalg.eigvalsh(pseudo_inertia(params))
     return float(eig[0] / max(abs(eig[-1]), 1e-300))
+
+
+def inertia(params: np.ndarray) -> pin.Inertia:
+    """Pinocchio's inertia of the ten parameters (``Inertia.FromDynamicParameters``: c = h / m, the rotational
+    inertia moved to the centre of mass), and of a massless body (m <= :data:`MASSLESS`) its rotational inertia about
+    the origin with m = 0 and c = 0, where the division would give NaN (m = 0) or an arbitrary c."""
+    p = np.asarray(params, dtype=float)
+    if p[0] > MASSLESS:
+        return pin.Inertia.FromDynamicParameters(p)
+    ixx, ixy, iyy, ixz, iyz, izz = p[4:]
+    return pin.Inertia(0.0, np.zeros(3), np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]))
 
 
 #: a margin at least -TOL counts as consistent (rounding: a fit at the cone's edge ends at -1e-16)
@@ -91,5 +108,5 @@ def log_cholesky(params: np.ndarray, floor: float = 1e-6) -> np.ndarray:
     return np.concatenate([np.log(np.diag(U)), [U[i, j] for i, j in _UPPER]])
 
 
-__all__ = ["TOL", "consistency_margin", "from_log_cholesky", "log_cholesky", "parameters_of_pseudo_inertia",
-           "physically_consistent", "pseudo_inertia"]
+__all__ = ["MASSLESS", "TOL", "consistency_margin", "from_log_cholesky", "inertia", "log_cholesky",
+           "parameters_of_pseudo_inertia", "physically_consistent", "pseudo_inertia"]

@@ -9,11 +9,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import GIDError
 from .base_parameters import BODY_PARAMETERS
-from .consistency import physically_consistent
+from .consistency import inertia, physically_consistent
 from .model import RobotModel
 
 
@@ -78,7 +77,7 @@ def with_identified(robot: RobotModel, values: dict[str, dict[str, Any]], source
     for j in names:
         if "body" in values[j]:
             i = model.getJointId(j)
-            model.inertias[i] = pin.Inertia.FromDynamicParameters(np.array(values[j]["body"]))
+            model.inertias[i] = inertia(np.array(values[j]["body"]))
     out = RobotModel(model, robot.source, robot.package_dirs)
     out.model.gravity = robot.model.gravity
     out.identified = source

@@ -42,7 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..dynamics.base_parameters import BODY_PARAMETERS, base_parameters, regressor, rigid_body_model, urdf_parameters
-from ..dynamics.consistency import TOL, consistency_margin
+from ..dynamics.consistency import TOL, consistency_margin, inertia
 from ..dynamics.model import RobotModel
 from ..errors import GIDError
 from ..sim.result import SimulationResult
@@ -354,8 +354,7 @@ def predicted_torque_of(robot, theta, x, u, a, inertial=None) -> np.ndarray:
     model = rigid_body_model(robot)
     if inertial is not None:
         for i in range(1, model.njoints):
-            model.inertias[i] = pin.Inertia.FromDynamicParameters(model.inertias[i].toDynamicParameters()
-                                                                  + inertial[i - 1])  # fmt: skip
+            model.inertias[i] = inertia(model.inertias[i].toDynamicParameters() + inertial[i - 1])
     data = model.createData()
     out = np.empty_like(u)
     for k in range(len(u)):
@@ -391,6 +390,10 @@ def validate(ident: Identification, res: SimulationResult, robot: RobotModel,
         return math.sqrt(err2 / max(tot2, 1e-300)), per
 
     total, per = relative(pred)
+    if not math.isfinite(total):
+        raise IdentificationError("the identified model's torque on the held-out excitation is not finite (a fitted "
+                                  "parameter is not): fit without the bodies (--no-inertial), or with a longer "
+                                  "excitation")  # fmt: skip
     ident.validation = {"relative_rms_error": total, "per_joint": per}
     if ident.inertial is not None:
         theta = np.array([[getattr(ident.joints[j], k) for j in robot.joint_names]
