@@ -80,21 +80,27 @@ def _upper(z: np.ndarray) -> np.ndarray:
     return U
 
 
+#: U's entry that each z_k sets: the diagonal's (k, k), then _UPPER's
+_ENTRY_ROW = np.array([0, 1, 2, 3, *(i for i, _ in _UPPER)])
+_ENTRY_COL = np.array([0, 1, 2, 3, *(j for _, j in _UPPER)])
+#: parameters_of_pseudo_inertia as the linear map it is (10 x 16, on J's entries row by row)
+_PARAMETERS_OF_J = np.column_stack([parameters_of_pseudo_inertia(np.eye(16)[k].reshape(4, 4)) for k in range(16)])
+
+
 def from_log_cholesky(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The ten parameters of the body whose log-Cholesky parameters are ``z`` (size 10), and their Jacobian in z
-    (10 x 10): dJ = dU U^T + U dU^T, linear in each entry of U."""
+    (10 x 10): dJ = dU U^T + U dU^T, linear in each entry of U.  For U's entry (a, b), dU = d E_ab (d = U_aa on the
+    diagonal, where U_aa = exp(z), else 1), so dJ holds d U[:, b] as its row a plus d U[:, b] as its column a."""
     z = np.asarray(z, dtype=float)
     U = _upper(z)
-    params = parameters_of_pseudo_inertia(U @ U.T)
-    jac = np.empty((10, 10))
-    for k in range(10):
-        dU = np.zeros((4, 4))
-        if k < 4:
-            dU[k, k] = U[k, k]
-        else:
-            dU[_UPPER[k - 4]] = 1.0
-        jac[:, k] = parameters_of_pseudo_inertia(dU @ U.T + U @ dU.T)
-    return params, jac
+    scale = np.ones(10)
+    scale[:4] = np.diag(U)
+    dJ = np.zeros((10, 4, 4))
+    k = np.arange(10)
+    cols = U[:, _ENTRY_COL].T * scale[:, None]  # row k: d_k U[:, b_k]
+    dJ[k, _ENTRY_ROW, :] += cols
+    dJ[k, :, _ENTRY_ROW] += cols
+    return _PARAMETERS_OF_J @ (U @ U.T).ravel(), _PARAMETERS_OF_J @ dJ.reshape(10, 16).T
 
 
 def log_cholesky(params: np.ndarray, floor: float = 1e-6) -> np.ndarray:
