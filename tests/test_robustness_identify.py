@@ -22,24 +22,23 @@ def _matrix(out, identify: bool, cases_: str, duration: float = 30.0):
 
 def test_an_identified_case_tracks_better_than_the_urdfs_model(tmp_path, capsys):
     """RP, plant masses x1.2 (Pinocchio, 30 s): with the case's arm identified the default GID's tail is below a
-    tenth of the URDF model's (measured 1.5e-4 against 6.2e-3 rad); the push shares the nominal arm's file."""
+    tenth of the URDF model's (measured 1.5e-4 against 6.2e-3 rad)."""
     plain = _matrix(tmp_path / "plain", False, "mass_x1.2")
-    ident = _matrix(tmp_path / "id", True, "nominal_1kHz,push,mass_x1.2")
+    ident = _matrix(tmp_path / "id", True, "mass_x1.2")
     assert "identified" not in plain and not (tmp_path / "plain" / "identified").exists()
     by = {o["case"]: o for o in ident["outcomes"]}
     assert all(o["bounded"] for o in ident["outcomes"])
     assert by["mass_x1.2"]["tail_max"] < 0.1 * plain["outcomes"][0]["tail_max"]
-    # one identification per arm: the push's arm is the nominal one (its push is an event, not the arm)
-    assert [i["cases"] for i in ident["identified"]] == [["nominal_1kHz", "push"], ["mass_x1.2"]]
+    assert [i["cases"] for i in ident["identified"]] == [["mass_x1.2"]]
     for i in ident["identified"]:
         assert i["identified"] and i["held_out_relative_rms_error"] < 0.01
     files = {p.name for p in (tmp_path / "id" / "identified").iterdir()}
-    assert files == {"nominal_1kHz.yaml", "push.yaml", "mass_x1.2.yaml"}
+    assert files == {"mass_x1.2.yaml"}
     heavy = yaml.safe_load((tmp_path / "id" / "identified" / "mass_x1.2.yaml").read_text())
     assert "plant.mass_scale=1.2" in heavy["source"]["overrides"] and heavy["source"]["cases"] == ["mass_x1.2"]
     assert heavy["source"]["inertial"] == "consistent" and "bodies" in heavy
     table = (tmp_path / "id" / "robustness.md").read_text()
-    assert "Each case's arm identified first" in table and "| nominal_1kHz, push |" in table
+    assert "Each case's arm identified first" in table and "| mass_x1.2 | " in table
     # a later matrix without --identify in the same directory does not keep the earlier files
     _matrix(tmp_path / "id", False, "nominal_1kHz", 0.2)
     assert not (tmp_path / "id" / "identified").exists()
@@ -51,6 +50,7 @@ def test_a_failed_identification_fails_its_cases_cells_with_its_message():
     ids = identify_specs("u.urdf", "c.yaml", chosen, ["x.y=1"], "mujoco")
     assert [s.cases for s in ids] == [("nominal_1kHz", "push"), ("noise",)]
     assert ids[1].overrides[:3] == ("x.y=1", "simulation.mode=sampled", "plant.engine=mujoco")
+    assert not any(o.startswith("plant.push") for s in ids for o in s.overrides)  # the push is an event, not the arm
     assert "loop.noise_q=1e-4" in ids[1].overrides
     cells = make_specs("u.urdf", "c.yaml", "link2", 1.0, "mujoco", ["gid", "computed_torque"],
                        ["nominal_1kHz", "push", "noise"], effort=effort)  # fmt: skip
