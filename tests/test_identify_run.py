@@ -3,6 +3,8 @@ the acceleration ``auto`` is then the Savitzky-Golay derivative; noise-free logs
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import yaml
 from conftest import ROOT, RP_URDF
@@ -38,6 +40,12 @@ def test_auto_takes_savgol_on_noisy_logs_and_the_difference_on_clean_ones():
     clean = identify(str(RP_URDF), RP_SAMPLED, [], opts)
     assert clean.meta["acceleration"] == "difference" and clean.meta["log_noise"] is False
     assert clean.ident.validation["relative_rms_error"] < 1e-4  # the held torque's difference is exact
+    # savgol on the same exact logs, paired with the held torque at the tick's middle: within 1 % (its 50 ms window
+    # smooths the tick-to-tick part of the acceleration), the armature near the plant's 0 (measured -0.079 and
+    # -0.015 kg m^2; the derivative at t_k, half a tick off the torque held over [t_k, t_k+1], gave -1.19 and -0.041)
+    smooth = identify(str(RP_URDF), RP_SAMPLED, [], dataclasses.replace(opts, acceleration="savgol"))
+    assert smooth.ident.validation["relative_rms_error"] < 0.01
+    assert all(abs(f.armature) < 0.2 for f in smooth.ident.joints.values())
     noisy_run = identify(str(RP_URDF), RP_SAMPLED, ["loop.noise_q=1e-4", "loop.noise_u=1e-3", "loop.seed=1"], opts)
     assert noisy_run.meta["acceleration"] == "savgol" and noisy_run.meta["log_noise"] is True
     err = noisy_run.ident.validation["relative_rms_error"]

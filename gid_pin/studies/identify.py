@@ -51,6 +51,10 @@ from ..sim.result import SimulationResult
 MIN_SPEED = 0.02
 #: how the acceleration is taken from the logged velocities
 ACCELERATIONS = ("difference", "savgol")
+#: the Savitzky-Golay window of ``savgol`` [s] (the excitation's harmonics are below 1 Hz: a cubic over 50 ms
+#: follows them; on the Panda's noisy logs, sigma_u 1e-3, 21 ms left the armature of joints 1 and 2 at -0.22 and
+#: -0.35 kg m^2 against the plant's 0, 51 ms at -0.08 and -0.10)
+SAVGOL_WINDOW = 0.05
 #: how the bodies' inertial parameters are fitted (:func:`fit`)
 INERTIAL = ("prior", "base", "consistent", "none")
 
@@ -120,10 +124,11 @@ class Identification:
 
 
 def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "difference",
-            window: int = 21) -> tuple[np.ndarray, ...]:  # fmt: skip
+            window: float = SAVGOL_WINDOW) -> tuple[np.ndarray, ...]:  # fmt: skip
     """(q, u, u_dot, F) per sample of a run logged at every tick: the tick's middle state, its mean acceleration
-    and its held torque (``difference``), or a Savitzky-Golay fit's value and derivative at each tick (``savgol``,
-    ``window`` ticks)."""
+    and its held torque (``difference``), or the same middle of a Savitzky-Golay fit (cubic, over ``window``
+    seconds) of u and of its derivative (``savgol``).  F_k is held over [t_k, t_k+1]: a derivative taken at t_k
+    instead is half a tick off, which biased the Panda's joint 2's armature by -0.14 kg m^2 on exact logs."""
     if acceleration not in ACCELERATIONS:
         raise IdentificationError(f"acceleration: expected one of {', '.join(ACCELERATIONS)}, got {acceleration!r}")
     t, x, u, F = res.t, res.q, res.u, res.F
@@ -142,8 +147,9 @@ def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "diffe
         return xm, um, np.diff(u, axis=0) / h, F[:-1]
     from scipy.signal import savgol_filter
 
-    w = max(5, window | 1)
-    return (x, savgol_filter(u, w, 3, axis=0), savgol_filter(u, w, 3, deriv=1, delta=h, axis=0), F)
+    w = max(5, int(round(window / h)) | 1)
+    us, a = savgol_filter(u, w, 3, axis=0), savgol_filter(u, w, 3, deriv=1, delta=h, axis=0)
+    return 0.5 * (x[:-1] + x[1:]), 0.5 * (us[:-1] + us[1:]), 0.5 * (a[:-1] + a[1:]), F[:-1]
 
 
 def rigid_body_torque(robot: RobotModel, x: np.ndarray, u: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -456,6 +462,6 @@ def summary_dict(ident: Identification) -> dict[str, Any]:
 
 
 __all__ = ["ACCELERATIONS", "CONSISTENT_PRIOR", "INERTIAL", "Identification", "IdentificationError", "JointFit",
-           "MAX_SAMPLES", "MIN_SPEED", "PRIOR", "fit", "plot", "predicted_torque_of", "predicted_torque",
-           "rigid_body_model", "rigid_body_torque", "samples", "summary_dict", "validate", "write_yaml",
-           "yaml_text"]  # fmt: skip
+           "MAX_SAMPLES", "MIN_SPEED", "PRIOR", "SAVGOL_WINDOW", "fit", "plot", "predicted_torque_of",
+           "predicted_torque", "rigid_body_model", "rigid_body_torque", "samples", "summary_dict", "validate",
+           "write_yaml", "yaml_text"]  # fmt: skip
