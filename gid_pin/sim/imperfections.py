@@ -42,6 +42,11 @@ class LoopOptions:
         if self.saturation is not None and not all(x > 0 for x in self.saturation):
             raise ParameterError(f"loop.saturation: expected limits > 0 [N m or N], got {self.saturation!r}")
 
+    @property
+    def noisy(self) -> bool:
+        """Whether the sensors have noise (on q or on u)."""
+        return bool(np.any(np.asarray(self.noise_q, dtype=float)) or np.any(np.asarray(self.noise_u, dtype=float)))
+
 
 class Imperfections:
     """The loop between the controller and the plant (:class:`LoopOptions`): sensor noise on what the controller
@@ -53,7 +58,7 @@ class Imperfections:
         self.rng = np.random.default_rng(loop.seed)
         self.sq = np.broadcast_to(np.asarray(loop.noise_q, dtype=float), (robot.nv,))
         self.su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (robot.nv,))
-        self.noisy = bool(self.sq.any() or self.su.any())
+        self.noisy = loop.noisy
         self.limits = None if loop.saturation is None else np.asarray(loop.saturation, dtype=float)
         if self.limits is not None and self.limits.shape != (robot.nv,):
             raise ParameterError(f"loop.saturation: expected {robot.nv} limits ({', '.join(robot.joint_names)})")

@@ -54,7 +54,6 @@ class IdentifyRun:
 
     ident: idf.Identification
     robot: RobotModel
-    cfg: Config
     excitation: FourierExcitation
     condition: float  #: cond(W_b) along the identification excitation
     wall_s: float
@@ -97,7 +96,7 @@ def excitation_run(urdf: str, config: str, overrides: list[str], opts: IdentifyO
 def sensed(res: SimulationResult, robot: RobotModel, loop, seed: int) -> SimulationResult:
     """The run as its sensors log it: q and u with the loop's sensor noise (``loop.noise_q``, ``loop.noise_u``; a
     draw seeded by ``loop.seed`` and the excitation's ``seed``); ``res`` itself where the loop has none."""
-    if not noisy(loop):
+    if not loop.noisy:
         return res
     sq = np.broadcast_to(np.asarray(loop.noise_q, dtype=float), (robot.nv,))
     su = np.broadcast_to(np.asarray(loop.noise_u, dtype=float), (robot.nv,))
@@ -108,8 +107,8 @@ def sensed(res: SimulationResult, robot: RobotModel, loop, seed: int) -> Simulat
 
 
 def noisy(loop) -> bool:
-    """Whether the loop's sensors have noise."""
-    return bool(np.any(np.asarray(loop.noise_q, dtype=float)) or np.any(np.asarray(loop.noise_u, dtype=float)))
+    """Whether the loop's sensors have noise (:attr:`gid_pin.sim.imperfections.LoopOptions.noisy`)."""
+    return loop.noisy
 
 
 def identify(urdf: str, config: str, overrides: list[str], opts: IdentifyOptions = IdentifyOptions(),
@@ -118,7 +117,7 @@ def identify(urdf: str, config: str, overrides: list[str], opts: IdentifyOptions
     predicted (``ident.validation``)."""
     start = time.perf_counter()
     cfg, robot, res, excitation = excitation_run(urdf, config, overrides, opts, opts.seed, progress, opts.optimise)
-    log_noise = noisy(cfg.loop_options(robot))
+    log_noise = cfg.loop_options(robot).noisy
     if opts.acceleration == "auto":
         opts = dataclasses.replace(opts, acceleration="savgol" if log_noise else "difference")
     ident = idf.fit(res, robot, opts.acceleration, inertial=opts.inertial)
@@ -133,7 +132,7 @@ def identify(urdf: str, config: str, overrides: list[str], opts: IdentifyOptions
             "excitation": {"optimised": opts.optimise, "condition": cond, "self_collision": excitation.self_collision,
                            **({"condition_before": excitation.condition_start,
                                "backtracked": excitation.backtracked} if opts.optimise else {})}}  # fmt: skip
-    return IdentifyRun(ident, robot, cfg, excitation, cond, wall, meta)
+    return IdentifyRun(ident, robot, excitation, cond, wall, meta)
 
 
 def identified_text(run: IdentifyRun, meta: dict[str, Any] | None = None) -> str:
