@@ -311,8 +311,9 @@ def test_gid_sim_identify_writes_its_files_and_refuses_a_task_config(tmp_path, c
     with pytest.raises(SystemExit) as exc:  # argparse's own usage error
         main(["identify", "--robot", "ur5", "--config", "ur5", "--no-inertial", "--base-parameters"])
     assert exc.value.code == 2 and "not allowed with" in capsys.readouterr().err
-    rc = main(["identify", "--robot", "panda", "--config", "panda_task", "--out", str(tmp_path / "t")])
-    err = capsys.readouterr().err
-    assert rc == 2 and len(err.strip().splitlines()) == 1 and "task config" in err
+    rc = main(["identify", "--robot", "panda", "--config", "panda_task", "--duration", "3", "--out",
+               str(tmp_path / "t")])  # fmt: skip
+    out = capsys.readouterr().out
+    assert rc == 0 and "excitation: tracked by computed_torque (a task config: its controller gid" in out, out
     rc = main(["identify", "--robot", "ur5", "--config", "ur5", "--seed", "3", "--validation-seed", "3"])
     assert rc == 2 and "another seed" in capsys.readouterr().err

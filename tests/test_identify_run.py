@@ -9,9 +9,20 @@ import numpy as np
 import yaml
 from conftest import ROOT, RP_URDF
 
+import gid_pin as gp
 from gid_pin.config.config import load_config, load_model
 from gid_pin.sim.imperfections import LoopOptions
-from gid_pin.studies.identify_run import IdentifyOptions, excitation_run, identified_text, identify, noisy, sensed
+from gid_pin.studies.identify_run import (
+    JOINT_SPACE_KEYS,
+    TASK_EXCITATION_CONTROLLER,
+    IdentifyOptions,
+    excitation_run,
+    identified_text,
+    identify,
+    joint_space,
+    noisy,
+    sensed,
+)
 
 RP_SAMPLED = str(ROOT / "configs" / "rp_sampled.yaml")
 
@@ -73,3 +84,28 @@ def test_gid_sim_identify_says_its_logs_carry_the_noise(tmp_path, capsys):
                  str(tmp_path / "c")]) == 0  # fmt: skip
     assert "logs:" not in capsys.readouterr().out
     assert json.loads((tmp_path / "c" / "identify.json").read_text())["acceleration"] == "difference"
+
+
+def test_a_task_configs_arm_is_identified_under_computed_torque_and_its_file_serves_the_task_law(tmp_path):
+    task = str(ROOT / "configs" / "panda_task.yaml")
+    cfg = load_config(task, [])
+    assert joint_space(cfg) == "gid" and "task" not in cfg.data
+    kept = cfg.data["controller"]
+    assert kept["type"] == TASK_EXCITATION_CONTROLLER and kept["compensation"] == ["observer", "coulomb"]
+    assert set(kept) <= {"type", *JOINT_SPACE_KEYS} and kept["a1"] == 30.0
+    joint = load_config(RP_SAMPLED, [])
+    before = yaml.safe_dump(joint.data)
+    assert joint_space(joint) is None and yaml.safe_dump(joint.data) == before  # a joint config is left as it is
+    urdf, plant = str(gp.find_robot("panda").urdf), ["plant.armature=0.1"]
+    run = identify(urdf, task, plant, IdentifyOptions(duration=3.0))
+    assert run.meta["excitation"]["controller"] == "computed_torque"
+    assert run.meta["excitation"]["task_controller"] == "gid"
+    assert all(abs(f.armature - 0.1) < 1e-4 for f in run.ident.joints.values()), run.ident.joints  # measured 2e-6
+    (tmp_path / "identified.yaml").write_text(identified_text(run))
+    tails = []
+    for extra in ([], [f"robot.identified={tmp_path / 'identified.yaml'}"]):
+        cfg = load_config(task, [*plant, "simulation.duration=3", *extra])
+        res = cfg.build(load_model(urdf, cfg)).simulate()
+        assert res.status == "ok" and res.task
+        tails.append(res.tail_max(1.0))
+    assert tails[1] < 0.5 * tails[0], tails  # the task law with the arm's armature: measured 2.7e-6 against 1.2e-5 m

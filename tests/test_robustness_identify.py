@@ -63,13 +63,27 @@ def test_a_failed_identification_fails_its_cases_cells_with_its_message():
         assert not o.bounded and o.message == "failed: the case's identification: the excitation did not finish"
 
 
-def test_identify_of_a_task_config_or_a_short_excitation_is_one_line(tmp_path, capsys):
-    base = ["robustness", "--robot", "panda", "--cases", "nominal_1kHz", "--identify", "--out", str(tmp_path / "r")]
-    assert main([*base, "--config", "panda_task"]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--identify: " in err and "is a task config" in err
+def test_a_short_identification_is_one_line(tmp_path, capsys):
     assert main(["robustness", "--urdf", str(RP_URDF), "--config", "rp_sampled", "--identify",
                  "--identify-duration", "1", "--out", str(tmp_path / "r")]) == 2  # fmt: skip
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--identify-duration: expected a time > 2.5" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_a_task_matrix_identifies_its_arm_under_computed_torque(tmp_path, capsys):
+    """The Panda's task config, its `armature` case (2.5e-3 kg m^2 per N m of effort limit): the arm identified under
+    computed torque (the task law cannot follow the joints' excitation), its armature recovered, the task GID run
+    with the file."""
+    out = tmp_path / "t"
+    assert main(["robustness", "--robot", "panda", "--config", "panda_task", "--engine", "pinocchio", "--duration", "2",
+                 "--cases", "armature", "--controllers", "gid", "--serial", "--identify", "--identify-duration", "3",
+                 "--out", str(out)]) == 0  # fmt: skip
+    result = json.loads((out / "robustness.json").read_text())
+    assert result["outcomes"][0]["bounded"] and result["outcomes"][0]["case"] == "armature"
+    data = yaml.safe_load((out / "identified" / "armature.yaml").read_text())
+    assert data["source"]["excitation"]["controller"] == "computed_torque"
+    assert data["source"]["excitation"]["task_controller"] == "gid"
+    effort = [87, 87, 87, 87, 12, 12, 12]  # the Panda's effort limits [N m]
+    fitted = [j["armature"] for j in data["joints"].values()]
+    assert all(abs(a - 2.5e-3 * e) < 0.01 * 2.5e-3 * e for a, e in zip(fitted, effort, strict=True)), fitted

@@ -118,6 +118,10 @@ def run(args: argparse.Namespace) -> int:
         f"; optimised from {excitation.condition_start:.3g}" + (f", taken {back:g} of the way to the optimum, which "
                                                                  "touched" if back < 1 else "") + ")"
         if args.optimise else ")") + f"; self-collision {excitation.self_collision}")  # fmt: skip
+    if "task_controller" in meta["excitation"]:
+        print(f"excitation: tracked by {meta['excitation']['controller']} (a task config: its controller "
+              f"{meta['excitation']['task_controller']} follows a task, not the joints' excitation), its compensation "
+              "as the config's")  # fmt: skip
     if meta["log_noise"]:
         print("logs: q and u with the loop's sensor noise (loop.noise_q, loop.noise_u); u_dot by "
               f"{meta['acceleration']}")

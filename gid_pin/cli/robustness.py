@@ -102,10 +102,6 @@ def run(args: argparse.Namespace) -> int:
     files = InputFiles.read(args.urdf, args.config, cfg.plant_urdf)
     specs = make_specs(urdf_abs, config_abs, last_link(robot), args.duration, engine, controllers, case_names,
                        args.set, files, cfg.rated_payload, robot.effort_limits().tolist())  # fmt: skip
-    if args.identify and task:
-        raise GIDError(f"--identify: {cfg.file} is a task config (a task: section); gid-sim identify runs a "
-                       "joint-space excitation: identify with a joint-space config of the arm and give the task "
-                       "config robot.identified")  # fmt: skip
     if args.identify and not (args.identify_duration > 2.5 and args.identify_duration <= MAX_DURATION):
         raise GIDError(f"--identify-duration: expected a time > 2.5 [s] and at most {MAX_DURATION:g}, got "
                        f"{args.identify_duration}")  # fmt: skip

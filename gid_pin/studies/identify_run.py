@@ -10,6 +10,11 @@ The logs are what a sensor gives: where the config's loop has sensor noise (``lo
 the logged q and u carry noise of that size too (a draw of its own, seeded from ``loop.seed`` and the excitation's
 seed), not the simulated plant's exact state; the acceleration ``auto`` is then ``savgol`` (a zero-phase
 Savitzky-Golay derivative), and ``difference`` (exact for the held torque) on noise-free logs.
+
+A task config (a ``task:`` section) identifies its arm too: its excitation is joint space, so the arm follows it
+under computed torque at the config's bandwidth (a1, a2) with the config's compensation and model keys
+(:func:`joint_space`); the task law and its peers cannot track a joint trajectory, and the file the fit writes is
+the arm's, which the task config then names (``robot.identified``).
 """
 
 from __future__ import annotations
@@ -21,10 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from ..config import compensation
 from ..config.config import Config, load_config, load_model
 from ..config.task import is_task
 from ..dynamics.model import RobotModel
-from ..errors import GIDError
 from ..reference.excitation import FourierExcitation
 from ..sim.result import SimulationResult
 from . import identify as idf
@@ -60,13 +65,33 @@ class IdentifyRun:
     meta: dict[str, Any] = field(default_factory=dict)  #: identified.yaml's ``source``
 
 
+#: the controller keys of a task config its joint-space excitation keeps: the bandwidth, the compensation and the
+#: controller's model (the rest are the task law's or its peers')
+JOINT_SPACE_KEYS = ("a1", "a2", "watchdog_force_factor", "watchdog_error_bound", *compensation.KEYS)
+#: the controller that runs a task config's excitation
+TASK_EXCITATION_CONTROLLER = "computed_torque"
+
+
+def joint_space(cfg: Config) -> str | None:
+    """Make a task config the joint-space config of its arm for an excitation, in place: its ``task:`` section
+    dropped, its controller :data:`TASK_EXCITATION_CONTROLLER` with the keys of :data:`JOINT_SPACE_KEYS`.  Returns
+    the task controller it replaced (``None`` for a joint-space config, left as it is)."""
+    if not is_task(cfg):
+        return None
+    del cfg.data["task"]
+    given = cfg.data.get("controller") or {}
+    replaced = str(given.get("type", "gid"))
+    cfg.data["controller"] = {**{k: v for k, v in given.items() if k in JOINT_SPACE_KEYS},
+                              "type": TASK_EXCITATION_CONTROLLER}  # fmt: skip
+    return replaced
+
+
 def excitation_run(urdf: str, config: str, overrides: list[str], opts: IdentifyOptions, seed: int, progress=None,
                    optimise: bool = False) -> tuple[Config, RobotModel, SimulationResult, FourierExcitation]:
-    """The config's run with its reference the excitation of ``seed``, logged at every tick."""
+    """The config's run with its reference the excitation of ``seed``, logged at every tick (a task config's under
+    computed torque: :func:`joint_space`)."""
     cfg = load_config(config, [*overrides, "simulation.mode=sampled", f"simulation.duration={opts.duration}"])
-    if is_task(cfg):
-        raise GIDError(f"{cfg.file}: gid-sim identify runs a joint-space excitation; this is a task config (a task: "
-                       "section): use a joint-space config of the same arm")  # fmt: skip
+    joint_space(cfg)
     rate = cfg.options().control_rate
     cfg.data.setdefault("simulation", {})["log_interval"] = 1.0 / rate
     cfg.data["reference"] = {"type": "excitation", "seed": seed, "harmonics": opts.harmonics,
@@ -116,6 +141,7 @@ def identify(urdf: str, config: str, overrides: list[str], opts: IdentifyOptions
     """Identify the config's plant: the excitation of ``opts.seed`` fitted, the one of ``opts.validation_seed``
     predicted (``ident.validation``)."""
     start = time.perf_counter()
+    task_controller = joint_space(load_config(config, overrides))  # None for a joint-space config
     cfg, robot, res, excitation = excitation_run(urdf, config, overrides, opts, opts.seed, progress, opts.optimise)
     log_noise = cfg.loop_options(robot).noisy
     if opts.acceleration == "auto":
@@ -129,7 +155,9 @@ def identify(urdf: str, config: str, overrides: list[str], opts: IdentifyOptions
     meta = {"overrides": list(overrides), "duration_s": opts.duration, "seed": opts.seed,
             "validation_seed": opts.validation_seed, "plant": plant.engine, "mjcf": plant.mjcf, "wall_time_s": wall,
             "acceleration": opts.acceleration, "inertial": opts.inertial, "log_noise": log_noise,
-            "excitation": {"optimised": opts.optimise, "condition": cond, "self_collision": excitation.self_collision,
+            "excitation": {"controller": cfg.data["controller"].get("type", "gid"),
+                           **({"task_controller": task_controller} if task_controller else {}),
+                           "optimised": opts.optimise, "condition": cond, "self_collision": excitation.self_collision,
                            **({"condition_before": excitation.condition_start,
                                "backtracked": excitation.backtracked} if opts.optimise else {})}}  # fmt: skip
     return IdentifyRun(ident, robot, excitation, cond, wall, meta)
@@ -140,4 +168,5 @@ def identified_text(run: IdentifyRun, meta: dict[str, Any] | None = None) -> str
     return idf.yaml_text(run.ident, {**(meta or {}), **run.meta})
 
 
-__all__ = ["IdentifyOptions", "IdentifyRun", "excitation_run", "identified_text", "identify", "noisy", "sensed"]
+__all__ = ["IdentifyOptions", "IdentifyRun", "JOINT_SPACE_KEYS", "TASK_EXCITATION_CONTROLLER", "excitation_run",
+           "identified_text", "identify", "joint_space", "noisy", "sensed"]  # fmt: skip
