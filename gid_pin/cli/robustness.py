@@ -113,21 +113,13 @@ def run(args: argparse.Namespace) -> int:
             from dataclasses import replace
 
             from ..studies.robustness import cases
-            from ..studies.robustness_identify import (
-                MATRIX_IDENTIFY,
-                given_identified,
-                identify_cell,
-                identify_specs,  # fmt: skip
-            )
+            from ..studies.robustness_identify import MATRIX_IDENTIFY, identify_specs, run_identified
 
             chosen = [c for c in cases(last_link(robot), cfg.rated_payload, robot.effort_limits().tolist())
                       if c.name in case_names]  # fmt: skip
             opts = replace(MATRIX_IDENTIFY, duration=args.identify_duration)
             id_specs = identify_specs(urdf_abs, config_abs, chosen, args.set, engine, files, opts)
-            identified = pool.map(guarded(identify_cell), id_specs)
-            ready, failed = given_identified(specs, identified)
-            ran = {o.index: o for o in pool.map(guarded(run_cell), ready)}
-            outcomes = [ran.get(s.index) or failed[s.index] for s in specs]
+            outcomes, identified = run_identified(pool, specs, id_specs)
         else:
             outcomes = pool.map(guarded(run_cell), specs)
         result = RobustnessResult(Path(args.urdf).stem, engine, args.duration, outcomes, "e_x" if task else "e_q",

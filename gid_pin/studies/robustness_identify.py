@@ -4,8 +4,9 @@ What the issue "What the URDF does not say" asks of a user: identify the arm fro
 that model.  Here every case's plant (its masses, payload, armature, friction, rate, noise, delay, saturation: the
 case's overrides without its events, the push and the pick-up, which no identification of the arm sees) is
 identified as ``gid-sim identify --consistent`` does (:func:`gid_pin.studies.identify_run.identify`: the config's
-controller along two excitations, the bodies fitted physically consistent, the joints' armature, viscous and
-Coulomb friction), and every controller of that case is given the file (``robot.identified``).  Cases whose arm is
+controller along two excitations, a task config's computed torque, the bodies fitted physically consistent, the
+joints' armature, viscous and Coulomb friction), and every controller of that case is given the file
+(``robot.identified``).  Cases whose arm is
 the same (the nominal one, the push) share one identification.  A case whose identification fails is a failed
 outcome of each of its cells, with the identification's message; nothing of it runs.
 """
@@ -16,9 +17,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from .executors import guarded
 from .identify_run import IdentifyOptions, identified_text, identify
 from .inputs import InputFiles
-from .robustness import Case, RobustnessOutcome, RobustnessSpec
+from .robustness import Case, RobustnessOutcome, RobustnessSpec, run_cell
 
 #: the identification the matrix runs (gid-sim identify --consistent, its other defaults)
 MATRIX_IDENTIFY = IdentifyOptions(inertial="consistent")
@@ -97,5 +99,16 @@ def given_identified(specs: Sequence[RobustnessSpec], outcomes: Sequence[Identif
     return ready, failed
 
 
+def run_identified(pool, specs: Sequence[RobustnessSpec], id_specs: Sequence[IdentifySpec]
+                   ) -> tuple[list[RobustnessOutcome], list[IdentifyOutcome]]:  # fmt: skip
+    """The matrix identified first, on an executor (``pool.map``): the identifications of ``id_specs``, then every
+    cell of ``specs`` with its case's file; the outcomes in the order of ``specs`` (a cell whose case's
+    identification failed: its failed outcome), and the identifications'."""
+    identified = pool.map(guarded(identify_cell), list(id_specs))
+    ready, failed = given_identified(specs, identified)
+    ran = {o.index: o for o in pool.map(guarded(run_cell), ready)}
+    return [ran.get(s.index) or failed[s.index] for s in specs], identified
+
+
 __all__ = ["IdentifyOutcome", "IdentifySpec", "MATRIX_IDENTIFY", "given_identified", "identify_cell",
-           "identify_specs"]  # fmt: skip
+           "identify_specs", "run_identified"]  # fmt: skip
