@@ -274,7 +274,7 @@ def test_data_that_cannot_identify_is_one_line(ur5_plant_run):
         idf.fit(sparse, robot)
 
 
-def test_gid_sim_identify_writes_its_files_and_refuses_a_task_config(tmp_path, capsys):
+def test_gid_sim_identify_writes_its_files_and_identifies_a_task_configs_arm(tmp_path, capsys):
     from gid_pin.cli import main
 
     rc = main(["identify", "--robot", "ur5", "--config", "ur5", "--duration", "4", "--out", str(tmp_path / "id"),

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pytest
 import yaml
 from conftest import ROOT, RP_URDF
 
@@ -109,3 +110,23 @@ def test_a_task_configs_arm_is_identified_under_computed_torque_and_its_file_ser
         assert res.status == "ok" and res.task
         tails.append(res.tail_max(1.0))
     assert tails[1] < 0.5 * tails[0], tails  # the task law with the arm's armature: measured 2.7e-6 against 1.2e-5 m
+
+
+def test_a_robots_lost_ticks_leave_their_pairs_out_of_the_difference_and_savgol_refuses():
+    """A robot's clock jumps where a command came late (gid_pin/sim/plants/franka.py counts them): the rows are then
+    whole ticks apart, and what acted across the gap is not logged."""
+    from gid_pin.studies.identify import IdentificationError, samples
+
+    _, robot, run, _ = excitation_run(str(RP_URDF), RP_SAMPLED, [], IdentifyOptions(duration=3.0), 0)
+    lost = [500, 1200, 1201]  # rows the robot never logged: one lost tick, then two in a row
+    keep = np.setdiff1d(np.arange(len(run.t)), lost)
+    gapped = dataclasses.replace(run, t=run.t[keep], q=run.q[keep], u=run.u[keep], F=run.F[keep])
+    full = samples(run, robot, "difference")
+    pairs = np.setdiff1d(np.arange(len(run.t) - 1), [499, 500, 1199, 1200, 1201])  # the pairs that touch a lost row
+    for a, b in zip(samples(gapped, robot, "difference"), full, strict=True):
+        assert np.array_equal(a, b[pairs])  # the pairs one tick apart, exactly; the two across the gaps left out
+    with pytest.raises(IdentificationError, match=r"the run lost 3 ticks .* savgol needs evenly spaced rows"):
+        samples(gapped, robot, "savgol")
+    uneven = dataclasses.replace(run, t=run.t + 1e-4 * (np.arange(len(run.t)) % 2))
+    with pytest.raises(IdentificationError, match="not evenly spaced"):
+        samples(uneven, robot, "difference")

@@ -123,12 +123,19 @@ class Identification:
         }  # fmt: skip
 
 
+#: the most ticks in a row a robot's run may lose between two rows (libfranka stops a run that loses many); a longer
+#: gap is no lost tick: the rows are then not evenly spaced
+MAX_LOST_TICKS = 5
+
+
 def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "difference",
             window: float = SAVGOL_WINDOW) -> tuple[np.ndarray, ...]:  # fmt: skip
     """(q, u, u_dot, F) per sample of a run logged at every tick: the tick's middle state, its mean acceleration
     and its held torque (``difference``), or the same middle of a Savitzky-Golay fit (cubic, over ``window``
-    seconds) of u and of its derivative (``savgol``).  F_k is held over [t_k, t_k+1]: a derivative taken at t_k
-    instead is half a tick off, which biased the Panda's joint 2's armature by -0.14 kg m^2 on exact logs."""
+    seconds) of u and of its derivative (``savgol``).  A robot's run may have lost ticks (its clock jumps by two
+    periods or more where a command came late): ``difference`` leaves those pairs out, ``savgol`` refuses.
+    F_k is held over [t_k, t_k+1]: a derivative taken at t_k instead is half a tick off, which biased the Panda's
+    joint 2's armature by -0.14 kg m^2 on exact logs."""
     if acceleration not in ACCELERATIONS:
         raise IdentificationError(f"acceleration: expected one of {', '.join(ACCELERATIONS)}, got {acceleration!r}")
     t, x, u, F = res.t, res.q, res.u, res.F
@@ -138,13 +145,21 @@ def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "diffe
         if not np.all(np.isfinite(a)):
             raise IdentificationError(f"the run's {name} is not finite (the run diverged, or the data has NaN)")
     dt = np.diff(t)
-    if not (np.all(dt > 0) and np.ptp(dt) <= 1e-6 * np.mean(dt) + 1e-12):
+    h = float(np.median(dt)) if len(dt) else 0.0  # the tick
+    ticks = dt / h if h > 0 else dt
+    whole = np.abs(ticks - np.round(ticks)) <= 1e-6 * np.round(ticks) + 1e-9
+    if not (np.all(dt > 0) and np.all(whole) and np.all(np.round(ticks) <= 1 + MAX_LOST_TICKS)):
         raise IdentificationError("the run's rows are not evenly spaced: log every tick (simulation.log_interval = "
                                   "the control period)")  # fmt: skip
-    h = float(np.mean(dt))
-    if acceleration == "difference":
+    one = np.round(ticks) == 1  # a pair one tick apart; a lost tick's pair (a robot's clock jumps) spans more
+    if acceleration == "difference":  # the pairs across a lost tick are left out: what acted there is not logged
         xm, um = 0.5 * (x[:-1] + x[1:]), 0.5 * (u[:-1] + u[1:])
-        return xm, um, np.diff(u, axis=0) / h, F[:-1]
+        return xm[one], um[one], (np.diff(u, axis=0) / h)[one], F[:-1][one]
+    if not one.all():
+        lost = int(np.round(ticks[~one]).sum() - (~one).sum())
+        raise IdentificationError(f"the run lost {lost} ticks (rows more than one tick apart, at t = "
+                                  f"{t[:-1][~one][0]:.6g} s first): savgol needs evenly spaced rows; --acceleration "
+                                  "difference leaves the pairs across a lost tick out")  # fmt: skip
     from scipy.signal import savgol_filter
 
     w = max(5, int(round(window / h)) | 1)
@@ -462,6 +477,6 @@ def summary_dict(ident: Identification) -> dict[str, Any]:
 
 
 __all__ = ["ACCELERATIONS", "CONSISTENT_PRIOR", "INERTIAL", "Identification", "IdentificationError", "JointFit",
-           "MAX_SAMPLES", "MIN_SPEED", "PRIOR", "SAVGOL_WINDOW", "fit", "plot", "predicted_torque_of",
+           "MAX_LOST_TICKS", "MAX_SAMPLES", "MIN_SPEED", "PRIOR", "SAVGOL_WINDOW", "fit", "plot", "predicted_torque_of",
            "predicted_torque", "rigid_body_model", "rigid_body_torque", "samples", "summary_dict", "validate",
            "write_yaml", "yaml_text"]  # fmt: skip
