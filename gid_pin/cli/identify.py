@@ -122,6 +122,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"excitation: tracked by {meta['excitation']['controller']} (a task config: its controller "
               f"{meta['excitation']['task_controller']} follows a task, not the joints' excitation), its compensation "
               "as the config's")  # fmt: skip
+    if any(meta.get("lost_ticks", ())):
+        print(f"lost ticks: {' and '.join(str(k) for k in meta['lost_ticks'])} (the identification's and the held-out "
+              "excitation's on the robot; the pairs across them left out of the fit and its check)")  # fmt: skip
     if meta["log_noise"]:
         print("logs: q and u with the loop's sensor noise (loop.noise_q, loop.noise_u); u_dot by "
               f"{meta['acceleration']}")

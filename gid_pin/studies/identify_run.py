@@ -152,9 +152,11 @@ def identify(urdf: str, config: str, overrides: list[str], opts: IdentifyOptions
     wall = time.perf_counter() - start
     cond = excitation.condition if opts.optimise else regressor_condition(excitation, robot)
     plant = cfg.plant_spec(robot)
+    lost = [int(r.plant["lost_ticks"]) for r in (res, held) if r.plant and "lost_ticks" in r.plant]
     meta = {"overrides": list(overrides), "duration_s": opts.duration, "seed": opts.seed,
             "validation_seed": opts.validation_seed, "plant": plant.engine, "mjcf": plant.mjcf, "wall_time_s": wall,
             "acceleration": opts.acceleration, "inertial": opts.inertial, "log_noise": log_noise,
+            **({"lost_ticks": lost} if lost else {}),  # a robot's, per excitation: their pairs left out of the fit
             "excitation": {"controller": cfg.data["controller"].get("type", "gid"),
                            **({"task_controller": task_controller} if task_controller else {}),
                            "optimised": opts.optimise, "condition": cond, "self_collision": excitation.self_collision,
