@@ -6,9 +6,9 @@ case's overrides without its events, the push and the pick-up, which no identifi
 identified as ``gid-sim identify --consistent`` does (:func:`gid_pin.studies.identify_run.identify`: the config's
 controller along two excitations, a task config's computed torque, the bodies fitted physically consistent, the
 joints' armature, viscous and Coulomb friction), and every controller of that case is given the file
-(``robot.identified``).  Cases whose arm is
-the same (the nominal one, the push) share one identification.  A case whose identification fails is a failed
-outcome of each of its cells, with the identification's message; nothing of it runs.
+(``robot.identified``).  Cases whose arm is the same (the nominal one, the push) share one identification.  A case
+whose identification fails is a failed outcome of each of its cells, with the identification's message; nothing of
+it runs.
 """
 
 from __future__ import annotations
