@@ -93,3 +93,20 @@ def test_the_identify_example_tracks_better_with_the_identified_model(tmp_path):
     out = runpy.run_path(str(ROOT / "examples" / "identify_then_track.py"))["main"](3.0, str(tmp_path / "id"))
     assert out["held_out"] < 1e-3 and out["identified"] < 0.1 * out["urdf"]
     assert (tmp_path / "id" / "identified.yaml").is_file()
+
+
+def test_armature_margin_example_the_kinetic_term_costs_the_gid_its_margin():
+    """examples/armature_margin.py, shortened (8 s, the last 3): at 3 x the armature case's rotor inertia the GID
+    with (13)'s kinetic term leaves the track from a 0.071 rad start; without it, and computed torque, track; on the
+    reference the GID tracks too (in this model the term costs the region of attraction)."""
+    mod = runpy.run_path(str(ROOT / "examples" / "armature_margin.py"))
+    track, laws = mod["track"], mod["LAWS"]
+    off, t_off = track(laws["gid"], 3.0, duration=8.0, window=3.0)
+    assert not np.isfinite(off) and t_off < 8.0
+    for name in ("gid_no_kinetic", "computed_torque"):
+        tail, _ = track(laws[name], 3.0, duration=8.0, window=3.0)
+        assert tail < 1e-4, name
+    on_ref, _ = track(laws["gid"], 3.0, duration=8.0, e0=(0.0, 0.0), window=3.0)
+    assert on_ref < 1e-4
+    nominal, _ = track(laws["gid"], 0.0, duration=8.0, window=3.0)
+    assert nominal < 1e-5
