@@ -110,3 +110,26 @@ def test_armature_margin_example_the_kinetic_term_costs_the_gid_its_margin():
     assert on_ref < 1e-4
     nominal, _ = track(laws["gid"], 0.0, duration=8.0, window=3.0)
     assert nominal < 1e-5
+
+
+def test_kinetic_term_example_runs_the_same_law_and_changes_it_with_no_kinetic(tmp_path):
+    """examples/kinetic_term.py: without the flag its reference path is gid-sim's law (the same final error); with
+    --no-kinetic the law differs."""
+    import json
+    import subprocess
+    import sys
+
+    args = ["--robot", "rp", "--config", "rp_sampled", "--set", "simulation.duration=0.5"]
+    finals = {}
+    for name, cmd in {
+        "gid-sim": [sys.executable, "-m", "gid_pin.cli"],
+        "reference": [sys.executable, str(ROOT / "examples" / "kinetic_term.py")],
+        "no-kinetic": [sys.executable, str(ROOT / "examples" / "kinetic_term.py"), "--no-kinetic"],
+    }.items():
+        out = tmp_path / name
+        subprocess.run([*cmd, *args, "--out", str(out)], check=True, capture_output=True, cwd=ROOT)
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["status"] != "diverged", name
+        finals[name] = summary["final_error_norm"]
+    assert abs(finals["reference"] - finals["gid-sim"]) <= 1e-9 * finals["gid-sim"]
+    assert abs(finals["no-kinetic"] - finals["gid-sim"]) > 1e-3 * finals["gid-sim"]
