@@ -84,3 +84,23 @@ def test_armature_of_refuses_what_is_not_an_armature():
     with pytest.raises(gp.ParameterError):
         armature_of("motors", ["a"])
     assert ROOT.is_dir()
+
+
+def test_summary_json_reports_the_models_armature_and_friction_and_the_plants_added_armature(tmp_path):
+    """gid-sim's summary.json ``model``: the controller's model's armature (robot.armature), the URDF's damping and
+    friction of each joint, no identified file, and the plant's added rotor inertia (plant.armature)."""
+    import json
+
+    from gid_pin.cli import main
+
+    out = tmp_path / "run"
+    assert main(["--robot", "rp", "--config", "rp_sampled", "--set", "simulation.duration=0.01", "--set",
+                 "robot.armature=[0.01,0.02]", "--set", "plant.armature=[0.3,0]", "--out", str(out), "--quiet",
+                 "--no-plots"]) == 0  # fmt: skip
+    model = json.loads((out / "summary.json").read_text())["model"]
+    robot = gp.load_urdf(RP_URDF)
+    assert list(model["joints"]) == robot.joint_names
+    assert [model["joints"][j]["armature"] for j in robot.joint_names] == [0.01, 0.02]
+    assert [model["joints"][j]["viscous"] for j in robot.joint_names] == list(robot.model.damping)
+    assert model["identified"] is None
+    assert model["plant_armature"] == {"theta": 0.3, "d": 0.0}

@@ -191,6 +191,9 @@ def test_a_config_with_robot_identified_predicts_the_plants_torque_better_than_t
     run = cfg.build(model)
     ctl_model = run.controller.robot
     np.testing.assert_allclose(ctl_model.model.armature, [ident.joints[j].armature for j in model.joint_names])
+    summary = run.model_summary()  # summary.json's model: the file, and what it gave each joint
+    assert summary["identified"] == str(tmp_path / "identified.yaml")
+    assert summary["joints"]["fr3_joint7"]["coulomb"] == pytest.approx(ident.joints["fr3_joint7"].coulomb)
     assert run.plant_base is model  # the simulated plant stays the URDF's
     x, u, a, F = idf.samples(held, model)
 

@@ -174,6 +174,7 @@ def run(args: argparse.Namespace) -> int:
         estimates = spec.controller.report() if hasattr(spec.controller, "report") else {}
         inner = getattr(spec.controller, "inner", spec.controller)  # a compensation wraps the controller
         extra = {**owner(args), "overrides": list(args.set), "compile_time_s": compile_s, "files": files,
+                 "model": spec.model_summary(),
                  **({"controller": getattr(inner, "name", "gid")} if res.task else {}),
                  **({"compensation": estimates} if estimates else {})}  # fmt: skip
         lines: list[str] = []

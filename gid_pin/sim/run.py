@@ -44,6 +44,23 @@ class Run:
         base = self.plant_base if self.plant_base is not None else self.controller.robot
         return make_plant(base, base.source, self.locked_joints, self.plant_spec)  # MuJoCo reads base's URDF
 
+    def model_summary(self) -> dict:
+        """summary.json's ``model``: what the controller's model holds of each joint beyond the URDF's links (its
+        ``armature`` [kg m^2 or kg], ``viscous`` [N m s/rad or N s/m] and ``coulomb`` [N m or N] friction:
+        robot.armature, the URDF's <dynamics>, or robot.identified, whose file is ``identified``), and the rotor
+        inertia the plant adds (``plant_armature``, plant.armature) where it adds any."""
+        robot = self.controller.robot
+        names = robot.joint_names
+        model = robot.model
+        out: dict = {
+            "joints": {n: {"armature": float(model.armature[i]), "viscous": float(model.damping[i]),
+                           "coulomb": float(model.friction[i])} for i, n in enumerate(names)},  # fmt: skip
+            "identified": getattr(robot, "identified", None),
+        }
+        if self.plant_spec.armature is not None and any(self.plant_spec.armature):
+            out["plant_armature"] = dict(zip(names, map(float, self.plant_spec.armature), strict=True))
+        return out
+
     def simulate(self, progress=None) -> SimulationResult:
         """Run the closed loop in the run's mode: the sampled loop against :meth:`make_plant`, or the continuous one."""
         if self.options.mode == "sampled":
