@@ -1,7 +1,7 @@
 """Why the GID's margin to unmodelled rotor inertia is smaller than computed torque's: the kinetic term of (13).
 
 A two-joint arm with a constant inertia M (one heavy mode, one light, their axes turned off the joints'), the
-plant M + s * 0.22 kg m^2 on each joint (the robustness matrix's ``armature`` case on the Panda's first joints
+plant M + s * 0.2175 kg m^2 on each joint (the robustness matrix's ``armature`` case on the Panda's first joints
 is s = 1), sampled at 1 kHz with the force held; the model's M is all the controller knows, and a disturbance
 observer (K_O = 150 1/s, then a low pass of 300 1/s on its residual, the Panda config's) estimates the torque
 the model misses and subtracts it, as ``compensation: [observer]`` does.  Three laws on the error dynamics
