@@ -7,7 +7,7 @@ observer (K_O = 150 1/s, then a low pass of 300 1/s on its residual, the Panda c
 the model misses and subtracts it, as ``compensation: [observer]`` does.  Three laws on the error dynamics
 e'' = tau' (the ``feedforward`` guard, F = M (qdd_r + tau') - r_hat):
 
-* ``gid``: the GID of configs/panda.yaml's candidate reading (a1 = 30, a2 = 200, Q = 50, beta = 0.6,
+* ``gid``: the GID of the Panda's candidate reading (a1 = 30, a2 = 200, Q = 50, beta = 0.6,
   delta = 0.1, p = 4 ``p_power`` scaling, rho_0 = 1e-12), composed of :mod:`gid_pin.control.law`'s functions:
   tau' = A_s^+ B' + P X e_qd with B' = -2 |e_qd|^2 - 2 a1 e_q^T e_qd - a2 |e_q|^2;
 * ``gid_no_kinetic``: the same without B''s kinetic term -2 |e_qd|^2.  Through A_s^+ that term is the
@@ -22,31 +22,33 @@ the time the error passed 3 rad.  docs/robustness.md gives the numbers and the P
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
 from gid_pin.control import guards, law
+from gid_pin.control.controller import GIDController, GIDParameters
 
-A1, A2, Q, BETA, H, P_NORM, RHO_0 = 30.0, 200.0, 50.0, 0.6, 0.9, 4.0, 1e-12
+#: the Panda's candidate reading (docs/robustness.md, "The Panda's reading ..."): ``desired``, a low floor, Q = 50
+PARAMS = GIDParameters(Q=50.0 * np.eye(2), a1=30.0, a2=200.0, p=4.0, beta=0.6, delta=0.1, rho_0=1e-12,
+                       reference_velocity="desired")  # fmt: skip
 OMEGA = 10.0
 #: the armature per unit of s [kg m^2]: 2.5e-3 kg m^2 per N m of an effort limit of 87 N m
 ARMATURE = 0.2175
 
 
 def gid(e: np.ndarray, ed: np.ndarray, kinetic: bool = True) -> np.ndarray:
-    """tau' of the feedforward guard (guards.error_controls_load, (22), (109), (111)); without B''s -2|e_qd|^2."""
+    """tau' of the feedforward guard (guards.error_controls_load, (22), and the gain (56)/(109) as
+    GIDController.gain computes it); without B''s -2|e_qd|^2."""
+    prm = PARAMS
     A = law.controls_coefficient(e)
-    B = guards.error_controls_load(e, ed, A1, A2)
+    B = guards.error_controls_load(e, ed, prm.a1, prm.a2)
     if not kinetic:
         B += 2.0 * float(ed @ ed)
-    A_s = law.dsgi(A, ed, P_NORM, "p_power", RHO_0)  # e_u = e_qd: the desired reading
+    A_s = law.dsgi(A, ed, prm.p, prm.scaling, prm.rho_0)  # e_u = e_qd: the desired reading
     P = law.nullprojector(A)
-    if law.in_damped_region(A, BETA):
-        P_L, P_dot = law.damped_nullprojector(A, BETA), law.damped_nullprojector_rate(A, 2.0 * ed, BETA)
-        c = H * float(A @ A) / BETA**2
-    else:
-        P_L, P_dot, c = P, law.nullprojector_rate(A, 2.0 * ed), H
-    R = law.lyapunov_load(P_L, P_dot, Q * np.eye(e.size), np.zeros((e.size, e.size)))
-    return law.control_law(A_s, B, P, law.nullprojected_gain(A, c, R), ed, True)
+    X, _ = GIDController.gain(SimpleNamespace(params=prm), A, 2.0 * ed, np.zeros((e.size, e.size)), P)
+    return law.control_law(A_s, B, P, X, ed, True)
 
 
 def computed_torque(e: np.ndarray, ed: np.ndarray) -> np.ndarray:
