@@ -2,13 +2,18 @@
 #   gid-sim --robot panda --config configs/panda.yaml
 # The reference stays inside the URDF's position limits and below a quarter of its velocity limits.
 # Gains for the rate (docs/robustness.md, "Model error"): servo bandwidth omega = 10 1/s, the roots of
-# (10) at -10 and -20 (a1 = 30, a2 = 200), Q = 40 I (Q/2 = 2 omega); `gid-sim design` puts the bound
-# of the 1 kHz rate at omega <= 532 and of the effort limits, for this start, at omega <= 15.0. The
-# controller's model gets the URDF's friction (damping 0.003 on every joint), and the momentum
-# observer (K_O = 150 1/s) estimates what it still misses. The default before the model-error issue:
-# --set controller.compensation=none (with a1 = 6, a2 = 8, Q = 8: omega = 2). The law as printed
-# needs (81), c > 1822, which the rate forbids: --set controller.guard=none --set controller.Q=2000
-# --set controller.compensation=none runs it.
+# (10) at -10 and -20 (a1 = 30, a2 = 200), Q = 50 I; `gid-sim design` puts the bound of the 1 kHz rate
+# at omega <= 532 and of the effort limits, for this start, at omega <= 15.0. The controller's model gets
+# the URDF's friction (damping 0.003 on every joint), and the momentum observer (K_O = 400 1/s, its
+# residual filtered at 400 1/s) estimates what it still misses. The floor rho_0 = 1e-12, u_r = q_r_dot,
+# Q and the observer were chosen by the Panda's matrix (docs/robustness.md, "The Panda's default");
+# on a real arm with noisy velocity take configs/fr3.yaml's observer (150, 300): at 400 the matrix's
+# sensor noise makes some joint's torque jump past a Franka's 1 N m a tick on 10 % of the ticks.
+# What the URDF lacks is best identified (gid-sim identify, robot.identified: docs/identify.md). The
+# paper's reading, the default until 2026-12-24: --set controller.rho_0=1e-6 --set
+# controller.reference_velocity=integrated --set controller.Q=40 --set controller.observer_gain=150
+# --set controller.observer_filter=300. The law as printed needs (81), c > 1822, which the rate
+# forbids: --set controller.guard=none --set controller.Q=2000 --set controller.compensation=none runs it.
 robot:
   locked_joints: {panda_finger_joint1: 0.0, panda_finger_joint2: 0.0}   # [m]; finger 2 mimics finger 1
   rated_payload: 3.0    # [kg] the Panda's rated payload (the payload_rated and pickup cases of gid-sim robustness)
@@ -24,15 +29,17 @@ initial:
 controller:
   a1: 30.0     # [1/s]    servo-constraint (10): roots -10 and -20, omega = 10 1/s
   a2: 200.0    # [1/s^2]
-  Q: 40        # Q/2 = 2 omega, computed torque's K_d (docs/robustness.md, "Bounded at the goal"); not (81)
+  Q: 50        # Q/2 = 2.5 omega; not (81). Q = 30-40 leaves a limit cycle in the armature case with this floor
   gamma: 4
   p: 4
+  rho_0: 1.0e-12              # [rad^2] the guard's floor, and u_r = q_r_dot (no (41)): chosen by the Panda's matrix
+  reference_velocity: desired # (docs/robustness.md, "The Panda's default"); the paper's: 1e-6 and integrated
   beta: 0.6
   delta: 0.1
   guard: feedforward   # w = M^-1 (C + G) + qdd_r outside the servo-constraint
   compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
-  observer_gain: 150       # K_O [1/s]; K_O dt = 0.15 at 1 kHz (chosen by the matrix: docs/robustness.md)
-  observer_filter: 300     # [1/s] the low pass on its residual (sensor noise)
+  observer_gain: 400       # K_O [1/s]; K_O dt = 0.4 at 1 kHz; the estimate's lag 1/K_O + 1/filter = 5 ms (the matrix's)
+  observer_filter: 400     # [1/s] the low pass on its residual (sensor noise)
   model_friction: true     # the URDF's <dynamics damping friction> in the model
 simulation:
   duration: 10.0

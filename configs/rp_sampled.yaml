@@ -23,8 +23,8 @@ controller:
   rho_0: 1.0e-14      # [rad^2] (docs/robustness.md, "precision": ahead of computed torque in every case; was 1e-6,
   reference_velocity: desired   # p 4 and integrated, the paper's, as configs/rp.yaml keeps them)
   compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
-  observer_gain: 100       # K_O [1/s]; K_O dt = 0.1 at 1 kHz
-  observer_filter: 200     # [1/s]
+  observer_gain: 400       # K_O [1/s]; K_O dt = 0.4 at 1 kHz; the estimate's lag 1/K_O + 1/filter = 5 ms (the matrix's;
+  observer_filter: 400     # [1/s]   100 and 200 until 2026-12-24: docs/robustness.md, "The Panda's default")
 simulation:
   duration: 40.0      # [s]
   mode: sampled

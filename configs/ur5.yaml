@@ -4,7 +4,8 @@
 # (docs/robustness.md, "Model error"): servo bandwidth omega = 10 1/s, the roots of (10) at -10 and
 # -20 (a1 = 30, a2 = 200), Q = 40 I (Q/2 = 2 omega); `gid-sim design` puts the bound of the 1 kHz rate
 # at omega <= 532 and of the effort limits, for this start, at omega <= 14.1. The controller's model
-# gets the URDF's friction, and the momentum observer (K_O = 150 1/s) estimates what it still misses.
+# gets the URDF's friction, and the momentum observer (K_O = 400 1/s, its residual filtered at 400 1/s;
+# 150 and 300 until 2026-12-24: docs/robustness.md, "The Panda's default") estimates what it still misses.
 # The default before the model-error issue: --set controller.compensation=none (with a1 = 6, a2 = 8,
 # Q = 8: omega = 2). The law as printed needs Q = 400 I for (81): --set controller.guard=none
 # --set controller.Q=400 --set controller.compensation=none.
@@ -31,8 +32,8 @@ controller:
   rho_0: 1.0e-14              # [rad^2] the guard's floor, and u_r = q_r_dot (no (41)): chosen by the UR5's matrix
   reference_velocity: desired # (docs/robustness.md, "precision"): nominal 1.38e-6 rad, was 9.85e-5 (1e-6, integrated)
   compensation: [observer, coulomb]   # the momentum observer, and the Coulomb friction learnt from it ("Model error")
-  observer_gain: 150       # K_O [1/s]; K_O dt = 0.15 at 1 kHz (chosen by the matrix: docs/robustness.md)
-  observer_filter: 300     # [1/s] the low pass on its residual (sensor noise)
+  observer_gain: 400       # K_O [1/s]; K_O dt = 0.4 at 1 kHz; the estimate's lag 1/K_O + 1/filter = 5 ms (the matrix's)
+  observer_filter: 400     # [1/s] the low pass on its residual (sensor noise)
   model_friction: true     # the URDF's <dynamics damping friction> in the model
 simulation:
   duration: 10.0

@@ -3,9 +3,9 @@
 A two-joint arm with a constant inertia M (one heavy mode, one light, their axes turned off the joints'), the
 plant M + s * 0.2175 kg m^2 on each joint (the robustness matrix's ``armature`` case on the Panda's first joints
 is s = 1), sampled at 1 kHz with the force held; the model's M is all the controller knows, and a disturbance
-observer (K_O = 150 1/s, then a low pass of 300 1/s on its residual, the Panda config's) estimates the torque
-the model misses and subtracts it, as ``compensation: [observer]`` does.  Three laws on the error dynamics
-e'' = tau' (the ``feedforward`` guard, F = M (qdd_r + tau') - r_hat):
+observer (K_O = 150 1/s, then a low pass of 300 1/s on its residual, the Panda config's until 2026-12-24)
+estimates the torque the model misses and subtracts it, as ``compensation: [observer]`` does.  Three laws on the
+error dynamics e'' = tau' (the ``feedforward`` guard, F = M (qdd_r + tau') - r_hat):
 
 * ``gid``: the GID of the Panda's candidate reading (a1 = 30, a2 = 200, Q = 50, beta = 0.6,
   delta = 0.1, p = 4 ``p_power`` scaling, rho_0 = 1e-12), composed of :mod:`gid_pin.control.law`'s functions:

@@ -16,7 +16,8 @@ armature margin is the kinetic term's and the scaling's") gives what it measured
 
     python examples/kinetic_term.py --no-kinetic --robot panda --config panda --set plant.engine=mujoco \\
         --set simulation.duration=30 --set controller.rho_0=1e-12 --set controller.reference_velocity=desired \\
-        --set controller.Q=50 --set controller.scaling=none \\
+        --set controller.Q=50 --set controller.observer_gain=150 --set controller.observer_filter=300 \\
+        --set controller.scaling=none \\
         --set "plant.armature=[0.435,0.435,0.435,0.435,0.06,0.06,0.06]" --out runs/panda-no-kinetic
 """
 

@@ -88,9 +88,10 @@ def test_the_task_table_example_prints_a_row_per_controller(capsys):
 
 
 def test_the_identify_example_tracks_better_with_the_identified_model(tmp_path):
-    """examples/identify_then_track.py, shortened to 3 s: the identified model's tail is below a tenth of the
-    URDF model's on the same plant (measured at 10 s: 1.2e-6 against 2.4e-4 rad)."""
-    out = runpy.run_path(str(ROOT / "examples" / "identify_then_track.py"))["main"](3.0, str(tmp_path / "id"))
+    """examples/identify_then_track.py as it runs (10 s): the identified model's tail is below a tenth of the
+    URDF model's on the same plant (measured: 1.2e-6 against 1.1e-4 rad; at 3 s, 1.6e-5 against 9.1e-5, the
+    identified run's transient not yet over)."""
+    out = runpy.run_path(str(ROOT / "examples" / "identify_then_track.py"))["main"](10.0, str(tmp_path / "id"))
     assert out["held_out"] < 1e-3 and out["identified"] < 0.1 * out["urdf"]
     assert (tmp_path / "id" / "identified.yaml").is_file()
 

@@ -64,6 +64,8 @@ HEAVY = {"armature": [0.1, 0.2, 0.05, 0.02, 0.03, 0.01], "viscous": [0.5, 0.8, 0
          "coulomb": [1.0, 2.0, 0.5, 0.3, 0.2, 0.1]}  # fmt: skip
 HEAVY_PLANT = [f"plant.{k}={HEAVY[v]}" for k, v in (("armature", "armature"), ("viscous_friction", "viscous"),
                                                      ("coulomb_friction", "coulomb"))] + ["plant.mass_scale=1.2"]
+#: the observer of the configs before 2026-12-24 (10 ms of lag): what the model misses shows in the tail
+SLOW_OBSERVER = ["controller.observer_gain=150", "controller.observer_filter=300"]
 
 
 @pytest.fixture(scope="module")
@@ -209,8 +211,9 @@ def test_a_config_with_robot_identified_predicts_the_plants_torque_better_than_t
 def test_robot_identified_gives_a_controller_the_consistent_fits_bodies(ur5_heavy_run, tmp_path):
     """identified.yaml of the consistent fit holds the bodies; a config naming it gives the controller's model those
     inertias (the plant stays the URDF's), and on the heavy plant (bodies x1.2) its GID ends 10 x closer than with
-    the URDF's bodies and the identified joints (measured, 10 s: max |e_q| over the last 2 s 8.2e-6 against
-    2.0e-4 rad; 30 s, gid-sim: |e_q(T)| 8.5e-7 against 2.3e-4)."""
+    the URDF's bodies and the identified joints, with the observer of 10 ms (K_O 150, filter 300; measured, 10 s:
+    max |e_q| over the last 2 s 8.2e-6 against 2.0e-4 rad; 30 s, gid-sim: |e_q(T)| 8.5e-7 against 2.3e-4).  The
+    config's 5 ms observer (400, 400) catches more of the bodies' error itself: 9.2e-6 against 8.7e-5 (9.5 x)."""
     res, robot = ur5_heavy_run
     ident = idf.fit(res, robot, inertial="consistent", min_speed=0.2)
     idf.write_yaml(ident, tmp_path / "identified.yaml", {"test": True})
@@ -221,7 +224,8 @@ def test_robot_identified_gives_a_controller_the_consistent_fits_bodies(ur5_heav
     (tmp_path / "joints.yaml").write_text(yaml.safe_dump(joints_only))
     tails = {}
     for name in ("identified.yaml", "joints.yaml"):
-        cfg = load_config(ROOT / "configs" / "ur5.yaml", [f"robot.identified={tmp_path / name}", *HEAVY_PLANT])
+        cfg = load_config(ROOT / "configs" / "ur5.yaml", [f"robot.identified={tmp_path / name}", *HEAVY_PLANT,
+                                                          *SLOW_OBSERVER])  # fmt: skip
         model = load_model(gp.find_robot("ur5").urdf, cfg)
         run = cfg.build(model)
         ctl = run.controller.robot.model

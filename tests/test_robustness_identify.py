@@ -13,18 +13,20 @@ from gid_pin.studies.robustness import cases, make_specs
 from gid_pin.studies.robustness_identify import IdentifyOutcome, given_identified, identify_specs
 
 
-def _matrix(out, identify: bool, cases_: str, duration: float = 30.0):
+def _matrix(out, identify: bool, cases_: str, duration: float = 30.0, extra: tuple[str, ...] = ()):
     argv = ["robustness", "--robot", "rp", "--config", "rp_sampled", "--engine", "pinocchio", "--duration",
-            str(duration), "--cases", cases_, "--controllers", "gid", "--serial", "--out", str(out)]  # fmt: skip
+            str(duration), "--cases", cases_, "--controllers", "gid", "--serial", "--out", str(out), *extra]  # fmt: skip
     assert main([*argv, *(["--identify", "--identify-duration", "5"] if identify else [])]) == 0
     return json.loads((out / "robustness.json").read_text())
 
 
 def test_an_identified_case_tracks_better_than_the_urdfs_model(tmp_path, capsys):
     """RP, plant masses x1.2 (Pinocchio, 30 s): with the case's arm identified the default GID's tail is below a
-    tenth of the URDF model's (measured 1.5e-4 against 6.2e-3 rad)."""
-    plain = _matrix(tmp_path / "plain", False, "mass_x1.2")
-    ident = _matrix(tmp_path / "id", True, "mass_x1.2")
+    tenth of the URDF model's, with the observer of 15 ms (K_O 100, filter 200; measured 1.5e-4 against 6.2e-3
+    rad).  The config's 5 ms observer (400, 400) catches more of the masses' error itself: 1.7e-4 against 1.6e-3."""
+    slow = ("--set", "controller.observer_gain=100", "--set", "controller.observer_filter=200")
+    plain = _matrix(tmp_path / "plain", False, "mass_x1.2", extra=slow)
+    ident = _matrix(tmp_path / "id", True, "mass_x1.2", extra=slow)
     assert "identified" not in plain and not (tmp_path / "plain" / "identified").exists()
     by = {o["case"]: o for o in ident["outcomes"]}
     assert all(o["bounded"] for o in ident["outcomes"])
