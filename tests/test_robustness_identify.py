@@ -15,7 +15,8 @@ from gid_pin.studies.robustness_identify import IdentifyOutcome, given_identifie
 
 def _matrix(out, identify: bool, cases_: str, duration: float = 30.0, extra: tuple[str, ...] = ()):
     argv = ["robustness", "--robot", "rp", "--config", "rp_sampled", "--engine", "pinocchio", "--duration",
-            str(duration), "--cases", cases_, "--controllers", "gid", "--serial", "--out", str(out), *extra]  # fmt: skip
+            str(duration), "--cases", cases_, "--controllers", "gid", "--serial", "--out", str(out),
+            *extra]  # fmt: skip
     assert main([*argv, *(["--identify", "--identify-duration", "5"] if identify else [])]) == 0
     return json.loads((out / "robustness.json").read_text())
 
