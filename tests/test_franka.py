@@ -100,6 +100,19 @@ def _run(tmp_path, config, host, *extra, out="run"):
                  "--set", "plant.engine=franka", "--set", f"plant.host={host}", *extra])  # fmt: skip
 
 
+#: the share of the robot's 1 ms periods the loop may miss before a test calls the connection broken. How many it
+#: misses is the machine's load, not the code's (16 of 2000 in a CI run of 2026-12-24 whose suite took 370 s; 0-4
+#: on an idle machine): a speed, so measured in docs/franka.md, and only a gross failure asserted here.
+LOST_AT_MOST = 0.1
+
+
+def _every_period_accounted_for(report: dict, duration: float) -> None:
+    """Each robot period of the run either carried a command (a tick) or is counted lost, and few are lost."""
+    periods = round(duration / 1e-3)
+    assert report["ticks"] + report["lost_ticks"] == pytest.approx(periods, abs=2), report
+    assert report["lost_ticks"] <= LOST_AT_MOST * periods, report
+
+
 def test_the_torque_rate_limit_is_libfrankas():
     from gid_pin.sim.plants.franka import MAX_TORQUE_RATE, rate_limited
 
@@ -121,7 +134,8 @@ def test_a_joint_space_run_on_franky_sim_writes_the_run_and_stops_the_arm(franky
     assert {"trajectory.csv", "summary.json"} <= {p.name for p in run.iterdir()}
     summ = json.loads((run / "summary.json").read_text())
     pl = summ["plant"]
-    assert pl["host"] == franky and pl["ticks"] >= 1990 and summ["final_time"] == pytest.approx(2.0, abs=2e-3)
+    assert pl["host"] == franky and summ["final_time"] == pytest.approx(2.0, abs=2e-3)
+    _every_period_accounted_for(pl, 2.0)
     assert 0 < pl["compute_time_s"]["p50"] <= pl["compute_time_s"]["p99"] <= pl["compute_time_s"]["max"]
     assert 0 <= pl["rate_limited_ticks_after_1s"] <= pl["rate_limited_ticks"] < pl["ticks"]
     assert pl["control_command_success_rate"] > 0.9 and "brought to rest" in pl["stop"]
@@ -151,7 +165,7 @@ def test_the_command_excludes_gravity(franky, tmp_path):
         # the robot's clock: 1 ms a tick, and a period more for each the connection lost (a tick later than 1 ms:
         # one in the suite's run of 2026-12-22, 0.301 s)
         assert plant.t == pytest.approx(1e-3 * (300 + plant.lost_ticks), abs=1e-9), plant.lost_ticks
-        assert plant.lost_ticks <= 30, plant.lost_ticks  # held at 1 kHz, give or take a loaded machine
+        assert plant.lost_ticks <= LOST_AT_MOST * 300, plant.lost_ticks  # held at 1 kHz, give or take a loaded machine
     finally:
         plant.close()
     assert "brought to rest" in plant.stopped
@@ -162,7 +176,8 @@ def test_a_task_space_run_on_franky_sim_writes_its_run(franky, tmp_path, capsys)
     err = capsys.readouterr().err
     assert rc in (0, 1), err
     summ = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summ["frame"] == "fr3_hand" and summ["plant"]["ticks"] >= 1490 and "brought to rest" in summ["plant"]["stop"]
+    assert summ["frame"] == "fr3_hand" and "brought to rest" in summ["plant"]["stop"]
+    _every_period_accounted_for(summ["plant"], 1.5)
 
 
 def test_a_refused_connection_is_one_line_naming_the_host(tmp_path, capsys):
