@@ -22,12 +22,10 @@ the time the error passed 3 rad.  docs/robustness.md gives the numbers and the P
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 
 from gid_pin.control import guards, law
-from gid_pin.control.controller import GIDController, GIDParameters
+from gid_pin.control.controller import GIDParameters, null_control_gain
 
 #: the Panda's candidate reading (docs/robustness.md, "The Panda's reading ..."): ``desired``, a low floor, Q = 50
 PARAMS = GIDParameters(Q=50.0 * np.eye(2), a1=30.0, a2=200.0, p=4.0, beta=0.6, delta=0.1, rho_0=1e-12,
@@ -39,7 +37,7 @@ ARMATURE = 0.2175
 
 def gid(e: np.ndarray, ed: np.ndarray, kinetic: bool = True) -> np.ndarray:
     """tau' of the feedforward guard (guards.error_controls_load, (22), and the gain (56)/(109) as
-    GIDController.gain computes it); without B''s -2|e_qd|^2."""
+    the controller computes it, null_control_gain); without B''s -2|e_qd|^2."""
     prm = PARAMS
     A = law.controls_coefficient(e)
     B = guards.error_controls_load(e, ed, prm.a1, prm.a2)
@@ -47,7 +45,7 @@ def gid(e: np.ndarray, ed: np.ndarray, kinetic: bool = True) -> np.ndarray:
         B += 2.0 * float(ed @ ed)
     A_s = law.dsgi(A, ed, prm.p, prm.scaling, prm.rho_0)  # e_u = e_qd: the desired reading
     P = law.nullprojector(A)
-    X, _ = GIDController.gain(SimpleNamespace(params=prm), A, 2.0 * ed, np.zeros((e.size, e.size)), P)
+    X, _ = null_control_gain(prm, A, 2.0 * ed, np.zeros((e.size, e.size)), P)
     return law.control_law(A_s, B, P, X, ed, True)
 
 

@@ -170,3 +170,26 @@ def test_step_refuses_non_finite_forces(rp_controller):
     with pytest.raises(gp.ParameterError, match="^u: expected 2 finite numbers"):  # a state that is not finite
         c.step(0.0, q, np.array([np.nan, 0.0]), 1e-3)
     assert np.array_equal(c.reference_velocity, before)
+
+
+@pytest.mark.parametrize("sylvester", ["closed_form", "kronecker"])
+@pytest.mark.parametrize("scale", [1.0, 0.05])  # |A| = 1.6 (the CCNP (16)) and 0.08 < beta (damped, (109))
+def test_the_null_control_gain_solves_its_lyapunov_equation_on_both_sides_of_beta(scale, sylvester):
+    """null_control_gain: X solves P~_d X + X P~_d = -R of (69) with R = P_dot + P Q - 4 P M^-1 C_m (68), where
+    P, P_dot and P~_d are the damped forms (109) inside |A| < beta and (16), (24) outside; reported as damped."""
+    from gid_pin.control.controller import null_control_gain
+
+    rng = np.random.default_rng(3)
+    prm = gp.GIDParameters(Q=np.diag([3.0, 5.0, 7.0]), beta=0.6, delta=0.1, sylvester=sylvester)
+    A = scale * np.array([1.2, -0.8, 0.7])
+    A_dot = rng.normal(size=3)
+    Minv_Cm = rng.normal(size=(3, 3))
+    X, damped = null_control_gain(prm, A, A_dot, Minv_Cm)
+    assert damped == (scale < 1.0)
+    if damped:
+        P, P_dot = law.damped_nullprojector(A, prm.beta), law.damped_nullprojector_rate(A, A_dot, prm.beta)
+    else:
+        P, P_dot = law.nullprojector(A), law.nullprojector_rate(A, A_dot)
+    R = P_dot + P @ prm.Q - 4.0 * P @ Minv_Cm
+    Pt = law.damped_perturbed_nullprojector(A, prm.h, prm.beta)
+    np.testing.assert_allclose(Pt @ X + X @ Pt, -R, atol=1e-12 * np.abs(R).max())

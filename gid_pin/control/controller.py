@@ -96,6 +96,30 @@ class GIDParameters:
 IMPLEMENTATIONS = ("fast", "numba", "reference")
 
 
+def null_control_gain(
+    prm: GIDParameters, A: np.ndarray, A_dot: np.ndarray, Minv_Cm: np.ndarray, P: np.ndarray | None = None
+) -> tuple[np.ndarray, bool]:
+    """Nullprojected gain X = P K of (56), in the damped form (109) where |A| < beta; and whether it was damped.
+
+    A is the controls coefficient (11), A_dot its rate, Minv_Cm the M^-1 C_m of (68)'s load (zero for a
+    feedforward guard's error dynamics); P, the CCNP (16) of A, may be passed when the caller has it already.
+    """
+    damped = law.in_damped_region(A, prm.beta)
+    if damped:
+        P_L = law.damped_nullprojector(A, prm.beta)
+        P_dot = law.damped_nullprojector_rate(A, A_dot, prm.beta)
+        c = prm.h * float(A @ A) / prm.beta**2
+    else:
+        P_L = law.nullprojector(A) if P is None else P
+        P_dot = law.nullprojector_rate(A, A_dot)
+        c = prm.h
+    R = law.lyapunov_load(P_L, P_dot, prm.Q, Minv_Cm)
+    if prm.sylvester == "kronecker":
+        Pt = law.damped_perturbed_nullprojector(A, prm.h, prm.beta)
+        return law.nullprojected_gain_kronecker(Pt, R), damped
+    return law.nullprojected_gain(A, c, R), damped
+
+
 class GIDController:
     """tau_s(q, u, t) of (111) on a :class:`RobotModel`, tracking a :class:`Reference`.
 
@@ -215,25 +239,8 @@ class GIDController:
     def gain(
         self, A: np.ndarray, A_dot: np.ndarray, Minv_Cm: np.ndarray, P: np.ndarray | None = None
     ) -> tuple[np.ndarray, bool]:
-        """Nullprojected gain X = P K of (56), in the damped form (109) where |A| < beta.
-
-        P, the CCNP (16) of A, may be passed when the caller has it already.
-        """
-        prm = self.params
-        damped = law.in_damped_region(A, prm.beta)
-        if damped:
-            P_L = law.damped_nullprojector(A, prm.beta)
-            P_dot = law.damped_nullprojector_rate(A, A_dot, prm.beta)
-            c = prm.h * float(A @ A) / prm.beta**2
-        else:
-            P_L = law.nullprojector(A) if P is None else P
-            P_dot = law.nullprojector_rate(A, A_dot)
-            c = prm.h
-        R = law.lyapunov_load(P_L, P_dot, prm.Q, Minv_Cm)
-        if prm.sylvester == "kronecker":
-            Pt = law.damped_perturbed_nullprojector(A, prm.h, prm.beta)
-            return law.nullprojected_gain_kronecker(Pt, R), damped
-        return law.nullprojected_gain(A, c, R), damped
+        """Nullprojected gain X = P K of (56) at this controller's parameters: :func:`null_control_gain`."""
+        return null_control_gain(self.params, A, A_dot, Minv_Cm, P)
 
     def _guarded_tau(self, A_s, B, P, X, u, e_q, e_qd, w, projected) -> np.ndarray:
         """tau of (111), or with a feedforward guard w + tau' with tau' the law on the error dynamics."""
