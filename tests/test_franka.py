@@ -101,8 +101,8 @@ def _run(tmp_path, config, host, *extra, out="run"):
 
 
 #: the share of the robot's 1 ms periods the loop may miss before a test calls the connection broken. How many it
-#: misses is the machine's load, not the code's (16 of 2000 in a CI run of 2026-12-24 whose suite took 370 s; 0-4
-#: on an idle machine): a speed, so measured in docs/franka.md, and only a gross failure asserted here.
+#: misses is the machine's load, not the code's (16 of 2000 in a CI run of 2026-12-24 whose suite took 370 s; none
+#: in 2 s here with both cores busy): a speed, so measured in docs/franka.md, and only a gross failure asserted here.
 LOST_AT_MOST = 0.1
 
 
