@@ -100,6 +100,8 @@ KEYS: dict[str, tuple[str, str]] = {
     'plant.mjcf': ('none', "`mujoco`: a MuJoCo model file run as the plant instead of the URDF (relative to the config; e.g. franky-sim's `fr3.xml`), its joints matched by name, their actuators silenced; its own inertias, armature, damping, frictionloss, limits, contacts, integrator and timestep (the URDF plant's keys are refused with it)"),
     'plant.host': ('—', "`franka` only: the robot's address (an FR3 or Panda's FCI, e.g. `172.16.0.2`; franky-sim's on loopback, e.g. `127.0.0.1`); the run starts where the arm is (docs/franka.md)"),
     'plant.realtime': ('`ignore`', "`franka` only: libfranka's `RealtimeConfig`, `ignore` (franky-sim, a machine without a real-time kernel) or `enforce` (a real arm on a PREEMPT_RT kernel)"),
+    'plant.max_stall': ('0.05', "a robot only: the stall rule, the longest gap [s] between two states of the robot (its clock, lost periods included) a run rides through; past it the run stops, the arm brought to rest (at most 1 s). Below it every integrator of the controller is told the time that really passed"),
+    'plant.max_error': ('`{joint: 0.1, task: 0.03}`', "a robot only: the tracking-error bound, `joint` ‖e_q‖ [rad] (at most 0.2) and `task` the frame's position error ‖e_x‖ [m] (at most 0.05); past it the run stops, the arm brought to rest (the controller's `watchdog_error_bound` is the law's divergence check, 10 rad)"),
     'loop.noise_q': ('`0`', '`sampled`: Gaussian sensor noise on q, σ per joint [rad or m]'),
     'loop.noise_u': ('`0`', '`sampled`: Gaussian sensor noise on u, σ per joint [rad/s or m/s]'),
     'loop.seed': ('`0`', '`sampled`: seed of the noise (the same seed gives the same run)'),

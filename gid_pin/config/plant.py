@@ -22,15 +22,17 @@ from ..sim.plants import (
     link_names,
     perturbed_model,
 )
+from ..sim.robot_guard import MAX_ERROR_CAP
 from .base import ConfigData
 
 KEYS = ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
-        "com_shift", "push", "armature", "mjcf", "host", "realtime", "mujoco_friction")  # fmt: skip
+        "com_shift", "push", "armature", "mjcf", "host", "realtime", "mujoco_friction", "max_stall",
+        "max_error")  # fmt: skip
 #: the keys of a simulated plant only: a robot has the masses, the friction and the pushes it has
 SIMULATION_ONLY = ("mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
                    "com_shift", "push", "armature", "mjcf", "mujoco_friction")  # fmt: skip
 #: the keys of a robot only
-ROBOT_ONLY = ("host", "realtime")
+ROBOT_ONLY = ("host", "realtime", "max_stall", "max_error")
 #: the keys of a payload mapping (plant.payload)
 PAYLOAD_KEYS = ("link", "mass", "offset", "at")
 #: the keys of a push mapping (plant.push)
@@ -102,6 +104,25 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
                 raise cfg.error("plant.realtime", f"one of {', '.join(REALTIME)} (libfranka's RealtimeConfig)",
                                 p["realtime"])  # fmt: skip
             kw["realtime"] = p["realtime"]
+        if "max_stall" in p:
+            kw["max_stall"] = cfg.number(p["max_stall"], "plant.max_stall", positive=True, unit="[s]")
+            if kw["max_stall"] > 1.0:
+                raise cfg.error("plant.max_stall", "at most 1 s (the arm runs open loop that long)", p["max_stall"])
+        if "max_error" in p:
+            v = p["max_error"]
+            if not isinstance(v, Mapping) or not v or any(k not in ("joint", "task") for k in v):
+                raise cfg.error("plant.max_error", "a mapping of joint [rad] and/or task [m] bounds, e.g. {joint: 0.1, "
+                                "task: 0.03}", v)  # fmt: skip
+            bounds = dict(zip(("joint", "task"), PlantSpec().max_error, strict=True))
+            for kind, unit in (("joint", "[rad]"), ("task", "[m]")):
+                if kind in v:
+                    b = cfg.number(v[kind], f"plant.max_error.{kind}", positive=True, unit=unit)
+                    cap = MAX_ERROR_CAP[kind]
+                    if b > cap:
+                        raise cfg.error(f"plant.max_error.{kind}", f"a robot-sized bound, at most {cap:g} {unit}",
+                                        v[kind])  # fmt: skip
+                    bounds[kind] = b
+            kw["max_error"] = (bounds["joint"], bounds["task"])
     plant_dt = cfg.section("simulation").get("plant_dt")
     if plant_dt is not None:
         kw["plant_dt"] = cfg.number(plant_dt, "simulation.plant_dt", positive=True, unit="[s]")

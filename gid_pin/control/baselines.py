@@ -96,6 +96,10 @@ class _Baseline:
         self.last, self._u_r = out, out.qd_r
         return out.F
 
+    def elapse(self, h: float) -> None:
+        """A late tick (:meth:`GIDController.elapse`): a baseline integrates nothing."""
+        arguments.number("h", h, unit="[s]")
+
     def _step(self, t, q, u, F, acc, ref, e_q) -> ControlStep:
         e_qd = u - ref.qd
         return ControlStep(

@@ -52,6 +52,10 @@ class Controller(Protocol):
 
     def step(self, t: float, q, u, dt: float): ...
 
+    def elapse(self, h: float) -> None:
+        """The last step's interval lasted h [s] longer than the dt it was told (a robot's late tick): every
+        integrator of the controller goes on over h with the last tick's rates, as the robot held the command."""
+
     @property
     def reference_velocity(self): ...
 

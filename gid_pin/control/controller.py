@@ -232,6 +232,14 @@ class GIDController:
         self.last = out
         return out.F
 
+    def elapse(self, h: float) -> None:
+        """A late tick: the last :meth:`step` was told dt, but the robot's next state came h [s] later still (lost
+        periods, the command held).  u_r goes on along the same explicit Euler step of (41), u_r += h u_r_dot, so
+        that over the run it integrates the time that really passed."""
+        h = arguments.number("h", h, unit="[s]")
+        if h > 0.0 and self.last is not None and self._u_r is not None:
+            self._u_r = self._u_r + h * self.last.u_r_dot
+
     def initial_reference_velocity(self, t0: float = 0.0) -> np.ndarray:
         """u_r(t0) = q_r_dot(t0)."""
         return self.reference(t0).qd.copy()

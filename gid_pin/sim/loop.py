@@ -18,6 +18,7 @@ limits, Ctrl-C or SIGTERM, after which the run so far is returned with status ``
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from collections.abc import Callable
@@ -36,6 +37,24 @@ from .result import REFUSALS, Log, LoopStats, SimulationResult, state_problem
 def frame_of(controller) -> str | None:
     """The task frame of a task controller (inside a compensation too), or None for a joint-space one."""
     return getattr(getattr(controller, "inner", controller), "frame", None)
+
+
+class _NoCollector:
+    """Python's cyclic garbage collector kept out of a run: what exists is frozen (a full collection of a CLI's heap,
+    matplotlib and numba loaded, took one tick of ~100 ms under load), none runs until the run ends; a run's rows
+    hold no cycles, so reference counting frees what the loop drops."""
+
+    def __enter__(self):
+        self.was = gc.isenabled()
+        gc.collect()
+        gc.freeze()
+        gc.disable()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        gc.unfreeze()
+        if self.was:
+            gc.enable()
 
 
 def warm_up(controller, q0: np.ndarray, u0: np.ndarray) -> None:
@@ -85,7 +104,9 @@ def simulate_sampled(
     F_prev = None
     status, message, k, interrupted = "ok", "", 0, None
     report_every = max(1, n_ticks // 200)
-    with threadpool_limits(limits=1, user_api="blas"):
+    guard = getattr(plant, "guard", None) if hardware else None  # the stall rule and the error bound of a robot
+    elapse = getattr(controller, "elapse", None)
+    with threadpool_limits(limits=1, user_api="blas"), _NoCollector():
         if hardware:  # compile what compiles at a first call (numba's kernels, a reference) before the robot waits
             warm_up(controller, q0, u0)
         plant.reset(q0, u0)
@@ -96,10 +117,20 @@ def simulate_sampled(
             controller.reset(0.0, q0, u0)
             has_ur = hasattr(controller, "reference_velocity")  # a task controller has no u_r state
             q, u = q0, u0
+            t_last = 0.0
             for k in range(n_ticks):
                 t = plant.clock if hardware else k * dt
                 if hardware and t >= options.duration - 1e-9:
                     break
+                if hardware and k:  # the robot's clock: a late tick lasted longer than the dt its step was told
+                    gap = t - t_last
+                    if gap > dt * (1.0 + 1e-6) and elapse is not None:
+                        elapse(gap - dt)  # every integrator of the controller over the time that really passed
+                    stall = guard.stall(t, gap) if guard is not None else None
+                    if stall:
+                        status, message = "stopped", stall
+                        break
+                t_last = t
                 h = min(dt, options.duration - t) if k == n_ticks - 1 else dt
                 q_m, u_m = channel.measure(q, u)
                 try:
@@ -113,6 +144,11 @@ def simulate_sampled(
                 if k % log_every == 0:
                     log.add(t, q, u, controller.last, F)
                 F_prev = F
+                if guard is not None:
+                    beyond = guard.error(t, controller.last)
+                    if beyond:
+                        status, message = "stopped", beyond
+                        break
                 try:
                     plant.advance(F, h)
                 except GIDError as exc:

@@ -53,6 +53,9 @@ void bind_observer(nb::module_& m) {
           "One tick: out = F + f(u) - r_f (the friction and the observer's filtered residual), plus the learnt "
           "Coulomb feedforward on qd_r where learn_coulomb was called; 0, 1 where out is not finite, 2 where "
           "|out_i| > bound_i (set_bound).")
+      .def("elapse", &gid::Observer::elapse, "h"_a,
+           "The last step's interval lasted h [s] more than its dt (a late tick): the held torque is integrated "
+           "over dt + h at the next step.")
       .def(
           "set_bound",
           [](gid::Observer& o, Vec bound) {

@@ -46,8 +46,8 @@ int Observer::step(double t, const VectorXd& q, const VectorXd& u, const VectorX
   nonlinear_effects(model_, data_, q, u, n_);
   M_prev_ = M_;
   u_prev_ = u;
-  if (filter_ > 0.0)
-    rf_ = rf_ + std::min(1.0, filter_ * dt) * (r_ - rf_);
+  if (filter_ > 0.0)  // over the interval since the last tick (its dt, and a late tick's rest: elapse)
+    rf_ = rf_ + std::min(1.0, filter_ * (has_pending_ ? pending_dt_ : dt)) * (r_ - rf_);
   else
     rf_ = r_;
   F_out = F_in;

@@ -33,6 +33,11 @@ class Observer {
 
   // One tick: F_out = F_in + f(u, qd_r) - r_f (+ the learnt Coulomb feedforward on qd_r), and what the next tick
   // integrates.  Returns 0, or 1 where F_out is not finite (nothing of the state is kept then).
+  // A late tick: the last step's interval lasted h [s] more than the dt it was told (the robot's clock jumped over
+  // lost periods, the command held); the next step integrates the held torque over dt + h.
+  void elapse(double h) {
+    if (has_pending_ && h > 0.0) pending_dt_ += h;
+  }
   int step(double t, const VectorXd& q, const VectorXd& u, const VectorXd& qd_r, double dt, const VectorXd& F_in,
            VectorXd& F_out);
 

@@ -111,6 +111,7 @@ class AdaptivePayload:
         self.delta = np.zeros(10)
         self._point = np.zeros(4)
         self._last = np.zeros(n)
+        self._late = 0.0  # how much longer than its dt the last tick lasted [s] (elapse)
 
     def _point_delta(self) -> np.ndarray:
         """delta = theta0 - theta* of a point mass m_p at c_p added to the body (physical whatever (m_p, c_p))."""
@@ -133,16 +134,17 @@ class AdaptivePayload:
         q, u = terms.q, terms.u
         obs = self.observer
         obs.correction(t, terms, step, dt)  # r and r_f of the nominal model
+        h, self._late = dt + self._late, 0.0  # the interval since the last tick (a late tick's rest: elapse)
         K = obs.gain
         if self._prev is not None:
             q_prev, u_prev, Yn_prev = self._prev
             u_bar = 0.5 * (u + u_prev)
-            self._I = self._I + (self.Phi - Yn_prev) * dt + self._Y_M(q, u_bar) - self._Y_M(q_prev, u_bar)
+            self._I = self._I + (self.Phi - Yn_prev) * h + self._Y_M(q, u_bar) - self._Y_M(q_prev, u_bar)
         self.Phi = K * (self._Y_M(q, u) - self._P0 - self._I)
         if obs.filter is None:
             self.Phi_f = self.Phi
         else:
-            self.Phi_f = self.Phi_f + min(1.0, obs.filter * dt) * (self.Phi - self.Phi_f)
+            self.Phi_f = self.Phi_f + min(1.0, obs.filter * h) * (self.Phi - self.Phi_f)
         self._prev = (q, u, self._Y(q, u, np.zeros(self.robot.nv)))
         rest = obs.r - self.Phi @ self.delta
         Phi = self.Phi * self._mask  # the columns estimated
@@ -164,6 +166,12 @@ class AdaptivePayload:
 
     def sent(self, tau: np.ndarray) -> None:
         self.observer.sent(tau)
+
+    def elapse(self, h: float) -> None:
+        """A late tick: the observer's and the regressor's integrals take the held tick over dt + h [s]."""
+        self.observer.elapse(h)
+        if self._prev is not None and h > 0.0:
+            self._late += h
 
     def current(self) -> np.ndarray:
         return self._last

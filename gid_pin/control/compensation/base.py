@@ -75,6 +75,9 @@ class Mechanism(Protocol):
 
     def current(self) -> np.ndarray: ...
 
+    def elapse(self, h: float) -> None:
+        """The last tick lasted h [s] more than its dt (a robot's late tick, the command held)."""
+
 
 class Compensated:
     """A controller of the family, with the URDF's friction and the mechanisms' corrections added to its F.
@@ -211,6 +214,18 @@ class Compensated:
             m.sent(rigid)
         self.last = step._replace(F=total)
         return total
+
+    def elapse(self, h: float) -> None:
+        """A late tick: the wrapped controller and every mechanism integrate over h [s] more, the command held
+        (:meth:`gid_pin.control.controller.GIDController.elapse`)."""
+        self.inner.elapse(h)
+        if h <= 0.0:
+            return
+        if self._core is not None:
+            self._core.elapse(float(h))
+        else:
+            for m in self.mechanisms:
+                m.elapse(h)
 
     def report(self) -> dict:
         """What the mechanisms estimated, for the run's summary (``{}`` where none reports anything)."""

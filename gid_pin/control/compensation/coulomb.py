@@ -190,6 +190,9 @@ class ReversalCoulomb:
     def sent(self, tau: np.ndarray) -> None:
         pass
 
+    def elapse(self, h: float) -> None:
+        """A late tick: nothing is integrated here (the windows count ticks; a lost tick shortens one)."""
+
     def current(self) -> np.ndarray:
         return self._last
 

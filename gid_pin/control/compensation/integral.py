@@ -40,17 +40,25 @@ class IntegralAction:
         self._effort = robot.effort_limits()
         self._last = np.zeros(robot.nv)
         self._before = np.zeros(robot.nv)
+        self._e_q = None  # e_q of the last tick, for elapse
 
     def reset(self, t0: float, q0: np.ndarray, u0: np.ndarray) -> None:
         self.z = np.zeros(self.robot.nv)
         self._last = np.zeros(self.robot.nv)
         self._before = np.zeros(self.robot.nv)
+        self._e_q = None
 
     def correction(self, t: float, terms, step: ControlStep, dt: float) -> np.ndarray:
         self._before = self.z
+        self._e_q = step.e_q
         self.z = self.z + step.e_q * dt
         self._last = -(terms.M @ (self.gain * self.z))
         return self._last
+
+    def elapse(self, h: float) -> None:
+        """A late tick: z goes on over h [s] at the last tick's e_q (the explicit Euler step of int e_q dt)."""
+        if self._e_q is not None and h > 0.0:
+            self.z = self.z + self._e_q * h
 
     def sent(self, tau: np.ndarray) -> None:
         """Anti-windup: a joint whose command is at its effort limit keeps its integral as it was before this tick."""

@@ -82,6 +82,7 @@ class MomentumObserver:
     def correction(self, t: float, terms, step: ControlStep, dt: float) -> np.ndarray:
         """-r_f at this tick: the last tick's (tau - n + r) dt and (M_k - M_k-1) u_bar join the integral, then r."""
         M, u = terms.M, terms.u
+        h = dt  # the interval since the last tick: its dt (and a late tick's rest, elapse)
         if self._pending is not None:
             rate, h = self._pending
             self._integral = self._integral + rate * h + (M - self._M_prev) @ (0.5 * (u + self._u_prev))
@@ -92,7 +93,7 @@ class MomentumObserver:
         if self.filter is None:
             self.r_f = self.r
         else:
-            self.r_f = self.r_f + min(1.0, self.filter * dt) * (self.r - self.r_f)
+            self.r_f = self.r_f + min(1.0, self.filter * h) * (self.r - self.r_f)
         return -self.r_f
 
     def sent(self, tau: np.ndarray) -> None:
@@ -101,6 +102,13 @@ class MomentumObserver:
 
     def current(self) -> np.ndarray:
         return -self.r_f
+
+    def elapse(self, h: float) -> None:
+        """A late tick: the torque of the last tick was held h [s] longer than its dt; the next tick's integral
+        step takes it over dt + h (the momentum p(t) it compares against moved on that long)."""
+        if self._pending is not None and h > 0.0:
+            rate, dt = self._pending
+            self._pending = (rate, dt + h)
 
 
 __all__ = ["MomentumObserver"]

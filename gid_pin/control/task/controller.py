@@ -149,6 +149,10 @@ class TaskController:
         self._started = True
         self.last = None
 
+    def elapse(self, h: float) -> None:
+        """A late tick (:meth:`gid_pin.control.controller.GIDController.elapse`): the task law integrates nothing."""
+        arguments.number("h", h, unit="[s]")
+
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         """One control tick: the forces F [N m or N] at (t, q, u) (nothing of the law is integrated in time)."""
         if not self._started:

@@ -143,6 +143,11 @@ class PinkGIDController(TaskController):
         return TaskStep(tau, F, fs.x, ref.x, ref.xd, e_x, e_xd, float(e_x @ e_x), float(2.0 * e_x @ e_xd), zero, zero,
                         0.0, zero, {}, qd_r)  # fmt: skip
 
+    def elapse(self, h: float) -> None:
+        """A late tick: the joint-space GID's u_r goes on over h [s] (:meth:`GIDController.elapse`)."""
+        if self.joint is not None:
+            self.joint.elapse(h)
+
     def step(self, t: float, q: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         if self.joint is None:
             raise ParameterError("call reset(t0, q0, u0) before step()")

@@ -12,6 +12,7 @@ import pinocchio as pin
 from ...dynamics.model import RobotModel
 from ...errors import GIDError, ParameterError
 from ...limits import MIN_DT
+from ..robot_guard import MAX_ERROR, MAX_STALL, RobotGuard
 
 #: plant.engine -> the class that is that plant, as "module:Class" of this package (imported when a plant is made):
 #: a new plant is one new file here and one line in this table; each class has ``from_spec(robot, urdf, locked, spec)``
@@ -108,6 +109,9 @@ class PlantSpec:
             of the URDF.
         host: a robot's address (``franka``: the arm's, or franky-sim's on loopback).
         realtime: ``franka``: libfranka's real-time requirement, ``ignore`` or ``enforce``.
+        max_stall: a robot's stall rule: the longest gap between two of its states a run rides through [s]
+            (:mod:`gid_pin.sim.robot_guard`).
+        max_error: a robot's tracking-error bound, (joint [rad], task [m]) (:mod:`gid_pin.sim.robot_guard`).
         com_shift: every moving body's centre of mass (with all that is welded to it, a payload
             included) moved by this distance [m] along :data:`COM_SHIFT_DIRECTION` of its joint frame,
             its rotational inertia about it kept.
@@ -134,6 +138,8 @@ class PlantSpec:
     host: str | None = None
     realtime: str = "ignore"
     mujoco_friction: str = "coulomb"
+    max_stall: float = MAX_STALL
+    max_error: tuple[float, float] = (MAX_ERROR["joint"], MAX_ERROR["task"])
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
@@ -163,6 +169,13 @@ class PlantSpec:
             raise ParameterError(f"plant.realtime: expected one of {', '.join(REALTIME)}, got {self.realtime!r}")
         if self.host is not None and not (isinstance(self.host, str) and self.host and self.host.isprintable()):
             raise ParameterError(f"plant.host: expected a host name or address, got {self.host!r}")
+        self.guard()  # checks max_stall and max_error
+
+    def guard(self) -> RobotGuard:
+        """A robot's stall rule and error bound (:class:`gid_pin.sim.robot_guard.RobotGuard`)."""
+        if not (isinstance(self.max_error, tuple) and len(self.max_error) == 2):
+            raise ParameterError(f"plant.max_error: expected (joint [rad], task [m]), got {self.max_error!r}")
+        return RobotGuard(self.max_stall, *self.max_error)
 
 
 def joint_frictions(robot: RobotModel, spec: PlantSpec) -> tuple[np.ndarray, np.ndarray]:
