@@ -14,7 +14,9 @@ reference:
   offset: start         # about the start pose
   amplitude: [0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]    # [rad]
   frequency: 0.2                                    # [Hz]: peak velocity 0.38 rad/s
-  phase: 0.0                                        # [rad]: q_r(0) is the start pose (its velocity 0.38 rad/s)
+  phase: 0.0                                        # [rad]: q_r(0) is the start pose
+  ramp: 1.0             # [s] a smooth start: the motion ramped in over the first second, q_r_dot(0) = 0 as the arm
+                        # at rest (without it the sinusoid starts at 0.38 rad/s: 0.10 rad of error at the start)
 initial:
   q: [0.0, 0.0, 0.0, -1.57, 0.0, 1.57, 0.785]       # [rad] franky-sim's home pose
 controller:

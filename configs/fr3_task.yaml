@@ -8,7 +8,8 @@ robot:
 task:
   frame: fr3_hand
   origin: start         # the path relative to the hand at the start [m]
-  reference: {type: circle, center: [0.0, 0.1, 0.0], radius: 0.1, frequency: 0.2, normal: [1, 0, 0]}
+  # ramp [s]: a smooth start, the circle's motion ramped in over the first second (begun at rest, as the arm)
+  reference: {type: circle, center: [0.0, 0.1, 0.0], radius: 0.1, frequency: 0.2, normal: [1, 0, 0], ramp: 1.0}
   W: 1
   objectives:
     posture: {weight: 10}                        # [1/s^2] toward the start

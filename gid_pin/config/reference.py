@@ -11,6 +11,7 @@ import numpy as np
 from ..dynamics.model import RobotModel
 from ..errors import ExpressionError
 from ..reference.expression import Expression
+from ..reference.smooth_start import SmoothStart
 from ..reference.trajectories import ExpressionReference, PaperRPReference, Quintic, Reference, Sinusoid
 from .base import ConfigData
 from .defaults import default_reference
@@ -18,11 +19,11 @@ from .defaults import default_reference
 #: each reference type and its keys
 REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "paper_rp": ("l",),
-    "sinusoid": ("offset", "amplitude", "frequency", "phase"),
-    "quintic": ("start", "goal", "duration", "t0"),
-    "expression": ("expressions",),
+    "sinusoid": ("offset", "amplitude", "frequency", "phase", "ramp"),
+    "quintic": ("start", "goal", "duration", "t0", "ramp"),
+    "expression": ("expressions", "ramp"),
     "excitation": ("harmonics", "base_frequency", "seed", "ramp", "margin", "speed_fraction", "coefficients"),
-    "csv": ("path",),
+    "csv": ("path", "ramp"),
 }
 KEYS = ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v}))
 
@@ -140,10 +141,19 @@ def self_collision(robot: RobotModel, start: np.ndarray):
 
 
 def reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = None) -> Reference:
-    """The reference of the config, or :func:`gid_pin.config.defaults.default_reference` when it has none.
+    """The reference of the config, or :func:`gid_pin.config.defaults.default_reference` when it has none; with
+    ``reference.ramp`` [s] begun at rest (:class:`gid_pin.reference.smooth_start.SmoothStart`).
 
     ``start``: the joint coordinates the run starts from (initial.q, or the robot's where it is one), which a
     sinusoid's ``offset: start`` and a quintic's ``start: start`` name."""
+    ref = _reference(cfg, robot, start)
+    r = cfg.data.get("reference")
+    if isinstance(r, Mapping) and "ramp" in r and r.get("type") != "excitation":
+        return SmoothStart(ref, cfg.number(r["ramp"], "reference.ramp", positive=True, unit="[s]"))
+    return ref
+
+
+def _reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = None) -> Reference:
     if "reference" not in cfg.data or cfg.data["reference"] is None:
         return default_reference(robot)
     r = cfg.section("reference")

@@ -33,6 +33,7 @@ from ..control.task.peers import CartesianImpedanceController, OperationalSpaceC
 from ..dynamics.frames import check_moves_in_3d, frame_id, frame_position
 from ..dynamics.model import RobotModel
 from ..errors import GIDError, ParameterError
+from ..reference.smooth_start import TaskSmoothStart
 from ..reference.task import Circle, Hold, Offset, TaskExpression, TaskReference, Waypoints
 from ..sim.run import Run
 from . import compensation, loop, simulation
@@ -48,11 +49,11 @@ KEYS = ("frame", "kind", "origin", "W", "reference", "orientation", "objectives"
 TASK_CONTROLLER_TYPES = ("gid", "operational_space", "cartesian_impedance", "task_qp", "pink_gid")
 #: each task reference type and its keys (task.reference.type)
 TASK_REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
-    "circle": ("center", "radius", "frequency", "normal", "phase"),
-    "line": ("start", "goal", "duration", "t0"),
-    "waypoints": ("points", "durations", "t0"),
+    "circle": ("center", "radius", "frequency", "normal", "phase", "ramp"),
+    "line": ("start", "goal", "duration", "t0", "ramp"),
+    "waypoints": ("points", "durations", "t0", "ramp"),
     "hold": ("point",),
-    "expression": ("expressions",),
+    "expression": ("expressions", "ramp"),
 }
 #: each objective's keys (task.objectives.NAME)
 OBJECTIVE_KEYS: dict[str, tuple[str, ...]] = {
@@ -266,7 +267,10 @@ def reference(cfg, origin: np.ndarray | None = None) -> TaskReference:
             raise
         raise cfg.error(key + (getattr(exc, "key", None) or "type"), getattr(exc, "expected", None) or str(exc)) \
             from None
-    return ref if origin is None else Offset(ref, origin)
+    ref = ref if origin is None else Offset(ref, origin)
+    if "ramp" in r:  # a smooth start: the path's motion ramped in over its first seconds, begun at rest
+        ref = TaskSmoothStart(ref, num("ramp", positive=True, unit="[s]"))
+    return ref
 
 
 def _orientation(cfg, start: np.ndarray | None) -> np.ndarray | None:
