@@ -29,6 +29,7 @@ import numpy as np
 
 from ...dynamics.model import RobotModel
 from ...errors import GIDError
+from .franka_probe import HostSilent, probe
 from .spec import PlantError, PlantSpec
 
 #: libfranka's torque-rate limit (kMaxTorqueRate) [N m / s]: at 1 kHz, 1 N m per tick
@@ -72,8 +73,15 @@ def rate_limited(command: np.ndarray, last: np.ndarray, max_step: float) -> np.n
 
 
 def connect(host: str, realtime: str = "ignore"):
-    """A ``pylibfranka.Robot`` connected to ``host``; libfranka's refusal as one :class:`FrankaError` line."""
+    """A ``pylibfranka.Robot`` connected to ``host``; libfranka's refusal as one :class:`FrankaError` line.
+
+    The host is tried first by a child process (:func:`gid_pin.sim.plants.franka_probe.probe`): one that does not
+    answer as a robot within 10 s is one line, and Ctrl-C or SIGTERM act at once while it is tried."""
     franka = _import_pylibfranka()
+    try:
+        probe(host)
+    except HostSilent as exc:
+        raise FrankaError(str(exc)) from None
     mode = franka.RealtimeConfig.kEnforce if realtime == "enforce" else franka.RealtimeConfig.kIgnore
     try:
         return franka.Robot(host, mode)
@@ -129,11 +137,28 @@ class FrankaPlant:
         self.lost_ticks = 0  #: robot periods that passed without a command (a tick later than 1 ms)
         self.success_rate = float("nan")  #: libfranka's control_command_success_rate at the last state
         self.stopped = ""  #: how the run was closed
+        #: the stall rule and the error bound the loop applies (plant.max_stall, plant.max_error)
+        self.guard = spec.guard()
+        self.max_gap = 0.0  #: the longest gap between two states of the robot [s]
 
     @property
     def clock(self) -> float:
-        """The loop's time: the robot's [s]."""
+        """The loop's time: the robot's [s] since the start of control, lost periods included."""
         return self.t
+
+    def __enter__(self) -> FrankaPlant:
+        """``with FrankaPlant(robot, spec) as arm:`` connects and starts the torque control (:meth:`reset`: the arm
+        stays where it is, :attr:`q` and :attr:`u` are its state); whatever ends the block, an exception, Ctrl-C
+        or SIGTERM included, :meth:`close` brings the arm to rest and releases it."""
+        self.reset(self.q, self.u)
+        return self
+
+    def __exit__(self, kind, exc, tb) -> None:
+        why = "the loop ended" if kind is None else f"the loop ended with {kind.__name__}"
+        from ...signals import signals_blocked
+
+        with signals_blocked():
+            self.close(why)
 
     def _fail(self, what: str, exc: BaseException) -> FrankaError:
         return FrankaError(f"plant.host {self.host}: {what} ({_first_line(exc)})")
@@ -145,6 +170,7 @@ class FrankaPlant:
         dt = float(duration.to_sec())
         if dt > 1.5 * PERIOD:
             self.lost_ticks += int(round(dt / PERIOD)) - 1
+        self.max_gap = max(self.max_gap, dt)
         self.t += dt
         self._read_at = time.perf_counter()
 
@@ -163,7 +189,7 @@ class FrankaPlant:
         self._last = np.zeros(self.robot.nv)
         self.compute_times, self.rate_limited, self.lost_ticks, self.stopped = [], [], 0, ""
         self._take(state, duration)
-        self.t = 0.0
+        self.t, self.max_gap = 0.0, 0.0
 
     def _write(self, tau: np.ndarray, finished: bool = False) -> None:
         franka = _import_pylibfranka()
@@ -249,7 +275,8 @@ class FrankaPlant:
                 "compute_time_s": {"p50": float(np.percentile(c, 50)), "p99": float(np.percentile(c, 99)),
                                    "max": float(np.max(c))},
                 "rate_limited_ticks": len(self.rate_limited), "rate_limited_ticks_after_1s": len(after),
-                "lost_ticks": self.lost_ticks, "control_command_success_rate": self.success_rate,
+                "lost_ticks": self.lost_ticks, "longest_gap_s": self.max_gap,
+                "control_command_success_rate": self.success_rate,
                 "stop": self.stopped}  # fmt: skip
 
 
