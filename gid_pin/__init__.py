@@ -69,6 +69,7 @@ _EXPORTS = {
     "simulate_sampled": ".sim.loop",
     "SimulationOptions": ".sim.options",
     "MuJoCoPlant": ".sim.plants",
+    "FrankaPlant": ".sim.plants.franka",
     "Payload": ".sim.plants",
     "PinocchioPlant": ".sim.plants",
     "PlantSpec": ".sim.plants",
@@ -130,11 +131,13 @@ if TYPE_CHECKING:  # for type checkers and documentation tools, which do not run
     from .sim.loop import simulate_sampled
     from .sim.options import SimulationOptions
     from .sim.plants import MuJoCoPlant, Payload, PinocchioPlant, PlantSpec, Push
+    from .sim.plants.franka import FrankaPlant
     from .sim.result import SimulationResult
     from .sim.run import Run
 
 __all__ = [
     "controller",
+    "FrankaPlant",
     "Offset",
     "OrientationHold",
     "ReferenceSample",

@@ -224,3 +224,35 @@ def test_ctrl_c_mid_run_stops_the_arm_and_leaves_the_run_written(franky, tmp_pat
     assert "brought to rest" in summ["plant"]["stop"]
     state = pylibfranka.Robot(franky, pylibfranka.RealtimeConfig.kIgnore).read_once()
     assert np.max(np.abs(state.dq)) < 1e-2
+
+
+def test_the_own_loop_example_tracks_and_brings_the_arm_to_rest(franky, capsys):
+    """examples/franka_own_loop.py against franky-sim: the library's controller in a user's loop, the arm a context
+    manager that stops it and releases it at the block's end."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("franka_own_loop", ROOT / "examples" / "franka_own_loop.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = mod.main(["--host", franky, "--duration", "2"])
+    assert out["worst"] < 5e-3, out  # tracking over its last second, the smooth start over
+    assert "brought to rest" in out["stop"], out
+    _every_period_accounted_for(out, 2.0)
+
+
+def test_the_arm_as_a_context_manager_is_released_whatever_ends_the_block(franky):
+    import gid_pin as gp
+    from gid_pin.config.config import load_config, load_model
+
+    robot = load_model(gp.find_robot("fr3").urdf, load_config(ROOT / "configs" / "fr3.yaml"))
+    arm = gp.FrankaPlant(robot, gp.PlantSpec(engine="franka", host=franky))
+    with pytest.raises(RuntimeError, match="the user's loop failed"):
+        with arm:
+            for _ in range(50):
+                arm.advance(robot.gravity(arm.q), 1e-3)
+            raise RuntimeError("the user's loop failed")
+    assert arm._active is None and arm._robot is None
+    assert "RuntimeError" in arm.report()["stop"] and "brought to rest" in arm.report()["stop"]
+    with arm:  # and it connects again
+        arm.advance(robot.gravity(arm.q), 1e-3)
+    assert arm.report()["ticks"] == 1
