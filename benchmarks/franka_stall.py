@@ -115,7 +115,9 @@ def one_run(args, k: int) -> str:
     return (f"run {k}: exit {proc.returncode} status {summary['status']} t_end {summary.get('final_time', 0):.3f}"
             f" max|e| last {args.tail:g}s {worst:.3e} median last 5s {median:.3e} lost {plant.get('lost_ticks')}"
             f" of {plant.get('ticks')} p99 {1e6 * c.get('p99', float('nan')):.0f} us max"
-            f" {1e6 * c.get('max', float('nan')):.0f} us freezes {freezes}"
+            f" {1e6 * c.get('max', float('nan')):.0f} us longest gap"
+            f" {1e3 * plant.get('longest_gap_s', float('nan')):.0f} ms"
+            f" freezes {freezes}"
             f" {('| ' + summary.get('message', '')) if summary.get('message') else ''}")  # fmt: skip
 
 

@@ -28,12 +28,13 @@ import numpy as np
 from ..errors import ParameterError
 
 #: the longest gap [s] between two states of the robot a run rides through (the robot's clock, lost periods
-#: included), by default: 50 periods at 1 kHz. Measured (docs/franka.md, "Stalls and load"): under load the
-#: longest gaps of franky-sim runs were a few ms; a frozen gid-sim (100 ms) is past it.
+#: included), by default: 50 periods at 1 kHz. Measured (docs/franka.md, "Stalls and load"): with both cores busy
+#: a 30 s franky-sim run lost no tick; a frozen gid-sim (100 ms) is past it, and with the rule at 0.5 s the default
+#: rode through 28 such freezes in 20 s.
 MAX_STALL = 0.05
 #: the default robot-sized bound of the tracking error: joint space [rad] (‖e_q‖), task space [m] (‖e_x‖ of the
-#: frame's position). Measured (docs/franka.md): the shipped FR3 configs peak at 1e-3 rad and 1e-4 m through
-#: libfranka from a start at rest.
+#: frame's position): far above what the shipped FR3 configs reach through franky-sim from their smooth start
+#: (docs/franka.md, "Stalls and load"), far below the 0.45 rad per joint that gains 10 x too high reached.
 MAX_ERROR = {"joint": 0.1, "task": 0.03}
 #: the largest bound a config may set (the issue's "robot-sized": at most 0.2 rad, 0.05 m)
 MAX_ERROR_CAP = {"joint": 0.2, "task": 0.05}
