@@ -78,15 +78,42 @@ def tail_errors(run: Path, tail: float) -> tuple[float, float]:
     return float(np.max(e[t >= end - tail])), float(np.median(e[t >= end - 5.0]))
 
 
+#: fr3.xml's joints (franky-sim's scene): armature, damping, frictionloss (docs/identify.md's table)
+FR3_XML = {"armature": [0.195] * 4 + [0.074] * 3, "viscous": [0.21] * 7,
+           "coulomb": [1.137] * 4 + [0.763, 0.44, 0.248]}  # fmt: skip
+
+
+def identified(out: Path, text: str) -> str:
+    """The largest relative error of each parameter against fr3.xml's, or the run's last lines."""
+    import yaml
+
+    try:
+        joints = yaml.safe_load((out / "identified.yaml").read_text())["joints"]
+    except (OSError, KeyError, TypeError, ValueError):
+        return "  no identified.yaml: " + " | ".join(text.strip().splitlines()[-3:])
+    worst = {}
+    for key, truth in FR3_XML.items():
+        got = [joints[j][key] for j in joints]
+        worst[key] = max(abs(g - w) / w for g, w in zip(got, truth, strict=True))
+    return "  " + ", ".join(f"{k} within {100 * v:.1f} %" for k, v in worst.items()) + " | " + " | ".join(
+        line for line in text.strip().splitlines() if "lost" in line or "held-out" in line)
+
+
 def one_run(args, k: int) -> str:
     host = free_loopback()
     sim = start_sim(host)
     out = Path(tempfile.mkdtemp(prefix="stall-")) / "run"
-    cmd = [str(Path(sys.executable).with_name("gid-sim")), "--robot", "fr3", "--config", args.config, "--out",
-           str(out), "--no-plots", "--quiet", "--set", "plant.engine=franka", "--set", f"plant.host={host}",
-           "--set", f"simulation.duration={args.duration}", *sum((["--set", s] for s in args.set), [])]  # fmt: skip
+    sets = ["--set", "plant.engine=franka", "--set", f"plant.host={host}", *sum((["--set", s] for s in args.set), [])]
+    if args.identify:  # the docs' command (docs/identify.md), its two excitations of --duration each
+        cmd = [str(Path(sys.executable).with_name("gid-sim")), "identify", "--robot", "fr3", "--config", args.config,
+               "--out", str(out), *sets, "--speed-fraction", str(args.speed_fraction), "--duration",
+               str(args.duration)]  # fmt: skip
+    else:
+        cmd = [str(Path(sys.executable).with_name("gid-sim")), "--robot", "fr3", "--config", args.config, "--out",
+               str(out), "--no-plots", "--quiet", *sets, "--set", f"simulation.duration={args.duration}"]
     load = [subprocess.Popen(["yes"], stdout=subprocess.DEVNULL) for _ in range(args.load)]
     try:
+        began = time.perf_counter()
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         freezes = 0
         if args.freeze > 0:
@@ -100,11 +127,14 @@ def one_run(args, k: int) -> str:
                 os.kill(proc.pid, signal.SIGCONT)
                 freezes += 1
         text = proc.communicate()[0]
+        wall = time.perf_counter() - began
     finally:
         for p in load:
             p.kill()
             p.wait()
         stop(sim)
+    if args.identify:
+        return f"run {k}: exit {proc.returncode} wall {wall:.1f} s\n" + identified(out, text)
     try:
         summary = json.loads((out / "summary.json").read_text())
     except (OSError, ValueError):
@@ -131,6 +161,8 @@ def main() -> None:
     p.add_argument("--every", type=float, default=0.7, help="... every this long of wall time [s]")
     p.add_argument("--start", type=float, default=3.0, help="wall time before the first freeze [s] (loading)")
     p.add_argument("--tail", type=float, default=10.0)
+    p.add_argument("--identify", action="store_true", help="run gid-sim identify (docs/identify.md) instead")
+    p.add_argument("--speed-fraction", type=float, default=0.25, help="identify's --speed-fraction")
     p.add_argument("--set", action="append", default=[], help="a --set of gid-sim (repeatable)")
     args = p.parse_args()
     for k in range(args.runs):

@@ -7,6 +7,9 @@
 # (within 0.05 rad). See docs/franka.md for the conventions (gravity excluded, the torque rate limited) and what
 # the URDF does not say of the arm (its armature and dry friction: gid-sim identify).
 robot:
+  limits:               # the FR3's published joint limits (Franka's datasheet; the URDF has velocity and effort)
+    acceleration: 10.0  # [rad/s^2] every joint: on the robot a run stops past it (robot_guard)
+    jerk: 5000.0        # [rad/s^3]
   locked_joints: {fr3_finger_joint1: 0.0, fr3_finger_joint2: 0.0}   # [m]; finger 2 mimics finger 1
   rated_payload: 3.0    # [kg]
 reference:

@@ -3,6 +3,9 @@
 #   gid-sim --robot fr3 --config fr3_task
 #   gid-sim --robot fr3 --config fr3_task --set plant.engine=franka --set plant.host=127.0.0.1
 robot:
+  limits:               # the FR3's published joint limits (Franka's datasheet; the URDF has velocity and effort)
+    acceleration: 10.0  # [rad/s^2] every joint: on the robot a run stops past it (robot_guard)
+    jerk: 5000.0        # [rad/s^3]
   locked_joints: {fr3_finger_joint1: 0.0, fr3_finger_joint2: 0.0}   # [m]
   rated_payload: 3.0    # [kg]
 task:

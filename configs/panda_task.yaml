@@ -5,6 +5,9 @@
 # space"'s path). 3 of the 7 joints go to the task, 4 are left to the objectives.
 # Peers at the same bandwidth: --set controller.type=operational_space (or cartesian_impedance, task_qp).
 robot:
+  limits:               # the Panda's published joint limits (libfranka's rate_limiting.h)
+    acceleration: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]          # [rad/s^2]: on the robot a run stops past it
+    jerk: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]  # [rad/s^3]
   locked_joints: {panda_finger_joint1: 0.0, panda_finger_joint2: 0.0}   # [m]
   rated_payload: 3.0    # [kg] (the payload_rated and pickup cases of gid-sim robustness)
 task:

@@ -73,6 +73,18 @@ def _stop_sim(proc: subprocess.Popen) -> None:
         proc.wait(10)
 
 
+@pytest.fixture(autouse=True)
+def _own_scheduling():
+    """The test process's scheduling as it was: pylibfranka's connection (``Robot(host)``, kIgnore) puts the calling
+    thread at SCHED_FIFO 99 where it may (root here) and leaves it so; the plant gives it back, a test that
+    connects by itself does not."""
+    from gid_pin.sim.plants import realtime
+
+    before = realtime.snapshot()
+    yield
+    realtime.restore(before)
+
+
 @pytest.fixture
 def franky():
     """A fresh franky-sim (the arm at its home pose) for one test; never left running."""
@@ -243,9 +255,11 @@ def test_the_own_loop_example_tracks_and_brings_the_arm_to_rest(franky, capsys):
 def test_the_arm_as_a_context_manager_is_released_whatever_ends_the_block(franky):
     import gid_pin as gp
     from gid_pin.config.config import load_config, load_model
+    from gid_pin.sim.plants import realtime
 
     robot = load_model(gp.find_robot("fr3").urdf, load_config(ROOT / "configs" / "fr3.yaml"))
     arm = gp.FrankaPlant(robot, gp.PlantSpec(engine="franka", host=franky))
+    before = realtime.snapshot()
     with pytest.raises(RuntimeError, match="the user's loop failed"):
         with arm:
             for _ in range(50):
@@ -253,6 +267,10 @@ def test_the_arm_as_a_context_manager_is_released_whatever_ends_the_block(franky
             raise RuntimeError("the user's loop failed")
     assert arm._active is None and arm._robot is None
     assert "RuntimeError" in arm.report()["stop"] and "brought to rest" in arm.report()["stop"]
+    # libfranka's connection puts the thread at SCHED_FIFO where it may (as root here): the run records it, and the
+    # thread has its own scheduling back once the arm is released
+    assert arm.report()["scheduling"].startswith(("SCHED_FIFO", "SCHED_OTHER"))
+    assert realtime.snapshot() == before
     with arm:  # and it connects again
         arm.advance(robot.gravity(arm.q), 1e-3)
     assert arm.report()["ticks"] == 1

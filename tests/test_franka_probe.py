@@ -130,6 +130,7 @@ def test_ctrl_c_and_sigterm_while_connecting_end_gid_sim_at_once(tmp_path, sig, 
         t0 = time.monotonic()
         proc.send_signal(sig)
         rc = proc.wait(10)
+        print(f"ended {time.monotonic() - t0:.3f} s after the signal")
         assert time.monotonic() - t0 < 1.0
         assert rc == code, proc.stderr.read()
         assert not (tmp_path / "run").exists()

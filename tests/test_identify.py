@@ -276,8 +276,10 @@ def test_data_that_cannot_identify_is_one_line(ur5_plant_run):
         idf.fit(bad, robot)
     sparse = gp.SimulationResult(**{**res.__dict__, "t": res.t[::10], "q": res.q[::10], "u": res.u[::10],
                                     "F": res.F[::10]})  # fmt: skip
-    sparse.t = np.concatenate([sparse.t[:-1], [sparse.t[-1] + 0.5]])
-    with pytest.raises(idf.IdentificationError, match=r"not evenly spaced"):
+    with pytest.raises(idf.IdentificationError, match=r"the run has \d+ rows for its \d+ ticks: log every tick"):
+        idf.fit(sparse, robot)  # every 10th tick: evenly spaced, but not a row a tick
+    sparse.t = np.concatenate([sparse.t[:-1], [sparse.t[-1] + 0.0123]])
+    with pytest.raises(idf.IdentificationError, match=r"not evenly spaced \(rows \d+ and \d+, at t = "):
         idf.fit(sparse, robot)
 
 

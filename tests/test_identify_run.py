@@ -127,6 +127,10 @@ def test_a_robots_lost_ticks_leave_their_pairs_out_of_the_difference_and_savgol_
         assert np.array_equal(a, b[pairs])  # the pairs one tick apart, exactly; the two across the gaps left out
     with pytest.raises(IdentificationError, match=r"the run lost 3 ticks .* savgol needs evenly spaced rows"):
         samples(gapped, robot, "savgol")
+    stall = np.setdiff1d(np.arange(len(run.t)), np.arange(1500, 1540))  # 40 ticks lost in a row (a 41 ms gap, inside
+    long_gap = dataclasses.replace(run, t=run.t[stall], q=run.q[stall], u=run.u[stall], F=run.F[stall])  # the stall
+    x, *_ = samples(long_gap, robot, "difference")  # rule's 50 ms: the rows on either side are the run's
+    assert len(x) == len(full[0]) - 41
     uneven = dataclasses.replace(run, t=run.t + 1e-4 * (np.arange(len(run.t)) % 2))
     with pytest.raises(IdentificationError, match="not evenly spaced"):
         samples(uneven, robot, "difference")

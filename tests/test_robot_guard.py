@@ -214,3 +214,37 @@ def test_bad_guard_keys_are_one_line_naming_the_key(setting, key):
 def test_the_guard_keys_are_a_robots():
     with pytest.raises(GIDError, match="plant.max_stall"):
         load_config(ROOT / "configs" / "fr3.yaml", ["plant.max_stall=0.02"])
+
+
+def test_a_joint_past_its_acceleration_limit_stops_the_run_naming_it(fr3):
+    """The FR3's published 10 rad/s^2 (configs/fr3.yaml's robot.limits) is far above what its sinusoid asks (0.3 rad
+    at 0.2 Hz: 0.47 rad/s^2); a limit below it stops the run at the joint that passes it."""
+    spec = load_config(ROOT / "configs" / "fr3.yaml", ["plant.engine=franka", "plant.host=127.0.0.1"]).plant_spec(fr3)
+    assert spec.max_acceleration == (10.0,) * fr3.nv
+    res, _, _ = _run(fr3, {}, duration=2.0, spec=spec)
+    assert res.status == "ok", res.message
+    acc = np.abs(np.diff(res.u, axis=0) / np.diff(res.t)[:, None])
+    limit = 0.5 * acc[res.t[1:] > 1.2].max()  # half of what the run reached once its smooth start is over
+    res, plant, _ = _run(fr3, {}, duration=2.0, spec=PlantSpec(max_acceleration=(limit,) * fr3.nv))
+    assert res.status == "stopped" and "past robot.limits.acceleration" in res.message, res.message
+    assert res.message.split()[0] in fr3.joint_names and plant.closed
+
+
+def test_the_acceleration_limit_is_per_joint_over_the_robots_clock():
+    g = RobotGuard(max_acceleration=(1.0, 2.0))
+    assert g.motion(0.0, np.zeros(2), np.array([0.0015, 0.0]), 1e-3, ["a", "b"]).startswith("a accelerated at 1.5")
+    assert g.motion(0.0, np.zeros(2), np.array([0.0015, 0.0]), 2e-3, ["a", "b"]) is None  # 0.75 over two periods
+    assert g.motion(0.0, np.zeros(2), np.array([0.0, 0.0019]), 1e-3, ["a", "b"]) is None
+    assert RobotGuard().motion(0.0, np.zeros(2), np.ones(2), 1e-3, ["a", "b"]) is None  # no limits: not watched
+
+
+@pytest.mark.parametrize("setting, key", [("robot.limits={acceleration: 0}",
+                                           "robot.limits.*at acceleration: expected a number > 0"),
+                                          ("robot.limits={acceleration: [1, 2]}", "robot.limits.*at acceleration"),
+                                          ("robot.limits={speed: 1}", "robot.limits"),
+                                          ("robot.limits=3", "robot.limits"),
+                                          ("robot.limits={jerk: -1}", "robot.limits.*at jerk")])  # fmt: skip
+def test_bad_robot_limits_are_one_line_naming_the_key(fr3, setting, key):
+    with pytest.raises(GIDError, match=key):
+        cfg = load_config(ROOT / "configs" / "fr3.yaml", ["plant.engine=franka", "plant.host=127.0.0.1", setting])
+        cfg.plant_spec(fr3)

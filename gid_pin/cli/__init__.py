@@ -2,7 +2,8 @@
 
 ``main`` installs gid-sim's SIGTERM handler and only then imports the commands (Pinocchio, numba, matplotlib:
 about a second), so that Ctrl-C or SIGTERM during start-up ends in one line (exit 130 or 143), not a traceback,
-and a SIGTERM after the work is done, while the interpreter exits, says so too.
+and a SIGTERM after the work is done, while the interpreter exits, says so too.  A run the user stopped (130, 143)
+ends without the interpreter's teardown, once its files are closed and its lines flushed.
 """
 
 from __future__ import annotations
@@ -37,12 +38,17 @@ def main(argv: list[str] | None = None) -> int:
         print("gid-sim: terminated (SIGTERM) while starting; nothing was written", file=sys.stderr)
         return 143
     try:
-        return run(argv)
+        code = run(argv)
     finally:
         if here and argv is None:  # the console script: the process ends next
             signal.signal(signal.SIGTERM, _late_sigterm)
         elif here:  # called in-process (a test, a script): the caller's handler back
             signal.signal(signal.SIGTERM, saved)
+    if argv is None and code in (130, 143):  # stopped by the user, everything closed: the interpreter's teardown
+        sys.stdout.flush()  # (0.4-0.5 s with the model's modules loaded, measured) is not waited for
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 __all__ = ["main"]

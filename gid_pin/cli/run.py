@@ -112,7 +112,9 @@ def report(summ: dict, res, spec, compile_s: float) -> list[str]:
     if summ["effort_exceeded"]:
         over = ", ".join(f"{j} {r * summ['effort_limit'][j]:.4g} > {summ['effort_limit'][j]:.4g} ({r:.2f} x)"
                          for j, r in summ["effort_exceeded"].items())  # fmt: skip
-        lines.append(f"WARNING           |F| exceeded the URDF's effort limit [N m or N]: {over}")
+        what = ("the torque sent (rate limited, with the gravity the robot adds)" if summ.get("plant", {}).get("host")
+                else "|F|")  # fmt: skip
+        lines.append(f"WARNING           {what} exceeded the URDF's effort limit [N m or N]: {over}")
     if "loop" in summ:
         lp = summ["loop"]
         rate, engine = spec.options.control_rate, spec.plant_spec.engine
@@ -135,7 +137,7 @@ def robot_lines(summ: dict) -> list[str]:
     return [f"robot             {pl['host']}: {pl['ticks']} ticks, tick compute p50 {c['p50'] * 1e6:.0f} us, p99 "
             f"{c['p99'] * 1e6:.0f} us, max {c['max'] * 1e6:.0f} us; {pl['lost_ticks']} lost; torque rate limited on "
             f"{pl['rate_limited_ticks']} ticks ({pl['rate_limited_ticks_after_1s']} after 1 s); success rate "
-            f"{pl['control_command_success_rate']:.3f}",
+            f"{pl['control_command_success_rate']:.3f}" + (f"; {pl['scheduling']}" if pl.get("scheduling") else ""),
             f"robot stop        {pl['stop']}"]  # fmt: skip
 
 

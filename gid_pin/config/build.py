@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..control.realisable import unrealisable
 from ..dynamics.model import RobotModel
 from ..sim.run import Run
 from . import compensation, controller, initial, loop, plant, reference, robot, simulation, task
@@ -17,10 +18,29 @@ def build(cfg: ConfigData, model: RobotModel, plant_model: RobotModel | None = N
     ident = robot.identified_model(cfg, model)  # robot.identified: the controller's model, not the plant's
     if ident is not model:
         plant_model, model = (plant_model if plant_model is not None else model), ident
+    if plant.on_robot(cfg, model):  # the gains first: nothing of the robot is read for gains it cannot realise
+        refuse_unrealisable(cfg, _build(cfg, model, plant_model, read=False))
+    return _build(cfg, model, plant_model)
+
+
+def refuse_unrealisable(cfg: ConfigData, run: Run) -> None:
+    """A robot run's gains past what its loop realises (:func:`gid_pin.control.realisable.unrealisable`) refused,
+    one line naming the first key, before the arm is read or moved."""
+    beyond = unrealisable(run.controller, run.options.control_rate, run.loop.delay)
+    if beyond:
+        b = beyond[0]
+        key = b.key if b.key != "controller.kp" or "kp" in cfg.section("controller") else "controller.a2"
+        more = "".join(f"; {x}" for x in beyond[1:])
+        raise cfg.error(key, f"{b.expected} (refused before the arm moves)", b.got, more.lstrip("; "))
+
+
+def _build(cfg: ConfigData, model: RobotModel, plant_model: RobotModel | None, read: bool = True) -> Run:
+    """The run of ``cfg``; ``read``: a robot's state read from it (else the config's initial state, as on a
+    simulated plant)."""
     if is_task(cfg):
-        return task.build(cfg, model, plant_model)
+        return task.build(cfg, model, plant_model, read)
     params = controller.parameters(cfg, model.nv)
-    now = plant.robot_start(cfg, model)  # a robot's pose and velocity, read from it: the run starts there
+    now = plant.robot_start(cfg, model) if read else None  # a robot's pose and velocity, read: the run starts there
     init = cfg.section("initial")
     start = now[0] if now is not None else (
         np.array(cfg.vector(init["q"], "initial.q", model.nv, model, unit="[rad or m]")) if "q" in init else None)

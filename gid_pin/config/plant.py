@@ -101,7 +101,7 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
         kw["host"] = host.strip()
         if "realtime" in p:
             if p["realtime"] not in REALTIME:
-                raise cfg.error("plant.realtime", f"one of {', '.join(REALTIME)} (libfranka's RealtimeConfig)",
+                raise cfg.error("plant.realtime", f"one of {', '.join(REALTIME)} (the loop's real-time scheduling)",
                                 p["realtime"])  # fmt: skip
             kw["realtime"] = p["realtime"]
         if "max_stall" in p:
@@ -123,6 +123,10 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
                                         v[kind])  # fmt: skip
                     bounds[kind] = b
             kw["max_error"] = (bounds["joint"], bounds["task"])
+        if robot is not None:
+            from .robot import limits
+
+            kw["max_acceleration"] = limits(cfg, robot).get("acceleration")
     plant_dt = cfg.section("simulation").get("plant_dt")
     if plant_dt is not None:
         kw["plant_dt"] = cfg.number(plant_dt, "simulation.plant_dt", positive=True, unit="[s]")
@@ -187,6 +191,11 @@ def plant_parts(cfg: ConfigData, robot: RobotModel, plant: RobotModel | None) ->
 START_TOLERANCE = 0.05
 
 
+def on_robot(cfg: ConfigData, robot: RobotModel) -> bool:
+    """Whether the config's plant is a robot (plant.engine franka)."""
+    return plant_spec(cfg, robot).engine in HARDWARE
+
+
 def robot_start(cfg: ConfigData, robot: RobotModel) -> tuple[np.ndarray, np.ndarray] | None:
     """Where a robot plant is now (its joint coordinates and velocities, read from it): the run starts there.  None
     for a simulated plant.  An initial.q more than :data:`START_TOLERANCE` from it is a one-line error (move the
@@ -233,5 +242,6 @@ def check_mode(cfg: ConfigData, opt: SimulationOptions, spec: PlantSpec) -> None
                         "loop)")  # fmt: skip
 
 
-__all__ = ["KEYS", "START_TOLERANCE", "robot_start", "PAYLOAD_KEYS", "PUSH_KEYS", "ROBOT_ONLY", "SIMULATION_ONLY",
+__all__ = ["KEYS", "START_TOLERANCE", "on_robot", "robot_start",
+           "PAYLOAD_KEYS", "PUSH_KEYS", "ROBOT_ONLY", "SIMULATION_ONLY",
            "check_mode", "plant_parts", "plant_spec"]  # fmt: skip

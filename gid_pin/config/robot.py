@@ -13,7 +13,9 @@ from ..errors import JointNotFound, ParameterError
 from .base import ConfigData
 
 KEYS = ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs", "rated_payload", "armature",
-        "identified")  # fmt: skip
+        "identified", "limits")  # fmt: skip
+#: robot.limits' keys: what the URDF does not say of the arm's motion (its velocity and effort limits it does)
+LIMITS = {"acceleration": "[rad/s^2 or m/s^2]", "jerk": "[rad/s^3 or m/s^3]"}
 
 
 def locked_joints(cfg: ConfigData) -> dict[str, float]:
@@ -51,6 +53,29 @@ def rated_payload(cfg: ConfigData) -> float | None:
     """robot.rated_payload [kg]: the payload the arm is rated for (the robustness matrix's payload_rated case)."""
     v = cfg.section("robot").get("rated_payload")
     return None if v is None else cfg.number(v, "robot.rated_payload", positive=True, unit="[kg]")
+
+
+def limits(cfg: ConfigData, robot: RobotModel | None = None) -> dict[str, tuple[float, ...] | None]:
+    """robot.limits: the arm's joint acceleration and jerk limits (a number, or one per joint: a list or a mapping
+    joint -> value, each > 0), as the maker publishes them; {} where the section has none.  On a robot the
+    acceleration limit stops a run (:mod:`gid_pin.sim.robot_guard`)."""
+    v = cfg.section("robot").get("limits")
+    if v is None:
+        return {}
+    if not isinstance(v, Mapping) or not v or any(k not in LIMITS for k in v):
+        raise cfg.error("robot.limits", "a mapping of acceleration [rad/s^2] and/or jerk [rad/s^3] limits (a number "
+                        "or one per joint)", v)  # fmt: skip
+    out: dict[str, tuple[float, ...] | None] = {}
+    for k, unit in LIMITS.items():
+        if k not in v:
+            continue
+        if isinstance(v[k], (int, float, str)) and not isinstance(v[k], bool):
+            cfg.number(v[k], f"robot.limits.{k}", positive=True, unit=unit)
+        x = cfg.per_joint(v[k], f"robot.limits.{k}", robot, unit)
+        if x is not None and not all(e > 0 for e in x):
+            raise cfg.error(f"robot.limits.{k}", f"limits > 0 {unit}, one per joint", v[k])
+        out[k] = x
+    return out
 
 
 def armature(cfg: ConfigData, joint_names: list[str] | None = None):
@@ -120,6 +145,7 @@ def check(cfg: ConfigData) -> None:
     nonphysical_inertia(cfg)
     package_dirs(cfg)
     rated_payload(cfg)
+    limits(cfg)
     armature(cfg)
     identified(cfg)
     plant = cfg.section("robot").get("plant_urdf")

@@ -287,8 +287,9 @@ def _orientation(cfg, start: np.ndarray | None) -> np.ndarray | None:
     return np.array(pin.rpy.rpyToMatrix(*cfg.vector(v["rpy"], "task.orientation.rpy", 3, unit="[rad]")))
 
 
-def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
-    """The task run of ``cfg`` on ``robot``: a :class:`gid_pin.sim.run.Run` of a task controller."""
+def build(cfg, robot: RobotModel, plant: RobotModel | None = None, read: bool = True):
+    """The task run of ``cfg`` on ``robot``: a :class:`gid_pin.sim.run.Run` of a task controller (``read``: a
+    robot's state read from it, else the config's initial state)."""
     from ..dynamics.ik import inverse_kinematics
 
     t, init = cfg.section("task"), cfg.section("initial")
@@ -297,7 +298,7 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None):
     except ParameterError as exc:
         raise cfg.error("task.frame", exc.expected or "", t["frame"]) from None
     lo, hi = robot.position_bounds()
-    now = plant_config.robot_start(cfg, robot)  # a robot's pose and velocity, read from it: the run starts there
+    now = plant_config.robot_start(cfg, robot) if read else None  # a robot's state, read: the run starts there
     if now is not None:
         x0 = now[0]
     elif "q" in init:

@@ -10,7 +10,9 @@ the controller refuses (``GIDError``, e.g. its watchdog) or the plant's state ru
 controller and the plant are both compiled (:func:`gid_pin.sim.compiled.sampled_supported`), the same
 loop runs in C++.
 
-A plant that is a robot (``plant.hardware``: the Franka connection of :mod:`gid_pin.sim.plants.franka`) lends
+A plant that is a robot (``plant.hardware``: the Franka connection of :mod:`gid_pin.sim.plants.franka`) is not
+touched where the controller's gains are past what the loop's rate realises
+(:func:`gid_pin.control.realisable.unrealisable`: the run is refused, one line naming the key); it lends
 the loop its start (the arm is where it is), its clock (libfranka's, 1 ms a tick however long a tick takes in
 wall time), and is closed whatever ends the run: the duration, the controller's refusal, one of the robot's
 limits, Ctrl-C or SIGTERM, after which the run so far is returned with status ``stopped``.
@@ -26,6 +28,7 @@ from collections.abc import Callable
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ..control.realisable import unrealisable
 from ..errors import GIDError
 from ..signals import Terminated, signals_blocked
 from . import compiled
@@ -99,6 +102,10 @@ def simulate_sampled(
             return compiled.simulate_sampled(controller, plant, q0, u0, options, loop, progress)
     log = Log(robot, frame_of(controller))
     hardware = getattr(plant, "hardware", False)  # a robot: the start and the clock are its own
+    if hardware:  # gains the sampled loop cannot realise are refused before the arm moves
+        beyond = unrealisable(controller, options.control_rate, loop.delay)
+        if beyond:
+            raise GIDError("refused before the arm moves: " + "; ".join(str(b) for b in beyond))
     start = time.perf_counter()
     times = np.empty(n_ticks)
     F_prev = None
@@ -141,8 +148,7 @@ def simulate_sampled(
                     status, message = "diverged", f"the controller refused at t = {t:.6g} s: {exc}"
                     break
                 F = channel.apply(F_cmd)
-                if k % log_every == 0:
-                    log.add(t, q, u, controller.last, F)
+                row = (q, u, controller.last) if k % log_every == 0 else None
                 F_prev = F
                 if guard is not None:
                     beyond = guard.error(t, controller.last)
@@ -158,7 +164,16 @@ def simulate_sampled(
                     k += 1
                     q, u = plant.q, plant.u
                     break
+                if row is not None:  # on a robot the torque it was sent (rate limited), not the law's
+                    log.add(t, *row, plant.applied if hardware and hasattr(plant, "applied") else F)
+                u_before = u
                 q, u = plant.q, plant.u
+                if guard is not None:
+                    fast = guard.motion(plant.clock, u_before, u, plant.clock - t, robot.joint_names)
+                    if fast:
+                        status, message = "stopped", fast
+                        k += 1
+                        break
                 problem = state_problem((q, u, controller.reference_velocity if has_ur else None),
                                         options.divergence_threshold)  # fmt: skip
                 if problem:

@@ -16,6 +16,9 @@ never changes a command.
   collision, a model far off): the run stops before the arm goes further.  The controller's own watchdog
   (``controller.watchdog_error_bound``) is a divergence check of the law, 10 rad by default; this one is the
   robot's, well inside the workspace.
+- **The acceleration limit.** Where the config gives the arm's (``robot.limits.acceleration``, the maker's
+  published limits: the URDF has none), a joint whose measured acceleration, (u_k+1 - u_k) over the time that
+  passed on the robot's clock, passes it stops the run: a collision, a gain the arm cannot take, a torque step.
 """
 
 from __future__ import annotations
@@ -48,6 +51,8 @@ class RobotGuard:
     max_stall: float = MAX_STALL
     max_error_joint: float = MAX_ERROR["joint"]
     max_error_task: float = MAX_ERROR["task"]
+    #: the joints' acceleration limits [rad/s^2 or m/s^2] (robot.limits.acceleration), or None: not watched
+    max_acceleration: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.max_stall, (int, float)) and math.isfinite(self.max_stall) and self.max_stall > 0):
@@ -57,6 +62,22 @@ class RobotGuard:
             cap = MAX_ERROR_CAP[kind]
             if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 < v <= cap):
                 raise ParameterError(f"plant.max_error.{kind}: expected a bound in (0, {cap:g}] {unit}, got {v!r}")
+        a = self.max_acceleration
+        if a is not None and not (isinstance(a, tuple) and all(isinstance(x, (int, float)) and x > 0 for x in a)):
+            raise ParameterError(f"robot.limits.acceleration: expected limits > 0 [rad/s^2], got {a!r}")
+
+    def motion(self, t: float, u_before: np.ndarray, u: np.ndarray, gap: float, joints: list[str]) -> str | None:
+        """The acceleration limit's message where a joint's velocity changed faster than its limit over ``gap`` [s]
+        of the robot's clock, else None."""
+        if self.max_acceleration is None or not gap > 0:
+            return None
+        a = np.abs(np.asarray(u) - np.asarray(u_before)) / gap
+        ratio = a / np.asarray(self.max_acceleration)
+        j = int(np.argmax(ratio))
+        if not ratio[j] <= 1.0:
+            return (f"{joints[j]} accelerated at {a[j]:.4g} rad/s^2, past robot.limits.acceleration "
+                    f"{self.max_acceleration[j]:g} at t = {t:.6g} s: stopped")  # fmt: skip
+        return None
 
     def stall(self, t: float, gap: float) -> str | None:
         """The stall rule's message where the robot's clock moved ``gap`` [s] between two states, else None."""

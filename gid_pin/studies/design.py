@@ -22,6 +22,13 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..control.controller import GIDController
+from ..control.realisable import (
+    OBSERVER_INDEX_MAX,
+    PHASE_MARGIN_DEG,
+    SAMPLED_INDEX_MAX,
+    bandwidth_for_rate,
+    sampled_data_index,
+)
 from ..dynamics.model import RobotModel
 from ..reference.trajectories import Reference
 
@@ -138,44 +145,6 @@ def domain_of_attraction_estimate(
     return float(np.linalg.norm(e_u0)), float(np.linalg.norm(g) / (2.0 * sup_sigma))
 
 
-#: the largest dt lambda_max(Q) / 2 the design accepts for a sampled loop (see :func:`sampled_data_index`)
-SAMPLED_INDEX_MAX = 0.25
-
-
-def sampled_data_index(Q: np.ndarray, control_rate: float) -> float:
-    """dt lambda_max(Q) / 2, dt = 1 / control_rate: the discrete-time size of the nullspace gain.
-
-    Near the goal the nullprojected gain is X = -R/2 with R ~ P Q (the closed form of (56) at
-    c -> 0), a velocity damping of rate up to lambda_max(Q)/2 [1/s].  Held over a period dt, a
-    damping u_dot = -k u_k gives u_k+1 = (1 - k dt) u_k: stable for k dt < 2, free of tick-to-tick
-    sign flips for k dt < 1.  One tick of delay, u_k+1 = u_k - k dt u_k-1, is stable only for
-    k dt < 1, and its roots are real (no oscillation) for k dt <= 1/4.  So the design asks
-    dt lambda_max(Q) / 2 <= 1/4 (:data:`SAMPLED_INDEX_MAX`), i.e. lambda_max(Q) <= control_rate / 2.
-    """
-    return float(np.linalg.eigvalsh(Q)[-1]) / (2.0 * control_rate)
-
-
-#: the phase margin [deg] the rate bound of the servo bandwidth keeps (see :func:`bandwidth_for_rate`)
-PHASE_MARGIN_DEG = 45.0
-
-
-def bandwidth_for_rate(control_rate: float, delay: int = 0) -> float:
-    """The largest servo bandwidth omega [1/s] a sampled loop at ``control_rate`` [Hz] with ``delay`` ticks allows.
-
-    Near the goal every controller of the family acts as e'' = -omega^2 e - 2 omega e' (computed torque
-    exactly; GID under the feedforward guard with a2/2 = omega^2 along e_q).  Its open loop
-    (2 omega s + omega^2) / s^2 crosses over at omega_c = omega sqrt(2 + sqrt 5) with a phase margin of
-    atan(2 omega_c / omega) = 76.3 deg.  The zero-order hold and the delay add a dead time
-    tau = (delay + 1/2) dt, which takes omega_c tau [rad] off that margin.  Keeping
-    :data:`PHASE_MARGIN_DEG`: omega <= (76.3 deg - 45 deg) / (sqrt(2 + sqrt 5) tau).
-    """
-    dt = 1.0 / control_rate
-    tau = (delay + 0.5) * dt
-    k = math.sqrt(2.0 + math.sqrt(5.0))
-    margin0 = math.atan(2.0 * k)
-    return (margin0 - math.radians(PHASE_MARGIN_DEG)) / (k * tau)
-
-
 def bandwidth_for_effort(robot: RobotModel, reference: Reference, q0: np.ndarray, u0: np.ndarray,
                          upper: float) -> float:  # fmt: skip
     """The largest omega <= upper [1/s] whose first command fits the URDF's effort limits.
@@ -208,10 +177,6 @@ def bandwidth_for_effort(robot: RobotModel, reference: Reference, q0: np.ndarray
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if fits(mid) else (lo, mid)
     return lo
-
-
-#: the largest K_O dt the observer's forward-Euler residual accepts without ringing (see the observer's docstring)
-OBSERVER_INDEX_MAX = 1.0
 
 
 @dataclass

@@ -123,9 +123,9 @@ class Identification:
         }  # fmt: skip
 
 
-#: the most ticks in a row a robot's run may lose between two rows (libfranka stops a run that loses many); a longer
-#: gap is no lost tick: the rows are then not evenly spaced
-MAX_LOST_TICKS = 5
+#: the least share of the ticks a run's rows must hold to be a run logged at every tick (a robot's lost ticks are
+#: no rows: the stall rule of the loop, plant.max_stall, bounds each gap; the pairs across one are left out)
+MIN_LOGGED = 0.95
 
 
 def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "difference",
@@ -133,7 +133,9 @@ def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "diffe
     """(q, u, u_dot, F) per sample of a run logged at every tick: the tick's middle state, its mean acceleration
     and its held torque (``difference``), or the same middle of a Savitzky-Golay fit (cubic, over ``window``
     seconds) of u and of its derivative (``savgol``).  A robot's run may have lost ticks (its clock jumps by two
-    periods or more where a command came late): ``difference`` leaves those pairs out, ``savgol`` refuses.
+    periods or more where a command came late; the loop's stall rule bounds each gap): ``difference`` leaves
+    those pairs out, ``savgol`` refuses.  Rows a whole number of ticks apart, at least :data:`MIN_LOGGED` of the
+    run's ticks, are a run logged at every tick.
     F_k is held over [t_k, t_k+1]: a derivative taken at t_k instead is half a tick off, which biased the Panda's
     joint 2's armature by -0.14 kg m^2 on exact logs."""
     if acceleration not in ACCELERATIONS:
@@ -148,9 +150,15 @@ def samples(res: SimulationResult, robot: RobotModel, acceleration: str = "diffe
     h = float(np.median(dt)) if len(dt) else 0.0  # the tick
     ticks = dt / h if h > 0 else dt
     whole = np.abs(ticks - np.round(ticks)) <= 1e-6 * np.round(ticks) + 1e-9
-    if not (np.all(dt > 0) and np.all(whole) and np.all(np.round(ticks) <= 1 + MAX_LOST_TICKS)):
-        raise IdentificationError("the run's rows are not evenly spaced: log every tick (simulation.log_interval = "
-                                  "the control period)")  # fmt: skip
+    if not (np.all(dt > 0) and np.all(whole)):
+        k = int(np.argmax(~((dt > 0) & whole)))
+        raise IdentificationError(f"the run's rows are not evenly spaced (rows {k} and {k + 1}, at t = {t[k]:.6g} and "
+                                  f"{t[k + 1]:.6g} s, are {dt[k]:.6g} s apart, the tick {h:.6g} s): log every tick "
+                                  "(simulation.log_interval = the control period)")  # fmt: skip
+    steps = int(getattr(res, "steps", 0) or 0)
+    if steps and len(t) < MIN_LOGGED * steps:
+        raise IdentificationError(f"the run has {len(t)} rows for its {steps} ticks: log every tick "
+                                  "(simulation.log_interval = the control period)")  # fmt: skip
     one = np.round(ticks) == 1  # a pair one tick apart; a lost tick's pair (a robot's clock jumps) spans more
     if acceleration == "difference":  # the pairs across a lost tick are left out: what acted there is not logged
         xm, um = 0.5 * (x[:-1] + x[1:]), 0.5 * (u[:-1] + u[1:])
@@ -477,6 +485,6 @@ def summary_dict(ident: Identification) -> dict[str, Any]:
 
 
 __all__ = ["ACCELERATIONS", "CONSISTENT_PRIOR", "INERTIAL", "Identification", "IdentificationError", "JointFit",
-           "MAX_LOST_TICKS", "MAX_SAMPLES", "MIN_SPEED", "PRIOR", "SAVGOL_WINDOW", "fit", "plot", "predicted_torque_of",
+           "MAX_SAMPLES", "MIN_LOGGED", "MIN_SPEED", "PRIOR", "SAVGOL_WINDOW", "fit", "plot", "predicted_torque_of",
            "predicted_torque", "rigid_body_model", "rigid_body_torque", "samples", "summary_dict", "validate",
            "write_yaml", "yaml_text"]  # fmt: skip

@@ -29,6 +29,7 @@ import numpy as np
 
 from ...dynamics.model import RobotModel
 from ...errors import GIDError
+from . import realtime as rt
 from .franka_probe import HostSilent, probe
 from .spec import PlantError, PlantSpec
 
@@ -131,6 +132,7 @@ class FrankaPlant:
         self.t = 0.0  #: the robot's clock since the start of control [s]
         self._robot = self._active = None
         self._last = np.zeros(robot.nv)  #: the last torque sent (gravity excluded) [N m]
+        self.applied = np.zeros(robot.nv)  #: the last torque sent with the model's gravity added (F's convention)
         self._read_at = 0.0
         self.compute_times: list[float] = []  #: per tick, from the state read to the torque written [s]
         self.rate_limited: list[float] = []  #: the times of the ticks where the rate limiter acted [s]
@@ -140,6 +142,8 @@ class FrankaPlant:
         #: the stall rule and the error bound the loop applies (plant.max_stall, plant.max_error)
         self.guard = spec.guard()
         self.max_gap = 0.0  #: the longest gap between two states of the robot [s]
+        self._sched = None  #: the loop thread's scheduling before plant.realtime changed it
+        self.scheduling = ""  #: the loop thread's scheduling during the control (plant.realtime)
 
     @property
     def clock(self) -> float:
@@ -178,7 +182,15 @@ class FrankaPlant:
         """Connect, start the torque control and read the arm's state (the arm is where it is: ``q`` and ``u`` are
         not imposed; the loop starts from :attr:`q`, :attr:`u`)."""
         self.close()
+        before = rt.snapshot()  # libfranka's connection sets SCHED_FIFO where it may: given back at close
         self._robot = connect(self.host, self.spec.realtime)
+        self._sched = before
+        try:  # after the connection: the probe's child process would inherit it
+            self._sched = rt.acquire(self.spec.realtime, before)
+        except rt.RealtimeRefused:
+            self.close()
+            raise
+        self.scheduling = rt.current()
         try:
             self._active = self._robot.start_torque_control()
             state, duration = self._active.readOnce()
@@ -200,8 +212,10 @@ class FrankaPlant:
 
     def _send(self, F: np.ndarray) -> np.ndarray:
         """F as the robot takes it: gravity excluded, the rate limited; checked against the effort limits."""
-        tau = np.asarray(F, dtype=float) - self.robot.gravity(self.q)
+        g = self.robot.gravity(self.q)
+        tau = np.asarray(F, dtype=float) - g
         limited = rate_limited(tau, self._last, self.max_step)
+        self.applied = limited + g  # what the arm is sent, with the gravity it adds (F's convention), for the log
         if np.any(limited != tau):
             self.rate_limited.append(self.t)
         over = np.abs(limited) > self.effort
@@ -266,6 +280,8 @@ class FrankaPlant:
             except Exception:  # noqa: BLE001
                 pass
         self._robot = None
+        rt.restore(self._sched)
+        self._sched = None
 
     def report(self) -> dict:
         """What the run did on the robot: compute times, the rate limiter's ticks, lost ticks, the success rate."""
@@ -276,7 +292,7 @@ class FrankaPlant:
                                    "max": float(np.max(c))},
                 "rate_limited_ticks": len(self.rate_limited), "rate_limited_ticks_after_1s": len(after),
                 "lost_ticks": self.lost_ticks, "longest_gap_s": self.max_gap,
-                "control_command_success_rate": self.success_rate,
+                "control_command_success_rate": self.success_rate, "scheduling": self.scheduling,
                 "stop": self.stopped}  # fmt: skip
 
 

@@ -25,8 +25,10 @@ PLANTS = {
 MODEL_FILES = {"mjcf": "mjcf:MJCFPlant"}
 #: the engines that are a robot, not a simulation: their start and their clock are the robot's
 HARDWARE = ("franka",)
-#: plant.realtime of a robot: libfranka's RealtimeConfig (kIgnore for franky-sim, kEnforce on a real arm's RT kernel)
-REALTIME = ("ignore", "enforce")
+#: plant.realtime of a robot (:mod:`gid_pin.sim.plants.realtime`): ``ignore`` (libfranka's kIgnore: franky-sim),
+#: ``fifo`` (the loop's thread SCHED_FIFO, the memory locked, kIgnore), ``enforce`` (the same, and kEnforce: a real
+#: arm's PREEMPT_RT kernel)
+REALTIME = ("ignore", "fifo", "enforce")
 ENGINES = tuple(PLANTS)
 #: plant.mujoco_friction: the declared Coulomb friction, or MuJoCo's default soft frictionloss
 MUJOCO_FRICTION = ("coulomb", "soft")
@@ -108,10 +110,13 @@ class PlantSpec:
         mjcf: a MuJoCo model file to run as the plant (engine ``mujoco``; :mod:`gid_pin.sim.plants.mjcf`), instead
             of the URDF.
         host: a robot's address (``franka``: the arm's, or franky-sim's on loopback).
-        realtime: ``franka``: libfranka's real-time requirement, ``ignore`` or ``enforce``.
+        realtime: ``franka``: ``ignore``, ``fifo`` (the loop's thread real-time scheduled, the memory locked) or
+            ``enforce`` (the same, and libfranka's kEnforce); :mod:`gid_pin.sim.plants.realtime`.
         max_stall: a robot's stall rule: the longest gap between two of its states a run rides through [s]
             (:mod:`gid_pin.sim.robot_guard`).
         max_error: a robot's tracking-error bound, (joint [rad], task [m]) (:mod:`gid_pin.sim.robot_guard`).
+        max_acceleration: a robot's joint acceleration limits [rad/s^2 or m/s^2] (robot.limits.acceleration), or
+            None (:mod:`gid_pin.sim.robot_guard`).
         com_shift: every moving body's centre of mass (with all that is welded to it, a payload
             included) moved by this distance [m] along :data:`COM_SHIFT_DIRECTION` of its joint frame,
             its rotational inertia about it kept.
@@ -140,6 +145,7 @@ class PlantSpec:
     mujoco_friction: str = "coulomb"
     max_stall: float = MAX_STALL
     max_error: tuple[float, float] = (MAX_ERROR["joint"], MAX_ERROR["task"])
+    max_acceleration: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
@@ -175,7 +181,7 @@ class PlantSpec:
         """A robot's stall rule and error bound (:class:`gid_pin.sim.robot_guard.RobotGuard`)."""
         if not (isinstance(self.max_error, tuple) and len(self.max_error) == 2):
             raise ParameterError(f"plant.max_error: expected (joint [rad], task [m]), got {self.max_error!r}")
-        return RobotGuard(self.max_stall, *self.max_error)
+        return RobotGuard(self.max_stall, *self.max_error, max_acceleration=self.max_acceleration)
 
 
 def joint_frictions(robot: RobotModel, spec: PlantSpec) -> tuple[np.ndarray, np.ndarray]:
