@@ -19,6 +19,7 @@ nav:
   - Any arm: arms.md
   - Task space: task_space.md
   - On a Franka: franka.md
+  - Safe in contact: safety.md
   - What the URDF does not say: identify.md
   - Speed: speed.md
   - Symbol table: symbols.md

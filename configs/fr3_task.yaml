@@ -6,6 +6,7 @@ robot:
   limits:               # the FR3's published joint limits (Franka's datasheet; the URDF has velocity and effort)
     acceleration: 10.0  # [rad/s^2] every joint: on the robot a run stops past it (robot_guard)
     jerk: 5000.0        # [rad/s^3]
+    torque_rate: 1000.0 # [N m/s] libfranka's kMaxTorqueRate: a motion's jerk keeps its torque within half of it
   locked_joints: {fr3_finger_joint1: 0.0, fr3_finger_joint2: 0.0}   # [m]
   rated_payload: 3.0    # [kg]
 task:

@@ -18,6 +18,7 @@ robot:
   limits:               # the Panda's published joint limits (libfranka's rate_limiting.h)
     acceleration: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]          # [rad/s^2]: on the robot a run stops past it
     jerk: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]  # [rad/s^3]
+    torque_rate: 1000.0  # [N m/s] libfranka's kMaxTorqueRate: a motion's jerk keeps its torque within half of it
   locked_joints: {panda_finger_joint1: 0.0, panda_finger_joint2: 0.0}   # [m]; finger 2 mimics finger 1
   rated_payload: 3.0    # [kg] the Panda's rated payload (the payload_rated and pickup cases of gid-sim robustness)
 reference:

@@ -201,8 +201,8 @@ def test_robots_subcommand_lists_what_loads(capsys):
     out = capsys.readouterr().out
     assert "ur5                            6  loads" in out
     assert "panda" in out and "mimics 'panda_finger_joint1'" in out
-    assert ("shipped with gid_pin: --robot rp (the paper's RP arm); --config default, fr3, fr3_task, panda, "
-            "panda_task, rp, rp_sampled, ur5, ur5_task") in out
+    assert ("shipped with gid_pin: --robot rp (the paper's RP arm); --config default, fr3, fr3_task, fr3_waypoints, "
+            "panda, panda_task, rp, rp_sampled, ur5, ur5_task") in out
 
 
 def test_robot_and_urdf_are_exclusive(capsys):

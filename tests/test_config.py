@@ -171,7 +171,7 @@ def test_joint_mappings_and_constant_expressions_are_accepted(tmp_path, rp_robot
 
 def test_schema_lists_the_sections():
     assert set(SCHEMA) == {"robot", "reference", "initial", "controller", "simulation", "design", "plant", "loop",
-                           "task"}
+                           "task", "safety"}
 
 
 @pytest.mark.parametrize(

@@ -274,3 +274,32 @@ def test_the_arm_as_a_context_manager_is_released_whatever_ends_the_block(franky
     with arm:  # and it connects again
         arm.advance(robot.gravity(arm.q), 1e-3)
     assert arm.report()["ticks"] == 1
+
+
+def test_move_to_start_brings_the_arm_to_initial_q_then_runs(franky, tmp_path, capsys):
+    """The arm 0.3-0.45 rad from initial.q on three joints (initial.q moved, the arm at franky-sim's home):
+    refused without plant.move_to_start, and with it a Ruckig move tracked by the run's controller, then the run:
+    both phases in summary.json, the run's own duration after the move, the arm on its reference at the end."""
+    home = [0.0, 0.0, 0.0, -1.57, 0.0, 1.57, 0.785]
+    start = [home[0] + 0.4, home[1] - 0.3, home[2] + 0.45, *home[3:]]
+    config = _config(tmp_path, "fr3", initial__q=start)
+    rc = _run(tmp_path, config, franky, "--set", "simulation.duration=2", out="refused")
+    err = capsys.readouterr().err
+    assert rc == 2 and "plant.move_to_start: true" in err and not (tmp_path / "refused").exists(), err
+    rc = _run(tmp_path, config, franky, "--set", "simulation.duration=2", "--set", "plant.move_to_start=true",
+              "--set", "simulation.log_interval=0.001")  # fmt: skip
+    out = capsys.readouterr()
+    assert rc == 0, out.err
+    summ = json.loads((tmp_path / "run" / "summary.json").read_text())
+    move, run = summ["phases"]
+    assert move["name"] == "move to start" and move["t0"] == 0.0 and move["t1"] == run["t0"] > 0.5
+    assert summ["final_time"] == pytest.approx(run["t0"] + 2.0, abs=2e-3)
+    assert "phases            move to start 0-" in out.out
+    rows = np.loadtxt(tmp_path / "run" / "trajectory.csv", delimiter=",", skiprows=1)
+    head = (tmp_path / "run" / "trajectory.csv").read_text().splitlines()[0].split(",")
+    qi = [i for i, h in enumerate(head) if h.startswith("q[")]
+    e = np.linalg.norm(rows[:, qi] - rows[:, [head.index(head[i].replace("q[", "q_r[", 1)) for i in qi]], axis=1)
+    assert e.max() < 1e-2  # the move tracked all along (from the arm's own state: no step at the start)
+    at = int(np.argmin(np.abs(rows[:, head.index("t")] - move["t1"])))
+    assert np.linalg.norm(rows[at, qi] - np.array(start)) < 1e-2  # at initial.q when the run begins
+    assert summ["plant"]["rate_limited_ticks"] <= 5, summ["plant"]  # no torque jump the robot would refuse

@@ -16,8 +16,8 @@ from gid_pin.shipped import config_path, shipped_urdf, urdf_names
 def test_a_checkout_ships_its_own_urdf_and_configs():
     """In a source checkout the shipped files are the repository's (a wheel carries a copy under gid_pin/data)."""
     assert gp.examples_dir() == ROOT
-    assert gp.config_names() == ["default", "fr3", "fr3_task", "panda", "panda_task", "rp", "rp_sampled", "ur5",
-                                "ur5_task"]
+    assert gp.config_names() == ["default", "fr3", "fr3_task", "fr3_waypoints", "panda", "panda_task", "rp",
+                                 "rp_sampled", "ur5", "ur5_task"]
     assert urdf_names() == ["rp"] and shipped_urdf("rp") == ROOT / "urdf" / "rp.urdf"
     assert shipped_urdf("panda") is None  # example-robot-data's, not shipped
 
@@ -32,7 +32,8 @@ def test_config_path_resolves_bare_names_and_leaves_paths_alone(tmp_path, monkey
     (tmp_path / "rp").write_text("simulation: {duration: 1}\n")
     assert config_path("rp") == "rp"  # a file by that name here wins
     with pytest.raises(ConfigError, match=r"'nosuch': expected an existing YAML file or a shipped config \(default, "
-                       r"fr3, fr3_task, panda, panda_task, rp, rp_sampled, ur5, ur5_task\)"):  # fmt: skip
+                       r"fr3, fr3_task, fr3_waypoints, panda, panda_task, rp, rp_sampled, ur5, "
+                       r"ur5_task\)"):  # fmt: skip
         config_path("nosuch")
 
 

@@ -105,6 +105,10 @@ def report(summ: dict, res, spec, compile_s: float) -> list[str]:
         f"rms |e_q|         {summ['rms_error']:.3e}",
         "max |F|           " + ", ".join(f"{j} {v:.4g}" for j, v in summ["max_abs_force"].items()),
     ]  # fmt: skip
+    if summ.get("phases"):
+        lines.append("phases            " + ", ".join(
+            f"{p['name']} {p['t0']:.3g}-{p['t1']:.3g} s" if "t1" in p else f"{p['name']} from {p['t0']:.3g} s"
+            for p in summ["phases"]))  # fmt: skip
     adaptive = summ.get("compensation", {}).get("adaptive")
     if adaptive:
         lines.append(f"payload estimate  {adaptive['payload_mass_kg']:.4g} kg beyond the model at "
@@ -178,7 +182,8 @@ def run(args: argparse.Namespace) -> int:
         extra = {**owner(args), "overrides": list(args.set), "compile_time_s": compile_s, "files": files,
                  "model": spec.model_summary(),
                  **({"controller": getattr(inner, "name", "gid")} if res.task else {}),
-                 **({"compensation": estimates} if estimates else {})}  # fmt: skip
+                 **({"compensation": estimates} if estimates else {}),
+                 **({"phases": phases} if (phases := getattr(spec.controller.reference, "phases", None)) else {})}
         lines: list[str] = []
         try:
             summ = write_run(res, rundir.path, extra, robot.effort_limits(), spec.options.tolerance)

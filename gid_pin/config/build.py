@@ -3,12 +3,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from ..control.realisable import unrealisable
+from ..control.realisable import observer_gain, unrealisable
 from ..dynamics.model import RobotModel
 from ..sim.run import Run
-from . import compensation, controller, initial, loop, plant, reference, robot, simulation, task
+from . import compensation, controller, initial, loop, plant, reference, robot, safety, simulation, task
 from .base import ConfigData, is_task
 
 
@@ -42,17 +44,26 @@ def _build(cfg: ConfigData, model: RobotModel, plant_model: RobotModel | None, r
     params = controller.parameters(cfg, model.nv)
     now = plant.robot_start(cfg, model) if read else None  # a robot's pose and velocity, read: the run starts there
     init = cfg.section("initial")
-    start = now[0] if now is not None else (
-        np.array(cfg.vector(init["q"], "initial.q", model.nv, model, unit="[rad or m]")) if "q" in init else None)
+    given = np.array(cfg.vector(init["q"], "initial.q", model.nv, model, unit="[rad or m]")) if "q" in init else None
+    move = now is not None and given is not None and np.max(np.abs(given - now[0])) > plant.START_TOLERANCE
+    start = now[0] if now is not None and not move else given
     ref = reference.reference(cfg, model, start)
+    opt = simulation.options(cfg)
+    if move:  # plant.move_to_start: the arm brought to the run's start state first, timed by Ruckig
+        from ..reference.waypoints import MoveThenRun
+
+        limits = reference.motion_limits(cfg, model, "plant.move_to_start", plant.move_to_start(cfg),
+                                         [now[0], ref(0.0).q])  # fmt: skip
+        ref = MoveThenRun(now[0], ref, *limits, u_here=now[1])
+        opt = dataclasses.replace(opt, duration=opt.duration + ref.move_time)
     q0, u0 = (model.configuration(now[0]), now[1]) if now is not None else initial.joint_start(cfg, model,
                                                                                                ref(0.0).q)
     law = controller.joint_controller(cfg, model, ref, params, q0)
-    opt = simulation.options(cfg)
     law = compensation.wrap(law, compensation.spec(cfg, opt), params.a1, params.a2)
     spec, continuous_plant = plant.plant_parts(cfg, model, plant_model)
+    guard = safety.collision(cfg, model, spec, observer_gain(law) is not None, opt.mode == "sampled")
     return Run(law, q0, u0, opt, continuous_plant, spec, loop.loop_options(cfg, model),
-               locked_joints=robot.locked_joints(cfg), plant_base=plant_model)  # fmt: skip
+               locked_joints=robot.locked_joints(cfg), plant_base=plant_model, safety=guard)  # fmt: skip
 
 
 __all__ = ["build"]

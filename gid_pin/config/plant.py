@@ -27,12 +27,12 @@ from .base import ConfigData
 
 KEYS = ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
         "com_shift", "push", "armature", "mjcf", "host", "realtime", "mujoco_friction", "max_stall",
-        "max_error")  # fmt: skip
+        "max_error", "move_to_start")  # fmt: skip
 #: the keys of a simulated plant only: a robot has the masses, the friction and the pushes it has
 SIMULATION_ONLY = ("mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
                    "com_shift", "push", "armature", "mjcf", "mujoco_friction")  # fmt: skip
 #: the keys of a robot only
-ROBOT_ONLY = ("host", "realtime", "max_stall", "max_error")
+ROBOT_ONLY = ("host", "realtime", "max_stall", "max_error", "move_to_start")
 #: the keys of a payload mapping (plant.payload)
 PAYLOAD_KEYS = ("link", "mass", "offset", "at")
 #: the keys of a push mapping (plant.push)
@@ -123,6 +123,7 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
                                         v[kind])  # fmt: skip
                     bounds[kind] = b
             kw["max_error"] = (bounds["joint"], bounds["task"])
+        move_to_start(cfg)
         if robot is not None:
             from .robot import limits
 
@@ -216,10 +217,32 @@ def robot_start(cfg: ConfigData, robot: RobotModel) -> tuple[np.ndarray, np.ndar
         want = np.array(cfg.vector(init["q"], "initial.q", robot.nv, robot, unit="[rad or m]"))
         j = int(np.argmax(np.abs(want - x)))
         if abs(want[j] - x[j]) > START_TOLERANCE:
-            raise cfg.error("initial.q", f"the arm's pose within {START_TOLERANCE:g} rad (the run starts where the arm "
-                            f"is: {robot.joint_names[j]} is at {x[j]:.4g}, initial.q says {want[j]:.4g}; move the arm "
-                            "there first, or drop initial.q)")  # fmt: skip
+            if move_to_start(cfg) is None:
+                raise cfg.error("initial.q", f"the arm's pose within {START_TOLERANCE:g} rad (the run starts where the "
+                                f"arm is: {robot.joint_names[j]} is at {x[j]:.4g}, initial.q says {want[j]:.4g}; set "
+                                "plant.move_to_start: true, move the arm there first, or drop initial.q)")  # fmt: skip
     return x, u
+
+
+#: the fraction of the arm's limits (the URDF's velocity, robot.limits' acceleration and jerk) the move to the start
+#: takes by default (plant.move_to_start: true)
+MOVE_SPEED_FRACTION = 0.2
+
+
+def move_to_start(cfg: ConfigData) -> float | None:
+    """plant.move_to_start: the speed fraction of the move to initial.q before the run (``true``:
+    :data:`MOVE_SPEED_FRACTION`, or ``{speed_fraction: s}``), or None where it is off (the default)."""
+    v = cfg.section("plant").get("move_to_start", False)
+    if v is False:
+        return None
+    if v is True:
+        return MOVE_SPEED_FRACTION
+    if isinstance(v, Mapping) and set(v) == {"speed_fraction"}:
+        s = cfg.number(v["speed_fraction"], "plant.move_to_start.speed_fraction", positive=True)
+        if s > 1.0:
+            raise cfg.error("plant.move_to_start.speed_fraction", "a fraction of the limits in (0, 1]", s)
+        return s
+    raise cfg.error("plant.move_to_start", "true, false or {speed_fraction: s} (a fraction of the arm's limits)", v)
 
 
 def check_mode(cfg: ConfigData, opt: SimulationOptions, spec: PlantSpec) -> None:
@@ -242,6 +265,6 @@ def check_mode(cfg: ConfigData, opt: SimulationOptions, spec: PlantSpec) -> None
                         "loop)")  # fmt: skip
 
 
-__all__ = ["KEYS", "START_TOLERANCE", "on_robot", "robot_start",
+__all__ = ["KEYS", "MOVE_SPEED_FRACTION", "START_TOLERANCE", "move_to_start", "on_robot", "robot_start",
            "PAYLOAD_KEYS", "PUSH_KEYS", "ROBOT_ONLY", "SIMULATION_ONLY",
            "check_mode", "plant_parts", "plant_spec"]  # fmt: skip

@@ -24,7 +24,10 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "expression": ("expressions", "ramp"),
     "excitation": ("harmonics", "base_frequency", "seed", "ramp", "margin", "speed_fraction", "coefficients"),
     "csv": ("path", "ramp"),
+    "waypoints": ("points", "speed_fraction", "hold"),
 }
+#: a waypoint's margin inside the URDF's joint limits [rad or m] (the Franka connection stops at 0.05 rad)
+WAYPOINT_MARGIN = 0.1
 KEYS = ("type",) + tuple(sorted({k for v in REFERENCE_KEYS.values() for k in v}))
 
 
@@ -123,6 +126,80 @@ def _given(cfg, robot, r, start, lo, hi, duration, kw, collides) -> Reference:
     return ref
 
 
+#: the share of robot.limits.torque_rate a motion's jerk may take (the feedback's own corrections take the rest)
+TORQUE_RATE_SHARE = 0.5
+
+
+def motion_limits(cfg: ConfigData, robot: RobotModel, key: str, fraction: float = 1.0, poses=()):
+    """(v_max, a_max, j_max) per joint for a motion Ruckig times: the URDF's velocity limits and robot.limits'
+    acceleration and jerk, times ``fraction``; one line naming ``key`` where the URDF or robot.limits lacks one.
+
+    Where robot.limits has a ``torque_rate`` (libfranka's 1000 N m/s), the jerk is also kept where the torque it
+    takes, M q_dddot, changes no faster than :data:`TORQUE_RATE_SHARE` of it at the ``poses`` (joint coordinates):
+    |tau_dot_j| <= sum_k |M_jk| J for a common jerk bound J, so J <= share x rate_j / sum_k |M_jk| (the FR3's
+    published 5000 rad/s^3 would ask 4-15 N m a tick of its first joints)."""
+    from .robot import limits
+
+    v = robot.velocity_limits()
+    if not np.all(np.isfinite(v) & (v > 0)):
+        j = int(np.argmax(~(np.isfinite(v) & (v > 0))))
+        raise cfg.error(key, f"a velocity limit for every joint in the URDF ({robot.joint_names[j]} has none)")
+    lim = limits(cfg, robot)
+    missing = [k for k in ("acceleration", "jerk") if lim.get(k) is None]
+    if missing:
+        raise cfg.error(key, f"robot.limits.{missing[0]} (the arm's published {' and '.join(missing)} limits, which "
+                        "Ruckig keeps the motion within; configs/fr3.yaml has the FR3's)")  # fmt: skip
+    jerk = fraction * np.asarray(lim["jerk"])
+    if lim.get("torque_rate") is not None:
+        rate = np.asarray(lim["torque_rate"])
+        for x in poses:
+            M = np.abs(robot.mass_matrix(robot.configuration(np.asarray(x, dtype=float))))
+            jerk = np.minimum(jerk, TORQUE_RATE_SHARE * np.min(rate / M.sum(axis=1)))
+    return fraction * v, fraction * np.asarray(lim["acceleration"]), jerk
+
+
+def _waypoints(cfg: ConfigData, robot: RobotModel, r: dict, start: np.ndarray | None) -> Reference:
+    """Joint goals (:class:`gid_pin.reference.waypoints.JointWaypoints`) from the run's start, each within the joint
+    limits by :data:`WAYPOINT_MARGIN`, the path checked against self-collision before the arm moves."""
+    from ..errors import ParameterError
+    from ..reference.waypoints import JointWaypoints
+
+    n = robot.nv
+    pts = r.get("points")
+    if not isinstance(pts, list) or not pts:
+        raise cfg.error("reference.points", f"a list of joint goals, each {n} coordinates [rad or m]", pts)
+    goals = [np.array(cfg.vector(p, f"reference.points[{i}]", n, robot, unit="[rad or m]")) for i, p in enumerate(pts)]
+    lo, hi = robot.position_bounds()
+    for i, g in enumerate(goals):
+        out = (g < lo + WAYPOINT_MARGIN) | (g > hi - WAYPOINT_MARGIN)
+        if out.any():
+            j = int(np.argmax(out))
+            raise cfg.error(f"reference.points[{i}]", f"{robot.joint_names[j]} within its limits [{lo[j]:.4g}, "
+                            f"{hi[j]:.4g}] by {WAYPOINT_MARGIN:g}", float(g[j]))  # fmt: skip
+    s = cfg.number(r.get("speed_fraction", 0.2), "reference.speed_fraction", positive=True)
+    if s > 1.0:
+        raise cfg.error("reference.speed_fraction", "a fraction of the limits in (0, 1]", r["speed_fraction"])
+    hold = cfg.number(r.get("hold", 0.5), "reference.hold", nonneg=True, unit="[s]")
+    if start is None:
+        raise cfg.error("reference.points", "initial.q (or a robot's plant) to start the motion from: the waypoints "
+                        "begin where the arm is")  # fmt: skip
+    v, a, j = motion_limits(cfg, robot, "reference", s, [start, *goals])
+    try:
+        ref = JointWaypoints(start, goals, v, a, j, hold)
+    except ParameterError as exc:
+        raise cfg.error("reference", f"waypoints Ruckig can time ({exc})") from None
+    collides, unchecked = self_collision(robot, np.asarray(start, dtype=float))
+    if collides is not None:
+        grid = np.arange(0.0, ref.duration + 1e-9, 0.01)
+        hit = collides(grid, ref.samples(grid)[:, 0])
+        if hit is not None:
+            raise cfg.error("reference.points", "goals the arm reaches without touching itself",
+                            hint=f"the path touches: {hit}")  # fmt: skip
+    ref.self_collision = unchecked or "checked"
+    ref.speed_fraction = s
+    return ref
+
+
 def self_collision(robot: RobotModel, start: np.ndarray):
     """(a function of times and joint coordinates saying where they make the arm touch itself, None) from the
     URDF's collision geometry (:mod:`gid_pin.dynamics.collision`), or (None, why it is not checked)."""
@@ -174,6 +251,8 @@ def _reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = No
         return _excitation(cfg, robot, r, start)
     if kind == "csv":
         return _csv(cfg, robot, r)
+    if kind == "waypoints":
+        return _waypoints(cfg, robot, r, start)
     if kind == "sinusoid":
 
         def vec(name, default, **kw):
@@ -229,4 +308,4 @@ def _reference(cfg: ConfigData, robot: RobotModel, start: np.ndarray | None = No
     return ExpressionReference(texts)
 
 
-__all__ = ["KEYS", "REFERENCE_KEYS", "reference", "self_collision"]
+__all__ = ["KEYS", "REFERENCE_KEYS", "WAYPOINT_MARGIN", "motion_limits", "reference", "self_collision"]

@@ -15,7 +15,7 @@ from .base import ConfigData
 KEYS = ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs", "rated_payload", "armature",
         "identified", "limits")  # fmt: skip
 #: robot.limits' keys: what the URDF does not say of the arm's motion (its velocity and effort limits it does)
-LIMITS = {"acceleration": "[rad/s^2 or m/s^2]", "jerk": "[rad/s^3 or m/s^3]"}
+LIMITS = {"acceleration": "[rad/s^2 or m/s^2]", "jerk": "[rad/s^3 or m/s^3]", "torque_rate": "[N m/s or N/s]"}
 
 
 def locked_joints(cfg: ConfigData) -> dict[str, float]:
@@ -56,15 +56,15 @@ def rated_payload(cfg: ConfigData) -> float | None:
 
 
 def limits(cfg: ConfigData, robot: RobotModel | None = None) -> dict[str, tuple[float, ...] | None]:
-    """robot.limits: the arm's joint acceleration and jerk limits (a number, or one per joint: a list or a mapping
-    joint -> value, each > 0), as the maker publishes them; {} where the section has none.  On a robot the
+    """robot.limits: the arm's joint acceleration, jerk and torque-rate limits (a number, or one per joint: a list or
+    a mapping joint -> value, each > 0), as the maker publishes them; {} where the section has none.  On a robot the
     acceleration limit stops a run (:mod:`gid_pin.sim.robot_guard`)."""
     v = cfg.section("robot").get("limits")
     if v is None:
         return {}
     if not isinstance(v, Mapping) or not v or any(k not in LIMITS for k in v):
-        raise cfg.error("robot.limits", "a mapping of acceleration [rad/s^2] and/or jerk [rad/s^3] limits (a number "
-                        "or one per joint)", v)  # fmt: skip
+        raise cfg.error("robot.limits", "a mapping of acceleration [rad/s^2], jerk [rad/s^3] and/or torque_rate "
+                        "[N m/s] limits (a number or one per joint)", v)  # fmt: skip
     out: dict[str, tuple[float, ...] | None] = {}
     for k, unit in LIMITS.items():
         if k not in v:

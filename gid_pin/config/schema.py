@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from ..arguments import did_you_mean
-from . import compensation, controller, design, initial, loop, plant, reference, robot, simulation, task
+from . import compensation, controller, design, initial, loop, plant, reference, robot, safety, simulation, task
 from .base import ConfigData, is_task
 
 #: every section and its keys
@@ -23,6 +23,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "loop": loop.KEYS,
     "design": design.KEYS,
     "task": task.KEYS,
+    "safety": safety.KEYS,
 }
 #: sections a config must have; without ``reference`` / ``initial`` the defaults of :mod:`gid_pin.config.defaults` apply
 REQUIRED = ("controller",)
@@ -65,6 +66,7 @@ def validate(cfg: ConfigData) -> None:
     spec = plant.plant_spec(cfg, None)
     loop.loop_options(cfg, None)
     plant.check_mode(cfg, opt, spec)
+    safety.check(cfg)
 
 
 __all__ = ["REQUIRED", "SCHEMA", "check_sections", "validate"]

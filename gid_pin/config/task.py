@@ -293,6 +293,10 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None, read: bool = 
     from ..dynamics.ik import inverse_kinematics
 
     t, init = cfg.section("task"), cfg.section("initial")
+    if plant_config.move_to_start(cfg) is not None:
+        raise cfg.error("plant.move_to_start", "a joint-space config (a task run starts where the arm is; move it "
+                        "with a joint config's plant.move_to_start first: not built for a task path yet)",
+                        True)  # fmt: skip
     try:
         fid = frame_id(robot, t["frame"])
     except ParameterError as exc:
@@ -362,8 +366,12 @@ def build(cfg, robot: RobotModel, plant: RobotModel | None = None, read: bool = 
     opt = simulation.options(cfg)
     controller = compensation.wrap(controller, compensation.spec(cfg, opt), prm.a1, prm.a2)
     spec, _ = plant_config.plant_parts(cfg, robot, plant)
+    from ..control.realisable import observer_gain
+    from .safety import collision
+
+    guard = collision(cfg, robot, spec, observer_gain(controller) is not None, opt.mode == "sampled")
     return Run(controller, q0, u0, opt, None, spec, loop.loop_options(cfg, robot),
-               locked_joints=robot_config.locked_joints(cfg), plant_base=plant)  # fmt: skip
+               locked_joints=robot_config.locked_joints(cfg), plant_base=plant, safety=guard)  # fmt: skip
 
 
 __all__ = ["DEFAULT_OBJECTIVES", "KEYS", "OBJECTIVE_KEYS", "TASK_CONTROLLER_TYPES", "TASK_REFERENCE_KEYS", "build",

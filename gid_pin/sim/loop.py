@@ -28,7 +28,7 @@ from collections.abc import Callable
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..control.realisable import unrealisable
+from ..control.realisable import observer_gain, unrealisable
 from ..errors import GIDError
 from ..signals import Terminated, signals_blocked
 from . import compiled
@@ -78,13 +78,15 @@ def simulate_sampled(
     options: SimulationOptions | None = None,
     loop: LoopOptions | None = None,
     progress: Callable[[float], None] | None = None,
+    safety=None,
 ) -> SimulationResult:
     """Run ``controller.step()`` at ``options.control_rate`` against ``plant`` from (q0, u0).
 
     ``plant`` is a plant of :mod:`gid_pin.sim.plants` with the controller's joints; ``options`` default to
     a 40 s run at 1 kHz logged every 10 ms, ``loop`` to a perfect loop.  The result has a row every
     ``log_interval`` (a whole number of control periods) and the final state's row, and, in ``loop_stats``,
-    a :class:`gid_pin.sim.result.LoopStats`.
+    a :class:`gid_pin.sim.result.LoopStats`.  ``safety``: a :class:`gid_pin.sim.collision_guard.CollisionGuard` fed
+    the compensation's observer residual every tick (the run stops at a collision; its report in ``res.safety``).
     """
     options = SimulationOptions(mode="sampled") if options is None else options
     loop = LoopOptions() if loop is None else loop
@@ -97,7 +99,10 @@ def simulate_sampled(
     channel = Imperfections(robot, loop)  # checks the saturation's size before anything runs
     q0 = robot.check_vector(q0, robot.nq, "q0", finite=True)
     u0 = robot.check_vector(u0, robot.nv, "u0", finite=True)
-    if compiled.sampled_supported(controller, plant):  # the same loop in C++
+    if safety is not None and observer_gain(controller) is None:
+        raise GIDError("safety.collision: the controller has no momentum observer (controller.compensation: "
+                       "observer) whose residual it watches")  # fmt: skip
+    if safety is None and compiled.sampled_supported(controller, plant):  # the same loop in C++
         with threadpool_limits(limits=1, user_api="blas"):
             return compiled.simulate_sampled(controller, plant, q0, u0, options, loop, progress)
     log = Log(robot, frame_of(controller))
@@ -113,6 +118,8 @@ def simulate_sampled(
     report_every = max(1, n_ticks // 200)
     guard = getattr(plant, "guard", None) if hardware else None  # the stall rule and the error bound of a robot
     elapse = getattr(controller, "elapse", None)
+    if safety is not None:
+        safety.reset()
     with threadpool_limits(limits=1, user_api="blas"), _NoCollector():
         if hardware:  # compile what compiles at a first call (numba's kernels, a reference) before the robot waits
             warm_up(controller, q0, u0)
@@ -150,6 +157,12 @@ def simulate_sampled(
                 F = channel.apply(F_cmd)
                 row = (q, u, controller.last) if k % log_every == 0 else None
                 F_prev = F
+                if safety is not None:
+                    hit = safety.check(t, controller.residual, dt, robot.joint_names)
+                    if hit:
+                        status, message = "stopped", hit
+                        F_prev = F
+                        break
                 if guard is not None:
                     beyond = guard.error(t, controller.last)
                     if beyond:
@@ -210,6 +223,8 @@ def simulate_sampled(
     stats = LoopStats.measured(k, times, channel.chatter_sum, channel.peak)
     res = log.result(status, message, k, time.perf_counter() - start, stats)
     res.interrupted = interrupted
+    if safety is not None:
+        res.safety = safety.report()
     if hasattr(plant, "report"):
         res.plant = plant.report()
     return res

@@ -89,6 +89,8 @@ class SimulationResult:
     plant: dict | None = None
     #: the signal that stopped a run on a robot (``SIGINT``, ``SIGTERM``), or None
     interrupted: str | None = None
+    #: the collision detector's report (:meth:`gid_pin.sim.collision_guard.CollisionGuard.report`), or None
+    safety: dict | None = None
 
     @property
     def task(self) -> bool:
@@ -249,6 +251,8 @@ def summary(res: SimulationResult, effort: np.ndarray | None = None, tolerance: 
         out["message"] = verdict.describe(res.error_name)
     if res.plant is not None:
         out["plant"] = res.plant
+    if getattr(res, "safety", None) is not None:
+        out["safety"] = res.safety
     if effort is not None:
         out["effort_limit"] = {j: (float(e) if np.isfinite(e) else None) for j, e in zip(res.joint_names, effort,
                                                                                          strict=True)}  # fmt: skip

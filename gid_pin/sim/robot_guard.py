@@ -65,15 +65,19 @@ class RobotGuard:
         a = self.max_acceleration
         if a is not None and not (isinstance(a, tuple) and all(isinstance(x, (int, float)) and x > 0 for x in a)):
             raise ParameterError(f"robot.limits.acceleration: expected limits > 0 [rad/s^2], got {a!r}")
+        object.__setattr__(self, "_limit", None if a is None else np.asarray(a, dtype=float))
 
     def motion(self, t: float, u_before: np.ndarray, u: np.ndarray, gap: float, joints: list[str]) -> str | None:
         """The acceleration limit's message where a joint's velocity changed faster than its limit over ``gap`` [s]
         of the robot's clock, else None."""
-        if self.max_acceleration is None or not gap > 0:
+        if self._limit is None or not gap > 0:
             return None
-        a = np.abs(np.asarray(u) - np.asarray(u_before)) / gap
-        ratio = a / np.asarray(self.max_acceleration)
-        j = int(np.argmax(ratio))
+        change = np.abs(u - u_before)
+        if (change <= self._limit * gap).all():  # the tick's cost (1 kHz): one comparison
+            return None
+        a = change / gap
+        ratio = a / self._limit
+        j = int(np.argmax(np.where(np.isnan(ratio), np.inf, ratio)))
         if not ratio[j] <= 1.0:
             return (f"{joints[j]} accelerated at {a[j]:.4g} rad/s^2, past robot.limits.acceleration "
                     f"{self.max_acceleration[j]:g} at t = {t:.6g} s: stopped")  # fmt: skip

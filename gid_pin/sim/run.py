@@ -12,6 +12,7 @@ import numpy as np
 
 from ..control.control_step import Controller
 from ..dynamics.model import RobotModel
+from .collision_guard import CollisionGuard
 from .continuous import simulate
 from .imperfections import LoopOptions
 from .loop import simulate_sampled
@@ -38,6 +39,8 @@ class Run:
     loop: LoopOptions = field(default_factory=LoopOptions)
     locked_joints: dict[str, float] = field(default_factory=dict)
     plant_base: RobotModel | None = None  #: the unperturbed plant model (robot.plant_urdf), if not the controller's
+    #: the collision detector on the observer's residual (safety.collision), or None
+    safety: CollisionGuard | None = None
 
     def make_plant(self):
         """The sampled mode's plant: MuJoCo or Pinocchio, with the spec's perturbations."""
@@ -65,7 +68,7 @@ class Run:
         """Run the closed loop in the run's mode: the sampled loop against :meth:`make_plant`, or the continuous one."""
         if self.options.mode == "sampled":
             return simulate_sampled(self.controller, self.make_plant(), self.q0, self.u0, self.options, self.loop,
-                                    progress)  # fmt: skip
+                                    progress, safety=self.safety)  # fmt: skip
         return simulate(self.controller, self.q0, self.u0, self.options, plant=self.plant, progress=progress)
 
 

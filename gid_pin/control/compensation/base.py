@@ -227,6 +227,18 @@ class Compensated:
             for m in self.mechanisms:
                 m.elapse(h)
 
+    @property
+    def residual(self) -> np.ndarray | None:
+        """The momentum observer's residual at the last tick, its estimate of the torque the model does not explain
+        (a contact's included) [N m or N], through its output filter where it has one (``observer_filter``: the
+        sensors' noise, amplified by K_O M, cut); None without an observer."""
+        if self._core is not None:
+            return self._core.r_f
+        for m in self.mechanisms:
+            if type(m).__name__ == "MomentumObserver":
+                return m.r_f
+        return None
+
     def report(self) -> dict:
         """What the mechanisms estimated, for the run's summary (``{}`` where none reports anything)."""
         out = {m.name: m.report() for m in self.mechanisms if hasattr(m, "report")}
