@@ -46,6 +46,8 @@ def echo(value: object, limit: int = 60, path: bool = False) -> str:
     never reproduced.  With ``path``, a file name of the URDF (``package://pkg/mesh.dae``) may
     also hold ``:`` and ``~`` and be up to ``limit`` characters.
     """
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
     if value is None or isinstance(value, (bool, int, float)):
         return repr(value)
     if isinstance(value, str):
@@ -63,8 +65,76 @@ def echo(value: object, limit: int = 60, path: bool = False) -> str:
     return f"a {type(value).__name__}"
 
 
+class YAMLRefused(Exception):
+    """YAML text :func:`load_yaml` refuses: ``why`` says what a file of it must be (the caller names the file)."""
+
+    def __init__(self, why: str):
+        super().__init__(why)
+        self.why = why
+
+
+def load_yaml(text: str):
+    """The data of YAML ``text`` by yaml's SafeLoader, with what a small input must not do refused
+    (:class:`YAMLRefused`): a key given twice in one mapping, a document that expands past :data:`MAX_YAML_NODES`
+    nodes (aliases counted at every use: "billion laughs"), nesting deeper than the parser's recursion; yaml's own
+    ``YAMLError`` passes through."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        def construct_mapping(self, node, deep=False):
+            seen: dict[object, int] = {}
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node.start_mark.line + 1)
+                except TypeError:  # an unhashable key: yaml's own error follows
+                    continue
+                if first != key_node.start_mark.line + 1:
+                    shown = echo(key, 40)
+                    raise YAMLRefused(f"each key once (line {key_node.start_mark.line + 1} repeats the key {shown} of "
+                                      f"line {first})")  # fmt: skip
+            return super().construct_mapping(node, deep)
+
+        def get_single_node(self):
+            node = super().get_single_node()
+            if node is not None and _expanded_size(node) > MAX_YAML_NODES:
+                raise YAMLRefused(f"at most {MAX_YAML_NODES} YAML nodes, aliases counted at each use "
+                                  "(limits.MAX_YAML_NODES)")  # fmt: skip
+            return node
+
+    try:
+        return yaml.load(text, Loader=Loader)  # noqa: S506 - a SafeLoader
+    except RecursionError:
+        raise YAMLRefused("YAML nested less deeply") from None
+
+
+def _expanded_size(node) -> int:
+    """Nodes of a composed YAML graph, an alias counted at each use (memoised, so this is linear)."""
+    import yaml
+
+    memo: dict[int, int] = {}
+
+    def size(n) -> int:
+        key = id(n)
+        if key not in memo:
+            memo[key] = MAX_YAML_NODES + 1  # a cycle counts as too large
+            if isinstance(n, yaml.MappingNode):
+                total = 1 + sum(size(k) + size(v) for k, v in n.value)
+            elif isinstance(n, yaml.SequenceNode):
+                total = 1 + sum(size(v) for v in n.value)
+            else:
+                total = 1
+            memo[key] = min(total, MAX_YAML_NODES + 1)
+        return memo[key]
+
+    try:
+        return size(node)
+    except RecursionError:
+        raise YAMLRefused("YAML nested less deeply") from None
+
+
 __all__ = [
     "MAX_CONFIG_BYTES", "MAX_DURATION", "MAX_EXPRESSION_DEPTH", "MAX_EXPRESSION_LENGTH", "MAX_EXPRESSION_NODES",
     "MAX_FRAMES", "MAX_LOG_ROWS", "MAX_STEPS", "MAX_URDF_BYTES", "MAX_URDF_LINKS", "MAX_YAML_NODES", "MIN_DT",
-    "echo",
+    "YAMLRefused", "echo", "load_yaml",
 ]  # fmt: skip

@@ -56,15 +56,28 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+#: identify's bounds: each excitation's length [s] (logged every tick), the harmonics, the base frequency [Hz]
+MAX_DURATION, MAX_HARMONICS, BASE_FREQUENCY = 3600.0, 100, (1e-3, 10.0)
+
+
 def _check(args) -> None:
     for name, v, low in (("--duration", args.duration, 2.5), ("--base-frequency", args.base_frequency, 0.0),
                          ("--speed-fraction", args.speed_fraction, 0.0)):  # fmt: skip
         if not (math.isfinite(v) and v > low):
             raise GIDError(f"{name}: expected a finite number > {low:g}, got {v}")
+    if args.duration > MAX_DURATION:
+        raise GIDError(f"--duration: expected at most {MAX_DURATION:g} s (each excitation is logged every tick), got "
+                       f"{args.duration:g}")  # fmt: skip
+    if not BASE_FREQUENCY[0] <= args.base_frequency <= BASE_FREQUENCY[1]:
+        raise GIDError(f"--base-frequency: expected {BASE_FREQUENCY[0]:g} to {BASE_FREQUENCY[1]:g} Hz, got "
+                       f"{args.base_frequency:g}")  # fmt: skip
+    if not 1 <= args.harmonics <= MAX_HARMONICS:
+        shown = args.harmonics if abs(args.harmonics) < 10**12 else "a larger number"
+        raise GIDError(f"--harmonics: expected 1 to {MAX_HARMONICS}, got {shown}")
     if args.speed_fraction > 1:
         raise GIDError(f"--speed-fraction: expected at most 1 (of the velocity limits), got {args.speed_fraction}")
-    if args.harmonics < 1 or args.seed < 0 or args.validation_seed < 0:
-        raise GIDError("--harmonics: expected >= 1; --seed, --validation-seed: expected >= 0")
+    if args.seed < 0 or args.validation_seed < 0:
+        raise GIDError("--seed, --validation-seed: expected >= 0")
     if args.seed == args.validation_seed:
         raise GIDError("--validation-seed: expected another seed than --seed (a held-out excitation)")
 

@@ -76,7 +76,9 @@ class RunDir:
 
     def __init__(self, target: str | os.PathLike, owner: dict[str, str] | None = None, force: bool = False,
                  own: Collection[str] = ()):  # fmt: skip
-        self.target = Path(target)
+        self.given = Path(target)
+        #: a symbolic link to a directory is written through: the run goes where it points, the link stays
+        self.target = self.given.resolve() if self.given.is_symlink() and self.given.is_dir() else self.given
         self.owner = owner or {}
         self.force = force
         self.own = set(own)
@@ -86,8 +88,14 @@ class RunDir:
     def check(self) -> None:
         """Refuse before any work: a target that is not a directory, or that holds another run."""
         t = self.target
+        if self.given.is_symlink() and not self.given.exists():
+            raise GIDError(f"--out {self.given}: a symbolic link to nothing (expected a directory, or a link to one)")
         if t.exists() and not t.is_dir():
             raise GIDError(f"--out {t}: expected a directory, got an existing file")
+        parts = t.parts
+        for i, part in enumerate(parts):  # out/../x needs out: the system walks through it, missing or not
+            if part == ".." and i and not Path(*parts[:i]).is_dir():
+                raise GIDError(f"--out {t}: {Path(*parts[:i])} is not a directory (a path through '..' needs it)")
         parent = t.resolve().parent
         probe = parent
         while not probe.exists():
@@ -106,10 +114,13 @@ class RunDir:
             shown = name if name.isprintable() and len(name) <= 200 else echo(name, path=True)
             raise GIDError(f"{t} holds a run of another {k} ({shown}); pass --force to replace it, or --out DIR")
 
+    #: the files that record whose run a directory holds: a run's summary.json, an identification's identify.json
+    RECORDS = ("summary.json", "identify.json")
+
     def _old_summary(self) -> dict | None:
-        """The target's summary.json, when it is one of ours (a mapping); else None."""
-        summary = self.target / "summary.json"
-        if not summary.is_file():
+        """The target's record (summary.json, else identify.json), when it is one of ours (a mapping); else None."""
+        summary = next((self.target / r for r in self.RECORDS if (self.target / r).is_file()), None)
+        if summary is None:
             return None
         try:
             if summary.stat().st_size > 10_000_000:

@@ -9,7 +9,7 @@ from typing import Any
 import yaml
 
 from ..errors import ConfigError
-from ..limits import MAX_CONFIG_BYTES, MAX_YAML_NODES
+from ..limits import MAX_CONFIG_BYTES, YAMLRefused, load_yaml
 
 
 def apply_overrides(data: Any, overrides: list[str], file: str, given: dict[str, str] | None = None) -> dict[str, Any]:
@@ -25,7 +25,10 @@ def apply_overrides(data: Any, overrides: list[str], file: str, given: dict[str,
         if not sep or len(parts) != 2 or not all(parts):
             raise ConfigError(file, f"--set {item}", "section.key=value, e.g. controller.nullspace_gain=literal")
         try:
-            value = yaml.safe_load(text)
+            value = load_yaml(text)
+        except YAMLRefused as exc:
+            raise ConfigError(file, f"--set {key.strip()}" if len(key) <= 80 else "--set",
+                              f"a YAML value after '=' ({exc.why})") from None  # fmt: skip
         except yaml.YAMLError:
             raise ConfigError(file, key, "a YAML value after '='", text) from None
         section = data.setdefault(parts[0], {})
@@ -37,57 +40,6 @@ def apply_overrides(data: Any, overrides: list[str], file: str, given: dict[str,
         if given is not None:
             given[f"{parts[0].strip()}.{parts[1].strip()}"] = item.strip()
     return data
-
-
-class _Loader(yaml.SafeLoader):
-    """yaml's SafeLoader that refuses duplicate keys and documents that expand past MAX_YAML_NODES."""
-
-    def construct_mapping(self, node, deep=False):
-        seen: dict[object, int] = {}
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=True)
-            try:
-                first = seen.setdefault(key, key_node.start_mark.line + 1)
-            except TypeError:  # an unhashable key: yaml's own error follows
-                continue
-            if first != key_node.start_mark.line + 1:
-                raise _DuplicateKey(key, first, key_node.start_mark.line + 1)
-        return super().construct_mapping(node, deep)
-
-    def get_single_node(self):
-        node = super().get_single_node()
-        if node is not None and _expanded_size(node) > MAX_YAML_NODES:
-            raise _TooLarge()
-        return node
-
-
-class _DuplicateKey(Exception):
-    def __init__(self, key, first, line):
-        self.key, self.first, self.line = key, first, line
-
-
-class _TooLarge(Exception):
-    pass
-
-
-def _expanded_size(node) -> int:
-    """Nodes of a composed YAML graph, an alias counted at each use (memoised, so this is linear)."""
-    memo: dict[int, int] = {}
-
-    def size(n) -> int:
-        key = id(n)
-        if key not in memo:
-            memo[key] = MAX_YAML_NODES + 1  # a cycle counts as too large
-            if isinstance(n, yaml.MappingNode):
-                total = 1 + sum(size(k) + size(v) for k, v in n.value)
-            elif isinstance(n, yaml.SequenceNode):
-                total = 1 + sum(size(v) for v in n.value)
-            else:
-                total = 1
-            memo[key] = min(total, MAX_YAML_NODES + 1)
-        return memo[key]
-
-    return size(node)
 
 
 def read_yaml(path: Path) -> Any:
@@ -103,15 +55,10 @@ def read_yaml(path: Path) -> Any:
     except OSError as exc:
         raise ConfigError(str(path), "", f"a readable YAML file ({exc.strerror})") from None
     try:
-        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader
-    except _DuplicateKey as exc:
-        raise ConfigError(str(path), str(exc.key) if len(str(exc.key)) <= 40 else "",
-                          f"each key once (line {exc.line} repeats the key of line {exc.first})") from None  # fmt: skip
-    except _TooLarge:
-        raise ConfigError(str(path), "", f"a config of at most {MAX_YAML_NODES} YAML nodes, aliases counted at each "
-                          "use (limits.MAX_YAML_NODES)") from None  # fmt: skip
-    except RecursionError:
-        raise ConfigError(str(path), "", "YAML nested less deeply") from None
+        return load_yaml(text)
+    except YAMLRefused as exc:
+        why = exc.why if not exc.why.startswith("at most") else f"a config of {exc.why}"
+        raise ConfigError(str(path), "", why) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

@@ -17,14 +17,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, URDFError
+from ..limits import echo
 
 #: the armature readings: ``urdf`` (motor_inertia x gear_ratio^2 where the URDF declares both, 0 elsewhere), ``none``
 SOURCES = ("urdf", "none")
 
 
 def declared_armature(path: str | Path) -> dict[str, float]:
-    """joint name -> motor_inertia * gear_ratio^2 [kg m^2], for each joint whose ``<dynamics>`` declares both."""
+    """joint name -> motor_inertia * gear_ratio^2 [kg m^2], for each joint whose ``<dynamics>`` declares both;
+    :class:`URDFError` (one line naming the joint) where they are no numbers or their product is no finite inertia."""
     try:
         root = ET.parse(str(path)).getroot()
     except (ET.ParseError, OSError):
@@ -34,12 +36,17 @@ def declared_armature(path: str | Path) -> dict[str, float]:
         dyn = joint.find("dynamics")
         if dyn is None or dyn.get("motor_inertia") is None or dyn.get("gear_ratio") is None:
             continue
+        name = str(joint.get("name"))
         try:
             value = float(dyn.get("motor_inertia")) * float(dyn.get("gear_ratio")) ** 2
-        except ValueError:
-            continue
-        if math.isfinite(value) and value >= 0:
-            out[str(joint.get("name"))] = value
+        except (ValueError, OverflowError):
+            value = math.nan
+        if not (math.isfinite(value) and value >= 0):
+            raise URDFError(str(path), f"joint {echo(name, 40)}: <dynamics motor_inertia gear_ratio>: expected "
+                            "numbers whose motor_inertia x gear_ratio^2 is a finite inertia >= 0 [kg m^2], got "
+                            f"{echo(dyn.get('motor_inertia'))} and {echo(dyn.get('gear_ratio'))}",
+                            joint=name)  # fmt: skip
+        out[name] = value
     return out
 
 
@@ -60,11 +67,20 @@ def armature_of(source: str | float | Sequence[float] | Mapping[str, float] | No
         missing = [j for j in joint_names if j not in source]
         if missing or len(source) != n:
             raise ParameterError.invalid("armature", f"a value for every joint ({', '.join(joint_names)})", source)
-        values = np.array([float(source[j]) for j in joint_names])
+        try:
+            values = np.array([float(source[j]) for j in joint_names])
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError.invalid("armature", "numbers >= 0 [kg m^2 or kg], one a joint", source) from None
     elif isinstance(source, (int, float)) and not isinstance(source, bool):
-        values = np.full(n, float(source))
+        try:
+            values = np.full(n, float(source))
+        except OverflowError:
+            raise ParameterError.invalid("armature", "a number >= 0 [kg m^2 or kg]", source) from None
     else:
-        values = np.asarray(source, dtype=float).reshape(-1)
+        try:
+            values = np.asarray(source, dtype=float).reshape(-1)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError.invalid("armature", f"{n} numbers >= 0 [kg m^2 or kg]", source) from None
         if values.shape != (n,):
             raise ParameterError.invalid("armature", f"{n} values ({', '.join(joint_names)})", source)
     if not (np.all(np.isfinite(values)) and np.all(values >= 0)):

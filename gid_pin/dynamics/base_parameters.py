@@ -77,7 +77,7 @@ def regressor(robot: RobotModel, model: pin.Model, data: pin.Data, x: np.ndarray
               a: np.ndarray) -> np.ndarray:  # fmt: skip
     """W(q, u, a) (n x 13 n) at the coordinates x (size nv, as the logs hold them), velocity u and acceleration a."""
     n = robot.nv
-    Y = pin.computeJointTorqueRegressor(model, data, robot.configuration(x), u, a)
+    Y = np.asarray(pin.computeJointTorqueRegressor(model, data, robot.configuration(x), u, a)).reshape(n, -1)
     joint = np.zeros((n, 3 * n))
     idx = np.arange(n)
     joint[idx, idx], joint[idx, n + idx], joint[idx, 2 * n + idx] = a, u, np.sign(u)

@@ -11,20 +11,43 @@ from typing import Any
 import numpy as np
 
 from ..errors import GIDError
+from ..limits import MAX_CONFIG_BYTES, YAMLRefused, echo, load_yaml
 from .base_parameters import BODY_PARAMETERS
 from .consistency import inertia, physically_consistent
 from .model import RobotModel
+
+
+def _finite(x) -> bool:
+    """A number that is a finite float (an integer of 400 digits is not)."""
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(x))
+    except OverflowError:
+        return False
 
 
 def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[str, Any]]:
     """identified.yaml's ``joints``: every joint of ``joint_names`` with finite armature, viscous and coulomb >= 0,
     each with its body's ten parameters (``body``: m, mc_x, ..., I_zz) where the file holds ``bodies``;
     :class:`GIDError` names the file and the key otherwise (a body that is no body too)."""
+    import stat
+
     import yaml
 
+    if not isinstance(path, (str, Path)) or not str(path):
+        raise GIDError(f"robot.identified: expected the path of an identified.yaml, got {echo(path)}")
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        st = path.stat()
+        if not stat.S_ISREG(st.st_mode):
+            raise GIDError(f"{path}: expected an identified.yaml of gid-sim identify (a regular file)")
+        if st.st_size > MAX_CONFIG_BYTES:
+            raise GIDError(f"{path}: expected an identified.yaml of at most {MAX_CONFIG_BYTES} bytes "
+                           f"(limits.MAX_CONFIG_BYTES), got {st.st_size} bytes")  # fmt: skip
+        data = load_yaml(path.read_text())
+    except YAMLRefused as exc:
+        raise GIDError(f"{path}: expected an identified.yaml of gid-sim identify: {exc.why}") from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise GIDError(f"{path}: expected an identified.yaml of gid-sim identify ({type(exc).__name__})"
                                   ) from None  # fmt: skip
@@ -39,8 +62,8 @@ def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[
         values = {}
         for k in ("armature", "viscous", "coulomb"):
             x = v.get(k)
-            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-                raise GIDError(f"{path}: joints.{name}.{k}: expected a finite number, got {x!r}")
+            if not _finite(x):
+                raise GIDError(f"{path}: joints.{name}.{k}: expected a finite number, got {echo(x)}")
             values[k] = max(0.0, float(x))  # a fit slightly below 0 is none
         out[name] = values
     bodies = data.get("bodies")
@@ -55,8 +78,8 @@ def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[
             params = []
             for k in BODY_PARAMETERS:
                 x = b.get(k)
-                if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-                    raise GIDError(f"{path}: bodies.{name}.{k}: expected a finite number, got {x!r}")
+                if not _finite(x):
+                    raise GIDError(f"{path}: bodies.{name}.{k}: expected a finite number, got {echo(x)}")
                 params.append(float(x))
             if not physically_consistent(np.array(params)):
                 raise GIDError(f"{path}: bodies.{name}: no mass distribution has these parameters (its pseudo-inertia "
@@ -69,8 +92,15 @@ def with_identified(robot: RobotModel, values: dict[str, dict[str, Any]], source
     """A copy of ``robot`` whose armature, damping and friction are the identified ones, and its bodies where
     ``values`` hold them (every controller built on it uses them: CRBA, ABA, RNEA, and the compensation's model
     friction)."""
-    model = robot.model.copy()
     names = robot.joint_names
+    if not isinstance(values, dict) or any(not isinstance(values.get(j), dict) for j in names):
+        raise GIDError(f"{source}: expected values for every joint ({', '.join(names)})")
+    for j in names:
+        for k in ("armature", "viscous", "coulomb"):
+            x = values[j].get(k)
+            if not _finite(x) or x < 0:
+                raise GIDError(f"{source}: joints.{j}.{k}: expected a finite number >= 0, got {echo(x)}")
+    model = robot.model.copy()
     model.armature = np.array([values[j]["armature"] for j in names])
     model.damping = np.array([values[j]["viscous"] for j in names])
     model.friction = np.array([values[j]["coulomb"] for j in names])

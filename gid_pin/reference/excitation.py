@@ -32,11 +32,18 @@ class FourierExcitation(Reference):
     ``base_frequency`` f_0 [Hz], ``duration`` [s] (the ramp down ends there) and ``ramp`` [s]."""
 
     def __init__(self, start, a, b, base_frequency: float, duration: float, ramp: float = 1.0):
-        self.start = np.asarray(start, dtype=float).reshape(-1)
-        self.a, self.b = np.atleast_2d(np.asarray(a, dtype=float)), np.atleast_2d(np.asarray(b, dtype=float))
+        try:
+            self.start = np.asarray(start, dtype=float).reshape(-1)
+            self.a, self.b = np.atleast_2d(np.asarray(a, dtype=float)), np.atleast_2d(np.asarray(b, dtype=float))
+        except (TypeError, ValueError):
+            raise ParameterError("excitation: expected numbers: start, and a and b (joints x harmonics)") from None
         self.n = self.start.size
-        if self.a.shape != self.b.shape or self.a.shape[0] != self.n:
+        if self.a.shape != self.b.shape or self.a.ndim != 2 or self.a.shape[0] != self.n:
             raise ParameterError(f"excitation: expected a and b of shape ({self.n}, harmonics)")
+        if not all(np.all(np.isfinite(x)) for x in (self.start, self.a, self.b)):
+            raise ParameterError("excitation: expected finite start, a and b")
+        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in (base_frequency, duration, ramp)):
+            raise ParameterError("excitation: expected finite base_frequency, duration and ramp [Hz, s]")
         if not (base_frequency > 0 and duration > 2 * ramp >= 0):
             raise ParameterError("excitation: expected base_frequency > 0 and duration > 2 ramp >= 0 [Hz, s]")
         self.omega = 2 * math.pi * float(base_frequency)
@@ -128,6 +135,11 @@ def excitation(start: np.ndarray, lower: np.ndarray, upper: np.ndarray, velocity
     touches is passed over for the next best, and where all do, :class:`ParameterError` says the first one's."""
     start = np.asarray(start, dtype=float)
     n = start.size
+    if isinstance(harmonics, bool) or not isinstance(harmonics, int) or not 1 <= harmonics <= 100:
+        raise ParameterError.invalid("harmonics", "a whole number from 1 to 100", harmonics)
+    for name, v in (("duration", duration), ("base_frequency", base_frequency), ("ramp", ramp)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+            raise ParameterError.invalid(name, "a finite number > 0", v)
     room, vmax = limits_room(start, lower, upper, velocity, margin, speed_fraction)
     grid = grid_of(duration)
     rng = np.random.default_rng(seed)

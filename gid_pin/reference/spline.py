@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GIDError, ParameterError
+from ..limits import MIN_DT
 from .trajectories import Reference, ReferenceSample
 
 #: the largest CSV reference read [bytes], and its rows
@@ -33,8 +34,13 @@ class SplineReference(Reference):
     def __init__(self, t, q, qd=None, qdd=None):
         from scipy.interpolate import BPoly, CubicSpline
 
-        t = np.asarray(t, dtype=float).reshape(-1)
-        q = np.atleast_2d(np.asarray(q, dtype=float))
+        try:
+            t = np.asarray(t, dtype=float).reshape(-1)
+            q = np.atleast_2d(np.asarray(q, dtype=float))
+        except (TypeError, ValueError):
+            raise ParameterError("spline reference: expected numbers: times t and samples q (rows x joints)") from None
+        if q.ndim != 2:
+            raise ParameterError(f"spline reference: expected q of samples x joints (2-D), got {q.ndim}-D")
         if q.shape[0] != t.size and q.shape[1] == t.size:
             q = q.T
         if t.size < 2 or q.shape[0] != t.size:
@@ -59,6 +65,8 @@ class SplineReference(Reference):
         self._first, self._last = np.asarray(self.spline(self.t0)), np.asarray(self.spline(self.t1))
 
     def __call__(self, t: float) -> ReferenceSample:
+        if isinstance(t, bool) or not isinstance(t, (int, float, np.number)) or not math.isfinite(t):
+            raise ParameterError.invalid("t", "a finite time [s]", t)
         if t <= self.t0 or t >= self.t1:
             z = np.zeros(self.n)
             return ReferenceSample((self._first if t <= self.t0 else self._last).copy(), z, z.copy())
@@ -80,8 +88,12 @@ def read_csv_reference(path: str | Path, joint_names: list[str], lower: np.ndarr
     """The :class:`SplineReference` of a CSV file (see the module's text), checked: times increasing, every value
     finite, inside the position limits ``lower``, ``upper`` and the ``velocity`` limits (the samples' own velocities,
     or the spline's at each sample); a :class:`GIDError` names the file, the row and the column otherwise."""
+    if not isinstance(path, (str, Path)) or not str(path):
+        raise GIDError(f"reference.path: expected the path of a CSV file, got {type(path).__name__}")
     path = Path(path)
     try:
+        if not path.is_file():
+            raise GIDError(f"{path}: expected a CSV file (a regular file)")
         if path.stat().st_size > MAX_CSV_BYTES:
             raise GIDError(f"{path}: expected a CSV of at most {MAX_CSV_BYTES} bytes")
         with open(path, newline="", encoding="utf-8") as fh:
@@ -133,6 +145,10 @@ def read_csv_reference(path: str | Path, joint_names: list[str], lower: np.ndarr
     if bad.size:
         raise GIDError(f"{path}: row {int(bad[0]) + 3}: expected times increasing (t = {t[bad[0] + 1]:g} after "
                        f"{t[bad[0]]:g})")  # fmt: skip
+    close = np.nonzero(np.diff(t) < MIN_DT)[0]
+    if close.size:
+        raise GIDError(f"{path}: row {int(close[0]) + 3}: expected a time at least {MIN_DT:g} s (limits.MIN_DT) after "
+                       f"the row before, got {t[close[0] + 1] - t[close[0]]:.3g} s")  # fmt: skip
     q = data[:, [cols["q"][j] for j in joint_names]]
     qd = data[:, [cols["qd"][j] for j in joint_names]] if cols["qd"] else None
     qdd = data[:, [cols["qdd"][j] for j in joint_names]] if cols["qdd"] else None
@@ -148,9 +164,15 @@ def read_csv_reference(path: str | Path, joint_names: list[str], lower: np.ndarr
         ref = SplineReference(t, q, qd, qdd)
     except ParameterError as exc:
         raise GIDError(f"{path}: {exc}") from None
+    with np.errstate(all="ignore"):
+        s = ref.samples(t)
+    if not np.all(np.isfinite(s)):  # a spline that overflows between its rows (NaN compares false to any limit)
+        r, j = (int(x[0]) for x in np.nonzero(~np.all(np.isfinite(s), axis=1)))
+        raise GIDError(f"{path}: row {r + 2}, column {joint_names[j]!r}: expected a trajectory whose spline is finite "
+                       "(its velocity or acceleration overflows there)")  # fmt: skip
     if velocity is not None:
-        v = qd if qd is not None else ref.samples(t)[:, 1]
-        fast = np.abs(v) > np.asarray(velocity) * (1 + 1e-9)
+        v = qd if qd is not None else s[:, 1]
+        fast = ~(np.abs(v) <= np.asarray(velocity) * (1 + 1e-9))
         if fast.any():
             r, j = (int(x[0]) for x in np.nonzero(fast))
             raise GIDError(f"{path}: row {r + 2}, column {joint_names[j]!r}: velocity {v[r, j]:.4g} is past the URDF's "

@@ -30,10 +30,12 @@ from threadpoolctl import threadpool_limits
 
 from ..control.realisable import observer_gain, unrealisable
 from ..errors import GIDError
+from ..limits import MAX_STEPS
 from ..signals import Terminated, signals_blocked
 from . import compiled
 from .imperfections import Imperfections, LoopOptions
 from .options import SimulationOptions
+from .plants.spec import PlantDiverged
 from .result import REFUSALS, Log, LoopStats, SimulationResult, state_problem
 
 
@@ -97,6 +99,10 @@ def simulate_sampled(
     n_ticks = max(1, math.ceil(options.duration / dt - 1e-9))
     log_every = max(1, round(options.log_interval / dt))
     channel = Imperfections(robot, loop)  # checks the saturation's size before anything runs
+    own_step = getattr(plant, "timestep", None)  # a model file's own step (plant.mjcf)
+    if own_step and options.duration / own_step > MAX_STEPS:
+        raise GIDError(f"plant.mjcf: its timestep {own_step:g} s would take {options.duration / own_step:.3g} steps "
+                       f"over the run's {options.duration:g} s, past limits.MAX_STEPS {MAX_STEPS:g}")  # fmt: skip
     q0 = robot.check_vector(q0, robot.nq, "q0", finite=True)
     u0 = robot.check_vector(u0, robot.nv, "u0", finite=True)
     if safety is not None and observer_gain(controller) is None:
@@ -170,6 +176,10 @@ def simulate_sampled(
                         break
                 try:
                     plant.advance(F, h)
+                except PlantDiverged as exc:
+                    status, message = "diverged", str(exc)
+                    k += 1
+                    break
                 except GIDError as exc:
                     if not hardware:
                         raise

@@ -32,6 +32,7 @@ from .spec import (
     PLANTS,
     REALTIME,
     Payload,
+    PlantDiverged,
     PlantError,
     PlantSpec,
     Push,
@@ -54,6 +55,7 @@ def make_plant(robot: RobotModel, urdf: str | Path, locked_joints: dict[str, flo
 
 
 __all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_FRICTION", "MUJOCO_TOLERANCE",
+           "PlantDiverged",
            "MuJoCoPlant", "PAYLOAD_INERTIA", "PLANTS", "Payload", "PinocchioPlant", "PlantError", "PlantSpec", "Push",
            "REALTIME", "last_link", "link_names", "make_plant", "mujoco_urdf", "perturbed_model",
            "plant_class"]  # fmt: skip

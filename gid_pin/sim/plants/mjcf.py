@@ -13,29 +13,39 @@ that the URDF lacks.
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from ...dynamics.model import RobotModel
-from .mujoco import MuJoCoPlant, _import_mujoco
+from ...limits import MIN_DT
+from .mujoco import MuJoCoPlant, MuJoCoWarning, _import_mujoco, held_force, stepped
 from .spec import PlantError, PlantSpec
 
 
 def compile_mjcf(mujoco, path: Path):
     """The MjModel of the file; where it names a mesh directory that is not there and a ``meshes/`` directory lies
-    beside it (as franky-sim ships fr3.xml: ``meshdir="assets"``, its meshes in ``assets/meshes``), that one."""
-    try:
-        spec = mujoco.MjSpec.from_file(str(path))
-    except (ValueError, RuntimeError, OSError) as exc:
-        raise PlantError(f"plant.mjcf {path}: MuJoCo does not read it: {_first(exc)}") from None
-    beside = path.parent / "meshes"
-    if spec.meshdir and not (path.parent / spec.meshdir).is_dir() and beside.is_dir():
-        spec.meshdir = str(beside)
-    try:
-        return spec.compile()
-    except (ValueError, RuntimeError) as exc:
-        raise PlantError(f"plant.mjcf {path}: MuJoCo does not compile it: {_first(exc)}") from None
+    beside it (as franky-sim ships fr3.xml: ``meshdir="assets"``, its meshes in ``assets/meshes``), that one.  A
+    warning of MuJoCo's while it reads or compiles the file (a NaN in it) refuses the file, in one line."""
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always", MuJoCoWarning)
+        try:
+            spec = mujoco.MjSpec.from_file(str(path))
+        except (ValueError, RuntimeError, OSError) as exc:
+            raise PlantError(f"plant.mjcf {path}: MuJoCo does not read it: {_first(exc)}") from None
+        beside = path.parent / "meshes"
+        if spec.meshdir and not (path.parent / spec.meshdir).is_dir() and beside.is_dir():
+            spec.meshdir = str(beside)
+        try:
+            model = spec.compile()
+        except (ValueError, RuntimeError) as exc:
+            raise PlantError(f"plant.mjcf {path}: MuJoCo does not compile it: {_first(exc)}") from None
+    for w in said:
+        if issubclass(w.category, MuJoCoWarning):
+            raise PlantError(f"plant.mjcf {path}: {w.message}")
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return model
 
 
 def _first(exc: BaseException) -> str:
@@ -76,6 +86,9 @@ class MJCFPlant(MuJoCoPlant):
         self._dof = np.array([m.jnt_dofadr[j] for j in ids])
         self._continuous = np.zeros(len(names), dtype=bool)
         self.timestep = float(m.opt.timestep)  #: the file's own step [s]
+        if not (math.isfinite(self.timestep) and self.timestep >= MIN_DT):
+            raise PlantError(f"plant.mjcf {self.path}: <option timestep>: expected a step >= {MIN_DT:g} s "
+                             f"(limits.MIN_DT), got {self.timestep!r}")  # fmt: skip
         self._before = None
         self._push_body = None
         self.difference = self.compare_with_model()
@@ -117,13 +130,16 @@ class MJCFPlant(MuJoCoPlant):
     def advance(self, F: np.ndarray, duration: float) -> None:
         """Integrate over ``duration`` [s] with F held on the model's joints, in the file's own steps (equal ones, no
         longer than its timestep)."""
+        F = held_force(F, len(self._dof))
         n = max(1, math.ceil(duration / self.timestep - 1e-9))
         m, d = self.model, self.data
+        bad = int(d.warning[int(self._mj.mjtWarning.mjWARN_BADQACC)].number)
         m.opt.timestep = duration / n
         for _ in range(n):
             d.qfrc_applied[:] = 0.0
             d.qfrc_applied[self._dof] = F
             self._mj.mj_step(m, d)
+            stepped(self._mj, d, bad, self.t)
         self.q, self.u = self._from_mujoco()
         self.t += duration
 

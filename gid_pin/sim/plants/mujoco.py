@@ -5,6 +5,7 @@ against Pinocchio's."""
 from __future__ import annotations
 
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import replace
 from pathlib import Path
@@ -18,11 +19,42 @@ from .spec import (
     COM_SHIFT_DIRECTION,
     MUJOCO_TOLERANCE,
     PAYLOAD_INERTIA,
+    PlantDiverged,
     PlantError,
     PlantSpec,
     joint_frictions,
     perturbed_model,
 )
+
+
+class MuJoCoWarning(UserWarning):
+    """A warning of MuJoCo itself (a NaN in its state, a bad acceleration it reset), one line through Python's
+    warnings instead of MuJoCo's own stderr print and its MUJOCO_LOG.TXT in the working directory."""
+
+
+def _mujoco_warning(message: str) -> None:
+    text = " ".join(str(message).split())[:300]
+    warnings.warn(f"MuJoCo: {text}", MuJoCoWarning, stacklevel=2)
+
+
+def held_force(F, n: int) -> np.ndarray:
+    """The torque a MuJoCo plant holds over a step: ``n`` finite numbers, else :class:`PlantError` naming F."""
+    try:
+        F = np.asarray(F, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise PlantError(f"F: expected {n} torques [N m or N]") from None
+    if F.shape != (n,):
+        raise PlantError(f"F: expected {n} torques [N m or N], got {F.size}")
+    if not np.all(np.isfinite(F)):
+        raise PlantDiverged(f"the torque applied is not finite ({np.count_nonzero(~np.isfinite(F))} of {n})")
+    return F
+
+
+def stepped(mujoco, d, before: int, t: float) -> None:
+    """Refuse a step after which MuJoCo reset the state (its bad-acceleration warning counted up since ``before``):
+    it would have returned the reference pose as the plant's state."""
+    if int(d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number) > before:
+        raise PlantDiverged(f"MuJoCo reset the state after a bad acceleration at t = {t:.6g} s (mjWARN_BADQACC)")
 
 
 def _import_mujoco():
@@ -32,6 +64,8 @@ def _import_mujoco():
         raise PlantError(
             "plant.engine mujoco needs the optional extra: pip install 'gid_pin[mujoco]' (PyPI mujoco)"
         ) from None
+    if mujoco.get_mju_user_warning() is None:  # MuJoCo's warnings through Python's, never a log file in the cwd
+        mujoco.set_mju_user_warning(_mujoco_warning)
     return mujoco
 
 
@@ -319,6 +353,8 @@ class MuJoCoPlant:
         after its time; a push is MuJoCo's ``xfrc_applied`` (a world force at the body's centre of mass) on the
         steps that start inside its window."""
         mujoco = self._mj
+        F = held_force(F, len(self._dof))
+        bad = int(self.data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number)
         n = max(1, math.ceil(duration / self.step(self.q) - 1e-9))
         h = duration / n
         push = self.spec.push
@@ -338,6 +374,7 @@ class MuJoCoPlant:
                 if push.active(t):
                     d.xfrc_applied[self._push_body, :3] = push.force
             mujoco.mj_step(m, d)
+            stepped(mujoco, d, bad, t)
         self.q, self.u = self._from_mujoco()
         self.t += duration
 

@@ -42,6 +42,11 @@ class PlantError(GIDError):
     """A plant cannot be built as asked (a missing engine, a link that does not exist, a model that disagrees)."""
 
 
+class PlantDiverged(GIDError):
+    """A simulated plant's state ran away inside a step (MuJoCo reset it after a bad acceleration): the run ends
+    ``diverged`` with this message."""
+
+
 @dataclass(frozen=True)
 class Payload:
     """A point mass [kg] at ``offset`` [m] in the frame of the URDF link ``link``, from the start or picked up at
@@ -257,5 +262,6 @@ def last_link(robot: RobotModel) -> str:
 
 
 __all__ = ["COM_SHIFT_DIRECTION", "ENGINES", "HARDWARE", "MODEL_FILES", "MUJOCO_FRICTION", "MUJOCO_TOLERANCE",
+           "PlantDiverged",
            "PAYLOAD_INERTIA", "PLANTS", "Payload", "PlantError", "PlantSpec", "Push", "REALTIME", "joint_frictions",
            "last_link", "link_names", "perturbed_model"]  # fmt: skip
