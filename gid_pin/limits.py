@@ -68,9 +68,9 @@ def echo(value: object, limit: int = 60, path: bool = False) -> str:
 class YAMLRefused(Exception):
     """YAML text :func:`load_yaml` refuses: ``why`` says what a file of it must be (the caller names the file)."""
 
-    def __init__(self, why: str):
+    def __init__(self, why: str, key: str = ""):
         super().__init__(why)
-        self.why = why
+        self.why, self.key = why, key  #: ``key``: the mapping key repeated, where it is short
 
 
 def load_yaml(text: str):
@@ -90,9 +90,9 @@ def load_yaml(text: str):
                 except TypeError:  # an unhashable key: yaml's own error follows
                     continue
                 if first != key_node.start_mark.line + 1:
-                    shown = echo(key, 40)
-                    raise YAMLRefused(f"each key once (line {key_node.start_mark.line + 1} repeats the key {shown} of "
-                                      f"line {first})")  # fmt: skip
+                    short = str(key) if len(str(key)) <= 40 else ""
+                    raise YAMLRefused(f"each key once (line {key_node.start_mark.line + 1} repeats the key "
+                                      f"{'of' if short else echo(key, 40) + ' of'} line {first})", short)  # fmt: skip
             return super().construct_mapping(node, deep)
 
         def get_single_node(self):

@@ -139,7 +139,8 @@ def test_a_joint_space_run_on_franky_sim_writes_the_run_and_stops_the_arm(franky
     at rest after the clean stop."""
     import pylibfranka
 
-    rc = _run(tmp_path, ROOT / "configs" / "fr3.yaml", franky, "--set", "simulation.duration=2")
+    rc = _run(tmp_path, ROOT / "configs" / "fr3.yaml", franky, "--set", "simulation.duration=2", "--set",
+              "plant.recover=true")  # fmt: skip
     out = capsys.readouterr()
     assert rc in (0, 1), out.err
     run = tmp_path / "run"
@@ -151,6 +152,11 @@ def test_a_joint_space_run_on_franky_sim_writes_the_run_and_stops_the_arm(franky
     assert 0 < pl["compute_time_s"]["p50"] <= pl["compute_time_s"]["p99"] <= pl["compute_time_s"]["max"]
     assert 0 <= pl["rate_limited_ticks_after_1s"] <= pl["rate_limited_ticks"] < pl["ticks"]
     assert pl["control_command_success_rate"] > 0.9 and "brought to rest" in pl["stop"]
+    # the collision detector on (a robot, the observer), and the robot's own collision behaviour set from it
+    assert summ["safety"]["collision"]["events"] == []
+    effort = [87.0] * 4 + [12.0] * 3  # fr3.urdf's
+    assert pl["settings"]["recovered"] is True
+    assert pl["settings"]["collision_behavior"]["lower_torque"] == pytest.approx([0.2 * e for e in effort])
     assert "robot             " in out.out and "tick compute" in out.out
     state = pylibfranka.Robot(franky, pylibfranka.RealtimeConfig.kIgnore).read_once()
     assert np.max(np.abs(state.dq)) < 1e-2  # at rest after the stop

@@ -27,12 +27,12 @@ from .base import ConfigData
 
 KEYS = ("engine", "mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
         "com_shift", "push", "armature", "mjcf", "host", "realtime", "mujoco_friction", "max_stall",
-        "max_error", "move_to_start")  # fmt: skip
+        "max_error", "move_to_start", "recover")  # fmt: skip
 #: the keys of a simulated plant only: a robot has the masses, the friction and the pushes it has
 SIMULATION_ONLY = ("mass_scale", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "joint_limits",
                    "com_shift", "push", "armature", "mjcf", "mujoco_friction")  # fmt: skip
 #: the keys of a robot only
-ROBOT_ONLY = ("host", "realtime", "max_stall", "max_error", "move_to_start")
+ROBOT_ONLY = ("host", "realtime", "max_stall", "max_error", "move_to_start", "recover")
 #: the keys of a payload mapping (plant.payload)
 PAYLOAD_KEYS = ("link", "mass", "offset", "at")
 #: the keys of a push mapping (plant.push)
@@ -124,6 +124,11 @@ def plant_spec(cfg: ConfigData, robot: RobotModel | None) -> PlantSpec:
                     bounds[kind] = b
             kw["max_error"] = (bounds["joint"], bounds["task"])
         move_to_start(cfg)
+        if "recover" in p:
+            if not isinstance(p["recover"], bool):
+                raise cfg.error("plant.recover", "true or false (libfranka's automatic error recovery first)",
+                                p["recover"])  # fmt: skip
+            kw["recover"] = p["recover"]
         if robot is not None:
             from .robot import limits
 

@@ -58,7 +58,7 @@ def read_yaml(path: Path) -> Any:
         return load_yaml(text)
     except YAMLRefused as exc:
         why = exc.why if not exc.why.startswith("at most") else f"a config of {exc.why}"
-        raise ConfigError(str(path), "", why) from None
+        raise ConfigError(str(path), exc.key, why) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

@@ -47,7 +47,8 @@ def read_identified(path: str | Path, joint_names: list[str]) -> dict[str, dict[
                            f"(limits.MAX_CONFIG_BYTES), got {st.st_size} bytes")  # fmt: skip
         data = load_yaml(path.read_text())
     except YAMLRefused as exc:
-        raise GIDError(f"{path}: expected an identified.yaml of gid-sim identify: {exc.why}") from None
+        where = f" {exc.key}:" if exc.key else ""
+        raise GIDError(f"{path}:{where} expected an identified.yaml of gid-sim identify: {exc.why}") from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise GIDError(f"{path}: expected an identified.yaml of gid-sim identify ({type(exc).__name__})"
                                   ) from None  # fmt: skip

@@ -129,6 +129,8 @@ def simulate_sampled(
     with threadpool_limits(limits=1, user_api="blas"), _NoCollector():
         if hardware:  # compile what compiles at a first call (numba's kernels, a reference) before the robot waits
             warm_up(controller, q0, u0)
+            if safety is not None and hasattr(plant, "collision_thresholds"):  # the robot's own reflex beside ours
+                plant.collision_thresholds = tuple(safety.threshold)
         plant.reset(q0, u0)
         if hardware:  # the arm is where it is: the run starts from the state it read
             q0, u0 = plant.q, plant.u

@@ -43,6 +43,9 @@ POSITION_MARGIN = 0.05
 STOP_DAMPING, REST_SPEED = 20.0, 1e-3
 #: the longest the stop may take [s] (the rate limit keeps the damping command smooth)
 STOP_TIME = 2.0
+#: the robot's own Cartesian contact thresholds [N, N m] where the run sets its collision behaviour (libfranka's
+#: examples' setDefaultBehavior; its reflex at twice them)
+CONTACT_FORCE = (20.0, 20.0, 20.0, 25.0, 25.0, 25.0)
 
 
 class FrankaError(PlantError):
@@ -142,6 +145,10 @@ class FrankaPlant:
         #: the stall rule and the error bound the loop applies (plant.max_stall, plant.max_error)
         self.guard = spec.guard()
         self.max_gap = 0.0  #: the longest gap between two states of the robot [s]
+        #: the robot's own collision thresholds [N m] per joint (the run's safety.collision: libfranka's lower
+        #: thresholds, its reflex at twice them), set at :meth:`reset`; None: the robot's as they are
+        self.collision_thresholds: tuple[float, ...] | None = None
+        self.robot_settings: dict = {}  #: what reset set on the robot (recovery, collision behaviour), for report
         self._sched = None  #: the loop thread's scheduling before plant.realtime changed it
         self.scheduling = ""  #: the loop thread's scheduling during the control (plant.realtime)
 
@@ -185,6 +192,20 @@ class FrankaPlant:
         before = rt.snapshot()  # libfranka's connection sets SCHED_FIFO where it may: given back at close
         self._robot = connect(self.host, self.spec.realtime)
         self._sched = before
+        self.robot_settings = {}
+        try:
+            if self.spec.recover:  # a reflex of an earlier run cleared first
+                self._robot.automatic_error_recovery()
+                self.robot_settings["recovered"] = True
+            if self.collision_thresholds is not None:
+                lower = [float(x) for x in self.collision_thresholds]
+                self._robot.set_collision_behavior(lower, [2.0 * x for x in lower], list(CONTACT_FORCE),
+                                                   [2.0 * x for x in CONTACT_FORCE])  # fmt: skip
+                self.robot_settings["collision_behavior"] = {"lower_torque": lower,
+                                                             "upper_torque": [2.0 * x for x in lower]}  # fmt: skip
+        except Exception as exc:  # noqa: BLE001 - libfranka's CommandException
+            self.close()
+            raise self._fail("libfranka refused a setting before the control", exc) from None
         try:  # after the connection: the probe's child process would inherit it
             self._sched = rt.acquire(self.spec.realtime, before)
         except rt.RealtimeRefused:
@@ -293,6 +314,7 @@ class FrankaPlant:
                 "rate_limited_ticks": len(self.rate_limited), "rate_limited_ticks_after_1s": len(after),
                 "lost_ticks": self.lost_ticks, "longest_gap_s": self.max_gap,
                 "control_command_success_rate": self.success_rate, "scheduling": self.scheduling,
+                **({"settings": self.robot_settings} if self.robot_settings else {}),
                 "stop": self.stopped}  # fmt: skip
 
 

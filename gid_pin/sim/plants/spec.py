@@ -120,6 +120,8 @@ class PlantSpec:
         max_stall: a robot's stall rule: the longest gap between two of its states a run rides through [s]
             (:mod:`gid_pin.sim.robot_guard`).
         max_error: a robot's tracking-error bound, (joint [rad], task [m]) (:mod:`gid_pin.sim.robot_guard`).
+        recover: ``franka``: libfranka's automatic error recovery before the control starts (a reflex of an
+            earlier run cleared).
         max_acceleration: a robot's joint acceleration limits [rad/s^2 or m/s^2] (robot.limits.acceleration), or
             None (:mod:`gid_pin.sim.robot_guard`).
         com_shift: every moving body's centre of mass (with all that is welded to it, a payload
@@ -151,6 +153,7 @@ class PlantSpec:
     max_stall: float = MAX_STALL
     max_error: tuple[float, float] = (MAX_ERROR["joint"], MAX_ERROR["task"])
     max_acceleration: tuple[float, ...] | None = None
+    recover: bool = False
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
