@@ -280,6 +280,12 @@ def test_the_arm_as_a_context_manager_is_released_whatever_ends_the_block(franky
     with arm:  # and it connects again
         arm.advance(robot.gravity(arm.q), 1e-3)
     assert arm.report()["ticks"] == 1
+    from gid_pin.dynamics.payload import BodyPayload, with_payload
+
+    carried = with_payload(robot, BodyPayload("fr3_link8", 0.5, (0.0, 0.0, 0.04)))
+    with gp.FrankaPlant(carried, gp.PlantSpec(engine="franka", host=franky)) as arm:  # the payload told to the robot
+        arm.advance(carried.gravity(arm.q), 1e-3)
+    assert arm.report()["settings"]["load"] == {"mass": 0.5, "com_flange": pytest.approx([0.0, 0.0, 0.04])}
 
 
 def test_move_to_start_brings_the_arm_to_initial_q_then_runs(franky, tmp_path, capsys):

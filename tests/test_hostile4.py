@@ -52,7 +52,8 @@ IDENTIFIED = {
     "400 digits": ("joints: {theta: {armature: " + "9" * 400 + ", viscous: 0, coulomb: 0}, "
                    "d: {armature: 0, viscous: 0, coulomb: 0}}", "expected a finite number, got an integer of about"),
     "duplicate": ("joints:\n  theta: {armature: 0, viscous: 0, coulomb: 0}\n"
-                  "  theta: {armature: 1, viscous: 0, coulomb: 0}\n", r"theta: expected .* each key once \(line 3 repeats"),
+                  "  theta: {armature: 1, viscous: 0, coulomb: 0}\n",
+                  r"theta: expected .* each key once \(line 3 repeats"),
     "13 MB": ("joints:\n" + "".join(f"  j{i}: {{armature: 0, viscous: 0, coulomb: 0}}\n" for i in range(300000)),
               "of at most 1000000 bytes"),
 }  # fmt: skip

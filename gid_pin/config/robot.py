@@ -13,7 +13,9 @@ from ..errors import JointNotFound, ParameterError
 from .base import ConfigData
 
 KEYS = ("gravity", "locked_joints", "plant_urdf", "nonphysical_inertia", "package_dirs", "rated_payload", "armature",
-        "identified", "limits")  # fmt: skip
+        "identified", "limits", "payload")  # fmt: skip
+#: robot.payload's keys: the body the arm carries (gid_pin.dynamics.payload)
+PAYLOAD_KEYS = ("mass", "com", "inertia", "link")
 #: robot.limits' keys: what the URDF does not say of the arm's motion (its velocity and effort limits it does)
 LIMITS = {"acceleration": "[rad/s^2 or m/s^2]", "jerk": "[rad/s^3 or m/s^3]", "torque_rate": "[N m/s or N/s]"}
 
@@ -53,6 +55,43 @@ def rated_payload(cfg: ConfigData) -> float | None:
     """robot.rated_payload [kg]: the payload the arm is rated for (the robustness matrix's payload_rated case)."""
     v = cfg.section("robot").get("rated_payload")
     return None if v is None else cfg.number(v, "robot.rated_payload", positive=True, unit="[kg]")
+
+
+def payload(cfg: ConfigData, robot: RobotModel | None = None):
+    """robot.payload: {mass [kg], com [m] (in the link's frame), inertia [kg m^2] (3 principal moments about the
+    com or a 3 x 3 matrix), link (default: the link the last joint moves)} as a
+    :class:`gid_pin.dynamics.payload.BodyPayload` (its link resolved with ``robot``), or None."""
+    from ..dynamics.payload import BodyPayload
+
+    v = cfg.section("robot").get("payload")
+    if v is None:
+        return None
+    if not isinstance(v, Mapping) or "mass" not in v or any(k not in PAYLOAD_KEYS for k in v):
+        raise cfg.error("robot.payload", "a mapping {mass [kg], com [m], inertia [kg m^2], link} with mass", v)
+    mass = cfg.number(v["mass"], "robot.payload.mass", positive=True, unit="[kg]")
+    com = tuple(cfg.vector(v.get("com", [0.0, 0.0, 0.0]), "robot.payload.com", 3, unit="[m]"))
+    raw = v.get("inertia", [0.0, 0.0, 0.0])
+    if isinstance(raw, list) and raw and all(isinstance(r, list) for r in raw):
+        rows = [cfg.vector(r, f"robot.payload.inertia[{i}]", 3, unit="[kg m^2]") for i, r in enumerate(raw)]
+        if len(rows) != 3:
+            raise cfg.error("robot.payload.inertia", "3 principal moments or a 3 x 3 matrix [kg m^2]", raw)
+        inertia = tuple(tuple(r) for r in rows)
+    else:
+        inertia = tuple(cfg.vector(raw, "robot.payload.inertia", 3, unit="[kg m^2]"))
+    link = v.get("link")
+    if link is not None and (not isinstance(link, str) or not link):
+        raise cfg.error("robot.payload.link", "a link of the URDF", link)
+    if robot is not None and link is None:
+        from ..sim.plants.spec import last_link
+
+        link = last_link(robot)
+    elif robot is not None and link not in [f.name for f in robot.model.frames]:
+        raise cfg.error("robot.payload.link", f"a link of {robot.source}", link)
+    try:
+        return BodyPayload(link or "", mass, com, inertia)
+    except ParameterError as exc:
+        raise cfg.error(f"robot.{exc.key}" if exc.key else "robot.payload", exc.expected or str(exc), exc.got
+                        ) from None  # fmt: skip
 
 
 def limits(cfg: ConfigData, robot: RobotModel | None = None) -> dict[str, tuple[float, ...] | None]:
@@ -146,6 +185,7 @@ def check(cfg: ConfigData) -> None:
     package_dirs(cfg)
     rated_payload(cfg)
     limits(cfg)
+    payload(cfg)
     armature(cfg)
     identified(cfg)
     plant = cfg.section("robot").get("plant_urdf")
@@ -163,8 +203,14 @@ def load_model(urdf: str | Path, cfg: ConfigData) -> RobotModel:
             names = load_urdf(urdf, locked_joints(cfg), gravity(cfg), package_dirs=package_dirs(cfg),
                               nonphysical_inertia=nonphysical_inertia(cfg), armature="none").joint_names  # fmt: skip
             arm = armature(cfg, names)
-        return load_urdf(urdf, locked_joints(cfg), gravity(cfg), package_dirs=package_dirs(cfg),
-                         nonphysical_inertia=nonphysical_inertia(cfg), armature=arm)  # fmt: skip
+        robot = load_urdf(urdf, locked_joints(cfg), gravity(cfg), package_dirs=package_dirs(cfg),
+                          nonphysical_inertia=nonphysical_inertia(cfg), armature=arm)  # fmt: skip
+        body = payload(cfg, robot)
+        if body is None:
+            return robot
+        from ..dynamics.payload import with_payload
+
+        return with_payload(robot, body)  # the arm carries it: the controller's model and a URDF plant
     except JointNotFound as exc:
         raise cfg.error("robot.locked_joints", f"joints of {urdf} ({', '.join(exc.valid)})", exc.name,
                         did_you_mean(exc.name, exc.valid)) from None  # fmt: skip
@@ -174,5 +220,5 @@ def load_model(urdf: str | Path, cfg: ConfigData) -> RobotModel:
         raise cfg.error(f"robot.{exc.key}", exc.expected or "", exc.got) from None
 
 
-__all__ = ["KEYS", "armature", "check", "identified", "identified_model", "gravity", "load_model", "locked_joints",
-           "nonphysical_inertia", "package_dirs", "plant_urdf", "rated_payload"]  # fmt: skip
+__all__ = ["KEYS", "PAYLOAD_KEYS", "armature", "payload", "check", "identified", "identified_model", "gravity",
+           "limits", "load_model", "locked_joints", "nonphysical_inertia", "package_dirs", "plant_urdf", "rated_payload"]

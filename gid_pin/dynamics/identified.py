@@ -112,6 +112,7 @@ def with_identified(robot: RobotModel, values: dict[str, dict[str, Any]], source
     out = RobotModel(model, robot.source, robot.package_dirs)
     out.model.gravity = robot.model.gravity
     out.identified = source
+    out.payload = getattr(robot, "payload", None)
     return out
 
 

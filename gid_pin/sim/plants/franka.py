@@ -48,6 +48,28 @@ STOP_TIME = 2.0
 CONTACT_FORCE = (20.0, 20.0, 20.0, 25.0, 25.0, 25.0)
 
 
+#: the Franka's flange frame in its URDF (franka_description: FR3 ``fr3_link8``, Panda ``panda_link8``)
+FLANGE_SUFFIX = "_link8"
+
+
+def flange_load(robot: RobotModel, body) -> tuple[float, list[float], list[float]]:
+    """libfranka's ``set_load`` arguments for the payload ``body`` (:class:`gid_pin.dynamics.payload.BodyPayload`):
+    its mass, its centre of mass in the flange frame [m] and its inertia about it in the flange's axes, column
+    major [kg m^2]."""
+    import pinocchio as pin
+
+    model, data = robot.model, robot.model.createData()
+    flanges = [f.name for f in model.frames if f.name.endswith(FLANGE_SUFFIX)]
+    if not flanges:
+        raise PlantError(f"robot.payload on a Franka: expected the flange frame (*{FLANGE_SUFFIX}) in "
+                         f"{robot.source}")  # fmt: skip
+    pin.framesForwardKinematics(model, data, robot.neutral)
+    X = data.oMf[model.getFrameId(flanges[0])].actInv(data.oMf[model.getFrameId(body.link)])  # link in flange
+    com = X.act(np.asarray(body.com, dtype=float))
+    inertia = X.rotation @ body.matrix() @ X.rotation.T
+    return float(body.mass), [float(x) for x in com], [float(x) for x in inertia.T.reshape(-1)]
+
+
 class FrankaError(PlantError):
     """libfranka refused or failed (a connection, a control or a reflex error), in one line naming the host."""
 
@@ -197,6 +219,11 @@ class FrankaPlant:
             if self.spec.recover:  # a reflex of an earlier run cleared first
                 self._robot.automatic_error_recovery()
                 self.robot_settings["recovered"] = True
+            body = getattr(self.robot, "payload", None)
+            if body is not None:  # the robot adds the gravity of what it carries too (the command excludes it)
+                mass, com, inertia = flange_load(self.robot, body)
+                self._robot.set_load(mass, com, inertia)
+                self.robot_settings["load"] = {"mass": mass, "com_flange": com}
             if self.collision_thresholds is not None:
                 lower = [float(x) for x in self.collision_thresholds]
                 self._robot.set_collision_behavior(lower, [2.0 * x for x in lower], list(CONTACT_FORCE),
