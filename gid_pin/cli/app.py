@@ -29,7 +29,7 @@ from ..errors import GIDError
 from ..limits import echo
 from ..shipped import config_path
 from ..signals import Terminated
-from . import design, frames, identify, robots, robustness, run, sweep, view
+from . import design, frames, franka, identify, robots, robustness, run, sweep, view
 from .rundir import WriteError
 
 EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
@@ -40,6 +40,7 @@ EPILOG = """commands (gid-sim COMMAND --help, or gid-sim help COMMAND):
   identify     each joint's armature and friction from excitation runs -> identified.yaml
   robots       the example-robot-data models usable with --robot NAME
   frames       the links of an arm a task may track (task.frame)
+  franka       a Franka before a run: check (the link, the robot's model), gripper (home, move, grasp)
   view         play a finished run directory (live, or --html FILE)
   help         this text, or a command's
 
@@ -55,6 +56,7 @@ COMMANDS = {
     "robustness": robustness,
     "identify": identify,
     "frames": frames,
+    "franka": franka,
 }
 
 

@@ -48,8 +48,8 @@ class Progress:
         self.stream.flush()
 
 
-def robot_args(p: argparse.ArgumentParser, urdf_help: str = "URDF of the arm") -> None:
-    g = p.add_mutually_exclusive_group(required=True)
+def robot_args(p: argparse.ArgumentParser, urdf_help: str = "URDF of the arm", required: bool = True) -> None:
+    g = p.add_mutually_exclusive_group(required=required)
     g.add_argument("--urdf", help=urdf_help)
     g.add_argument("--robot", metavar="NAME",
                    help="rp (the paper's arm, shipped) or a fixed-base model of example-robot-data "
