@@ -221,4 +221,5 @@ def load_model(urdf: str | Path, cfg: ConfigData) -> RobotModel:
 
 
 __all__ = ["KEYS", "PAYLOAD_KEYS", "armature", "payload", "check", "identified", "identified_model", "gravity",
-           "limits", "load_model", "locked_joints", "nonphysical_inertia", "package_dirs", "plant_urdf", "rated_payload"]
+           "limits", "load_model", "locked_joints", "nonphysical_inertia", "package_dirs", "plant_urdf",
+           "rated_payload"]

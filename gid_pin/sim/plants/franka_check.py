@@ -87,7 +87,8 @@ def gripper(host: str, action: str, width: float | None = None, speed: float = 0
     ``force`` [N]); returns its result and the gripper's state after it."""
     if action not in GRIPPER_ACTIONS:
         raise FrankaError(f"gripper: expected one of {', '.join(GRIPPER_ACTIONS)}, got {action!r}")
-    for name, v, lo, hi in (("--width", width, 0.0, 0.2), ("--speed", speed, 1e-4, 1.0), ("--force", force, 0.0, 140.0)):
+    bounds = (("--width", width, 0.0, 0.2), ("--speed", speed, 1e-4, 1.0), ("--force", force, 0.0, 140.0))
+    for name, v, lo, hi in bounds:
         if v is None and name == "--width" and action == "home":
             continue
         if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
