@@ -99,6 +99,15 @@ def identified(out: Path, text: str) -> str:
         line for line in text.strip().splitlines() if "lost" in line or "held-out" in line)
 
 
+def collision(summary: dict) -> str:
+    """The collision detector's peak |r - r_b| over its threshold (the largest joint's) and its events."""
+    c = summary.get("safety", {}).get("collision")
+    if not c or not c.get("peak"):
+        return ""
+    ratio = max(p / t for p, t in zip(c["peak"], c["threshold"], strict=True))
+    return f" collision peak/threshold {ratio:.3f}, events {len(c['events'])}"
+
+
 def one_run(args, k: int) -> str:
     host = free_loopback()
     sim = start_sim(host)
@@ -147,7 +156,7 @@ def one_run(args, k: int) -> str:
             f" of {plant.get('ticks')} p99 {1e6 * c.get('p99', float('nan')):.0f} us max"
             f" {1e6 * c.get('max', float('nan')):.0f} us longest gap"
             f" {1e3 * plant.get('longest_gap_s', float('nan')):.0f} ms"
-            f" freezes {freezes}"
+            f" freezes {freezes}{collision(summary)}"
             f" {('| ' + summary.get('message', '')) if summary.get('message') else ''}")  # fmt: skip
 
 

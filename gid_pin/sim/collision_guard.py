@@ -24,8 +24,28 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from ..errors import ParameterError
+
+
+@njit(cache=True)
+def _departure(r, base, k, th, peak, out):  # pragma: no cover - compiled
+    """One tick of the detector in place: d = r - r_b, r_b += k d, the peak; the joint that passed its threshold
+    the most (NaN passes), its d in out[0], or -1."""
+    fired, worst = -1, 0.0
+    for j in range(r.size):
+        d = r[j] - base[j]
+        base[j] += k * d
+        a = abs(d)
+        if a > peak[j]:
+            peak[j] = a
+        if not a <= th[j]:
+            ratio = a / th[j] if a == a else np.inf
+            if fired < 0 or ratio > worst:
+                fired, worst, out[0] = j, ratio, d
+    return fired
+
 
 #: safety.collision.reaction's values
 REACTIONS = ("stop", "none")
@@ -56,25 +76,28 @@ class CollisionGuard:
                                  f"{self.reaction!r}")  # fmt: skip
         self._th = th
         self._base: np.ndarray | None = None
+        self._d = np.zeros(1)  # the departure of the joint that fired
+        self._k: tuple[float, float] = (math.nan, 0.0)  # (dt, min(1, w_b dt)) of the last tick
 
     def reset(self) -> None:
         self._base, self.peak, self.events = None, np.zeros(self._th.size), []
+        z = np.zeros(self._th.size)  # compiled here, not in a robot's first tick
+        _departure(z, z.copy(), 0.0, self._th, z.copy(), np.zeros(1))
 
     def check(self, t: float, r: np.ndarray, dt: float, joints: list[str]) -> str | None:
         """The stop's message where the residual ``r`` left its baseline past a joint's threshold at this tick
         (recorded in :attr:`events`; None for the reaction ``none``), else None."""
-        r = np.asarray(r, dtype=float)
         if self._base is None:
-            self._base = r.copy()
-            if self.peak is None:
-                self.peak = np.zeros(r.size)
-        d = r - self._base
-        self._base = self._base + min(1.0, self.baseline * dt) * d
-        a = np.abs(d)
-        np.maximum(self.peak, a, out=self.peak)
-        if (a <= self._th).all():
+            self._base = np.array(r, dtype=float)
+            if self.peak is None or self.peak.size != self._base.size:
+                self.peak = np.zeros(self._base.size)
+        if self._k[0] != dt:
+            self._k = (dt, min(1.0, self.baseline * dt))
+        j = _departure(np.asarray(r, dtype=float), self._base, self._k[1], self._th, self.peak, self._d)
+        if j < 0:
             return None
-        j = int(np.argmax(np.where(np.isnan(a), np.inf, a / self._th)))
+        d = np.zeros(self._th.size)
+        d[j] = self._d[0]
         event = {"t": float(t), "joint": joints[j], "residual": float(d[j]), "threshold": float(self._th[j]),
                  "reaction": self.reaction}  # fmt: skip
         if self.reaction == "none":

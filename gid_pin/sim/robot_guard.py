@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from ..errors import ParameterError
 
@@ -41,6 +42,24 @@ MAX_STALL = 0.05
 MAX_ERROR = {"joint": 0.1, "task": 0.03}
 #: the largest bound a config may set (the issue's "robot-sized": at most 0.2 rad, 0.05 m)
 MAX_ERROR_CAP = {"joint": 0.2, "task": 0.05}
+
+
+@njit(cache=True)
+def _norm(v, n):  # pragma: no cover - compiled
+    """|v[:n]| (a NaN propagates)."""
+    s = 0.0
+    for j in range(n):
+        s += v[j] * v[j]
+    return math.sqrt(s)
+
+
+@njit(cache=True)
+def _within(u, u_before, limit, gap):  # pragma: no cover - compiled
+    """Every joint's |u - u_before| <= limit gap (a NaN is not)."""
+    for j in range(u.size):
+        if not abs(u[j] - u_before[j]) <= limit[j] * gap:
+            return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -66,16 +85,18 @@ class RobotGuard:
         if a is not None and not (isinstance(a, tuple) and all(isinstance(x, (int, float)) and x > 0 for x in a)):
             raise ParameterError(f"robot.limits.acceleration: expected limits > 0 [rad/s^2], got {a!r}")
         object.__setattr__(self, "_limit", None if a is None else np.asarray(a, dtype=float))
+        if a is not None:  # compiled here, not in a robot's first tick
+            _within(np.zeros(len(a)), np.zeros(len(a)), self._limit, 1e-3)
+        _norm(np.zeros(3), 3)
 
     def motion(self, t: float, u_before: np.ndarray, u: np.ndarray, gap: float, joints: list[str]) -> str | None:
         """The acceleration limit's message where a joint's velocity changed faster than its limit over ``gap`` [s]
         of the robot's clock, else None."""
         if self._limit is None or not gap > 0:
             return None
-        change = np.abs(u - u_before)
-        if (change <= self._limit * gap).all():  # the tick's cost (1 kHz): one comparison
+        if _within(u, u_before, self._limit, gap):  # the tick's cost at 1 kHz: one compiled call
             return None
-        a = change / gap
+        a = np.abs(u - u_before) / gap
         ratio = a / self._limit
         j = int(np.argmax(np.where(np.isnan(ratio), np.inf, ratio)))
         if not ratio[j] <= 1.0:
@@ -96,12 +117,12 @@ class RobotGuard:
             return None
         e_x = getattr(step, "e_x", None)
         if e_x is not None:
-            e = float(np.linalg.norm(np.asarray(e_x)[:3]))
+            e = _norm(np.asarray(e_x, dtype=float), 3)
             if not e <= self.max_error_task:
                 return (f"the frame's position error {e:.4g} m passed plant.max_error.task {self.max_error_task:g} m "
                         f"at t = {t:.6g} s: stopped")  # fmt: skip
             return None
-        e = float(np.linalg.norm(step.e_q))
+        e = _norm(np.asarray(step.e_q, dtype=float), len(step.e_q))
         if not e <= self.max_error_joint:
             return (f"the tracking error |e_q| = {e:.4g} rad passed plant.max_error.joint {self.max_error_joint:g} rad "
                     f"at t = {t:.6g} s: stopped")  # fmt: skip
