@@ -191,8 +191,10 @@ def test_the_command_excludes_gravity(franky, tmp_path):
 
 def test_a_task_space_run_on_franky_sim_writes_its_run(franky, tmp_path, capsys):
     rc = _run(tmp_path, _config(tmp_path, "fr3_task"), franky, "--set", "simulation.duration=1.5")
-    err = capsys.readouterr().err
+    out = capsys.readouterr()
+    err = out.err
     assert rc in (0, 1), err
+    assert "robot             " in out.out and "robot stop        " in out.out  # the robot's lines, as a joint run
     summ = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summ["frame"] == "fr3_hand" and "brought to rest" in summ["plant"]["stop"]
     _every_period_accounted_for(summ["plant"], 1.5)

@@ -4,6 +4,7 @@ the acceleration ``auto`` is then the Savitzky-Golay derivative; noise-free logs
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -134,3 +135,37 @@ def test_a_robots_lost_ticks_leave_their_pairs_out_of_the_difference_and_savgol_
     uneven = dataclasses.replace(run, t=run.t + 1e-4 * (np.arange(len(run.t)) % 2))
     with pytest.raises(IdentificationError, match="not evenly spaced"):
         samples(uneven, robot, "difference")
+
+
+def test_identifys_use_it_line_is_a_command_that_runs_and_a_set_path_is_the_working_directorys(tmp_path, capsys,
+                                                                                                monkeypatch):
+    """The issue "Safe in contact", item 6: identify's last line is a command that works as printed (the identified
+    file by its absolute path), and robot.identified given with --set is relative to the working directory."""
+    import shlex
+
+    from gid_pin.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["identify", "--robot", "rp", "--config", str(RP_SAMPLED), "--out", "id", "--duration", "3"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert line.startswith("use it: gid-sim ")
+    argv = shlex.split(line.removeprefix("use it: gid-sim ").split("   (or")[0])
+    assert main([*argv, "--set", "simulation.duration=0.3", "--out", "run", "--no-plots"]) in (0, 1)
+    summ = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summ["model"]["identified"] == str(tmp_path / "id" / "identified.yaml")
+    capsys.readouterr()
+    assert main(["--robot", "rp", "--config", str(RP_SAMPLED), "--set", "robot.identified=id/identified.yaml", "--set",
+                 "simulation.duration=0.3", "--out", "run2", "--no-plots"]) in (0, 1)  # relative to here
+    assert main(["--robot", "rp", "--config", str(RP_SAMPLED), "--set", "robot.identified=nope.yaml",
+                 "--out", "run3"]) == 2  # fmt: skip
+    assert "relative to the working directory: --set gave it" in capsys.readouterr().err
+
+
+def test_an_excitation_that_does_not_finish_is_exit_1_not_bad_input(tmp_path, capsys):
+    from gid_pin.cli import main
+
+    rc = main(["identify", "--robot", "rp", "--config", RP_SAMPLED, "--out", str(tmp_path / "id"), "--duration", "3",
+               "--set", "controller.watchdog_error_bound=1e-9"])  # the watchdog refuses at the first tick
+    err = capsys.readouterr().err
+    assert rc == 1 and "did not finish" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "id").exists()

@@ -33,10 +33,10 @@ def main(argv: list[str] | None = None) -> int:
         from .app import main as run
     except KeyboardInterrupt:
         print("gid-sim: interrupted (Ctrl-C) while starting; nothing was written", file=sys.stderr)
-        return 130
+        return _stopped(130, argv)
     except Terminated:
         print("gid-sim: terminated (SIGTERM) while starting; nothing was written", file=sys.stderr)
-        return 143
+        return _stopped(143, argv)
     try:
         code = run(argv)
     finally:
@@ -44,8 +44,15 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, _late_sigterm)
         elif here:  # called in-process (a test, a script): the caller's handler back
             signal.signal(signal.SIGTERM, saved)
-    if argv is None and code in (130, 143):  # stopped by the user, everything closed: the interpreter's teardown
-        sys.stdout.flush()  # (0.4-0.5 s with the model's modules loaded, measured) is not waited for
+    return _stopped(code, argv) if code in (130, 143) else code
+
+
+def _stopped(code: int, argv) -> int:
+    """A gid-sim the user stopped (130, 143), everything closed and said: the console script ends here, without
+    the interpreter's teardown (0.4-0.5 s with the model's modules loaded, measured; and a module whose import
+    the signal cut short could raise in it, ending the process by the signal instead of the code)."""
+    if argv is None:
+        sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)
     return code

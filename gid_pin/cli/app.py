@@ -10,7 +10,8 @@
 --robot NAME (a model of example-robot-data) can stand for --urdf PATH everywhere.
 
 Exit codes: 0 the run ended with status ok (or off-track: its tail past simulation.tolerance, said on a
-WARNING line), 1 the simulation diverged (files are still written, with status "diverged"), 2 bad input
+WARNING line), 1 the simulation diverged or stopped (files are still written, with its status; identify: an excitation
+that did not finish), 2 bad input
 (one line on stderr, nothing written), 3 an output cannot be written (one line; the previous run is
 untouched), 4 off-track with --check (files written), 130 Ctrl-C and 143 SIGTERM (one line: the new run
 was already written whole, or nothing was half written).
@@ -119,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
         return WriteError.exit_code
     except GIDError as exc:
         print(f"gid-sim: error: {exc}", file=sys.stderr)
-        return 2
+        return getattr(exc, "exit_code", 2)  # 2 bad input; a run that did not finish says 1
     except BrokenPipeError:  # the output was piped into e.g. `head`, which stopped reading
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - Python flushes stdout at exit
         return getattr(args, "exit_code", 1)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 from pathlib import Path
 
 from ..dynamics.consistency import TOL
@@ -143,7 +144,11 @@ def run(args: argparse.Namespace) -> int:
               f"{meta['acceleration']}")
     print(f"units: armature kg m^2, viscous N m s/rad, coulomb N m; {wall:.1f} s wall")
     print(f"wrote   {out / 'identified.yaml'}, {out / 'identify.json'}, {out / 'identify.png'}")
-    print(f"use it: robot: {{identified: {out / 'identified.yaml'}}} in a config")
+    made = out.resolve() / "identified.yaml"
+    model = f"--robot {args.robot}" if getattr(args, "robot", None) else f"--urdf {shlex.quote(str(args.urdf))}"
+    sets = "".join(f" --set {shlex.quote(s)}" for s in args.set)
+    print(f"use it: gid-sim {model} --config {shlex.quote(str(args.config))}{sets} --set "
+          f"robot.identified={shlex.quote(str(made))}   (or robot: {{identified: {made}}} in a config)")  # fmt: skip
     return 0
 
 

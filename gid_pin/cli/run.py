@@ -95,7 +95,7 @@ def report(summ: dict, res, spec, compile_s: float) -> list[str]:
                   f"min manipul.      {_g(summ['min_manipulability'], '.4g')} m^3 (sqrt(det J J^T))",
                   f"step()            {st.step_time_mean_s * 1e6:.1f} us mean, "
                   f"chatter {st.chatter:.3g} N m"]  # fmt: skip
-        return lines
+        return lines + robot_lines(summ)  # a task run on a robot says what the robot did, as a joint run does
     lines += [
         f"final time        {summ['final_time']:.6g} s after {summ['steps']} steps "
         f"({summ['wall_time_s']:.1f} s wall" + (f", plus {compile_s:.1f} s compiling the law once)"
@@ -224,7 +224,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"gid-sim: off-track: {summ['message']}", file=sys.stderr)
         return OFF_TRACK
     if res.status != "ok":
-        what = "the run stopped" if res.status == "stopped" else "the simulation diverged"
+        on_robot = bool((summ.get("plant") or {}).get("host"))
+        what = "the run stopped" if res.status == "stopped" else (
+            "the run on the robot diverged (the arm brought to rest)" if on_robot else "the simulation diverged")
         print(f"gid-sim: {what}: {res.message}; files hold the run up to t = {res.final_time:.6g} s",
               file=sys.stderr)  # fmt: skip
         return 1

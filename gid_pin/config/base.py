@@ -39,6 +39,18 @@ class ConfigData:
     #: what a section parsed once (its warning said once): section name -> value
     cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
+    def path(self, key: str, value: str) -> Path:
+        """The file a path key names: as given where absolute; else relative to the working directory where a
+        ``--set`` gave it (the user typed it there), and to the config's directory where the file did."""
+        p = Path(value)
+        if p.is_absolute():
+            return p
+        return (Path.cwd() if self.from_set(key) else self.base_dir) / p
+
+    def from_set(self, key: str) -> bool:
+        """Whether a ``--set`` gave ``key`` (itself, or its section as a whole)."""
+        return any(key == d or key.startswith(d + ".") for d in self.overrides)
+
     def error(self, key: str, expected: str, got: object = None, hint: str = "") -> ConfigError:
         """The error for ``key``, located where its value came from: a ``--set`` override, or the file."""
         for dotted, item in self.overrides.items():

@@ -141,15 +141,17 @@ def armature(cfg: ConfigData, joint_names: list[str] | None = None):
 
 
 def identified(cfg: ConfigData) -> Path | None:
-    """robot.identified: an identified.yaml of ``gid-sim identify`` (relative to the config), or None."""
+    """robot.identified: an identified.yaml of ``gid-sim identify`` (relative to the config, or to the working
+    directory where ``--set`` gave it), or None."""
     v = cfg.section("robot").get("identified")
     if v is None:
         return None
     if not isinstance(v, str) or not v:
         raise cfg.error("robot.identified", "a path to an identified.yaml of gid-sim identify", v)
-    path = Path(v) if Path(v).is_absolute() else cfg.base_dir / v
+    path = cfg.path("robot.identified", v)
     if not path.is_file():
-        raise cfg.error("robot.identified", "an existing identified.yaml (relative to the config; gid-sim identify "
+        where = "the working directory: --set gave it" if cfg.from_set("robot.identified") else "the config"
+        raise cfg.error("robot.identified", f"an existing identified.yaml (relative to {where}; gid-sim identify "
                         "writes one)", v)  # fmt: skip
     return path
 

@@ -37,6 +37,12 @@ from .optimal_excitation import optimise as optimise_excitation
 from .optimal_excitation import regressor_condition
 
 
+class ExcitationStopped(idf.IdentificationError):
+    """An excitation run that did not finish (it diverged, or the robot stopped it): not bad input, exit 1."""
+
+    exit_code = 1
+
+
 @dataclass(frozen=True)
 class IdentifyOptions:
     """What ``gid-sim identify``'s options choose (its defaults)."""
@@ -112,7 +118,7 @@ def excitation_run(urdf: str, config: str, overrides: list[str], opts: IdentifyO
         ref.condition, ref.condition_start, ref.backtracked = opt.condition, opt.condition_start, opt.backtracked
     res = built.simulate(progress)
     if res.status != "ok":
-        raise idf.IdentificationError(f"the excitation of seed {seed} did not finish ({res.status} at t = "
+        raise ExcitationStopped(f"the excitation of seed {seed} did not finish ({res.status} at t = "
                                       f"{res.final_time:.6g} s: {res.message}); the arm must follow it: a slower one "
                                       "(--speed-fraction), or a controller that tracks it")  # fmt: skip
     return cfg, robot, sensed(res, robot, cfg.loop_options(robot), seed), built.controller.reference
@@ -170,5 +176,6 @@ def identified_text(run: IdentifyRun, meta: dict[str, Any] | None = None) -> str
     return idf.yaml_text(run.ident, {**(meta or {}), **run.meta})
 
 
-__all__ = ["IdentifyOptions", "IdentifyRun", "JOINT_SPACE_KEYS", "TASK_EXCITATION_CONTROLLER", "excitation_run",
+__all__ = ["ExcitationStopped", "IdentifyOptions", "IdentifyRun", "JOINT_SPACE_KEYS", "TASK_EXCITATION_CONTROLLER",
+           "excitation_run",
            "identified_text", "identify", "joint_space", "noisy", "sensed"]  # fmt: skip
