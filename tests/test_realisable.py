@@ -3,10 +3,8 @@ robot run refused before its arm is read or moved where a gain is past them."""
 
 from __future__ import annotations
 
-import socket
 import subprocess
 import sys
-import threading
 
 import numpy as np
 import pytest
@@ -94,38 +92,6 @@ def test_the_library_loop_refuses_before_the_robot_is_touched(fr3):
     assert sim.steps > 0  # on a simulated plant the run is the user's to make (it rings, and says so)
 
 
-class Listener:
-    """A loopback TCP server on libfranka's port that counts the connections it is offered."""
-
-    def __init__(self):
-        self.sock = socket.socket()
-        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        for x in range(63, 250, 5):
-            try:
-                self.sock.bind((f"127.0.0.{x}", 1337))
-                break
-            except OSError:
-                continue
-        self.host, self.accepted = self.sock.getsockname()[0], 0
-        self.sock.listen(4)
-        self.sock.settimeout(0.2)
-        self.stop = False
-        threading.Thread(target=self._serve, daemon=True).start()
-
-    def _serve(self):
-        while not self.stop:
-            try:
-                c, _ = self.sock.accept()
-            except OSError:
-                continue
-            self.accepted += 1
-            c.close()
-
-    def close(self):
-        self.stop = True
-        self.sock.close()
-
-
 @pytest.mark.parametrize("sets, key", [
     (["controller.a1=3000", "controller.a2=2000000"], "--set controller.a2=2000000"),
     (["controller.type=computed_torque", "controller.kp=1e6", "controller.kd=2000"], "--set controller.kp=1e6"),
@@ -133,7 +99,9 @@ class Listener:
 ])  # fmt: skip
 def test_gid_sim_refuses_unrealisable_gains_on_a_robot_without_connecting(tmp_path, sets, key):
     pytest.importorskip("pylibfranka")
-    host = Listener()
+    from test_franka_probe import Server
+
+    host = Server(lambda conn: conn.close())  # a loopback host on libfranka's port that counts what it is offered
     try:
         cmd = [sys.executable, "-m", "gid_pin.cli", "--robot", "fr3", "--config", "fr3", "--out", str(tmp_path / "r"),
                "--set", "plant.engine=franka", "--set", f"plant.host={host.host}", *sum((["--set", s] for s in sets),
@@ -144,7 +112,7 @@ def test_gid_sim_refuses_unrealisable_gains_on_a_robot_without_connecting(tmp_pa
     lines = p.stderr.strip().splitlines()
     assert p.returncode == 2 and len(lines) == 1, p.stderr
     assert lines[0].startswith(f"gid-sim: error: {key}: expected ") and "(refused before the arm moves)" in lines[0]
-    assert host.accepted == 0  # the arm was not even read
+    assert host.conns == []  # the arm was not even read
     assert not (tmp_path / "r").exists()
 
 
